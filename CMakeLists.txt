@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(cabsim VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Physics must give the same bits run after run and in replay: no -ffast-math, no FMA
+# contraction that could differ between translation units.
+add_compile_options(-Wall -Wextra -ffp-contract=off)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Bullet REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(Boost 1.74 REQUIRED COMPONENTS system)
+find_package(PNG REQUIRED)
+
+# Where shipped content lives, so the program finds content/ and calibration/ when it is started
+# from another directory.
+set(CABSIM_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+
+add_subdirectory(sim)
+add_subdirectory(motion)
+add_subdirectory(cab_io)
+add_subdirectory(render)
+add_subdirectory(calibration)
+add_subdirectory(shaders)
+add_subdirectory(content)
+add_subdirectory(sim/app)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

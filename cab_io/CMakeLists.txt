@@ -1,0 +1,1 @@
+# cab_io: filled in by its issue

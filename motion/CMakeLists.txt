@@ -1,0 +1,1 @@
+# motion: filled in by its issue

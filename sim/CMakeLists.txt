@@ -1,0 +1,5 @@
+add_subdirectory(core)
+add_subdirectory(terrain)
+add_subdirectory(vehicle)
+add_subdirectory(session)
+add_subdirectory(console)

@@ -1,0 +1,51 @@
+#pragma once
+// One kind of error for bad input: a file, a position in it, and what is wrong. The program
+// prints it as the one line of CONTRACT ("cabsim: error: FILE:LINE:COL: what") and exits 2.
+#include <stdexcept>
+#include <string>
+
+namespace cabsim {
+
+class InputError : public std::runtime_error {
+public:
+  InputError(std::string file, int line, int column, const std::string& what);
+  explicit InputError(const std::string& what);  // no file: a command-line or protocol error
+
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+  int column() const { return column_; }
+  const std::string& what_only() const { return what_; }
+
+private:
+  std::string file_;
+  int line_ = 0;
+  int column_ = 0;
+  std::string what_;
+};
+
+// A failure at run time that is not the user's input (exit 1).
+class RuntimeFailure : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+// The name of `candidates` closest to `word` by edit distance, or "" when none is close enough
+// to be a plausible typo.
+std::string nearest_name(const std::string& word, const auto& candidates);
+
+std::size_t edit_distance(const std::string& a, const std::string& b);
+
+std::string nearest_name(const std::string& word, const auto& candidates) {
+  std::string best;
+  std::size_t best_distance = word.size() / 2 + 2;
+  for (const auto& c : candidates) {
+    const std::size_t d = edit_distance(word, std::string(c));
+    if (d < best_distance) {
+      best_distance = d;
+      best = std::string(c);
+    }
+  }
+  return best;
+}
+
+}  // namespace cabsim

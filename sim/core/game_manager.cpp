@@ -1,0 +1,29 @@
+#include "sim/core/game_manager.hpp"
+
+namespace cabsim {
+
+void GameManager::tick() {
+  const TickContext ctx{clock_.tick_count(), clock_.time_s(), clock_.tick_s()};
+  messages_.deliver();
+  for (auto& a : game_actors_) a->synchronize(ctx);
+  for (auto& a : game_actors_) a->advance(ctx);
+  clock_.advance_tick();
+}
+
+StepContext GameManager::step_external() {
+  for (std::int64_t i = 0; i < clock_.ticks_per_step(); ++i) tick();
+  const StepContext ctx{steps_, clock_.time_s(), clock_.external_step_s()};
+  ++steps_;
+  for (auto& c : components_) c->on_external_step(ctx);
+  return ctx;
+}
+
+Actor* GameManager::find_actor(const std::string& name) const {
+  for (const auto& a : game_actors_)
+    if (a->name() == name) return a.get();
+  for (const auto& a : actors_)
+    if (a->name() == name) return a.get();
+  return nullptr;
+}
+
+}  // namespace cabsim

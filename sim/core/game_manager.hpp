@@ -1,0 +1,116 @@
+#pragma once
+// The game manager: actors, components, the deferred message queue and the clock.
+//
+// Run order of one internal tick (the only place it is decided):
+//   1. deliver the messages posted since the last delivery (MessageQueue's order);
+//   2. synchronize(ctx) on every game actor, in the order they were added: each reads the inputs
+//      it needs from others' published state (Chrono::Vehicle's synchronize);
+//   3. advance(ctx) on every game actor, in the same order: each integrates its own state;
+//   4. the clock moves on by one tick.
+// After every ticks_per_step ticks (one external step) every component gets on_external_step(),
+// in the order components were added. Components see a consistent state: no actor runs while
+// they do.
+//
+// Non-game actors (scenery, static objects) are owned and named here but never ticked.
+// Ownership is by unique_ptr in two vectors, hot ticking state apart from bookkeeping.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/core/clock.hpp"
+#include "sim/core/messages.hpp"
+#include "sim/core/signals.hpp"
+
+namespace cabsim {
+
+struct TickContext {
+  std::int64_t tick = 0;   // index of the tick being computed
+  double time_s = 0.0;     // time at the start of the tick
+  double dt_s = 0.001;
+};
+
+struct StepContext {
+  std::int64_t step = 0;   // index of the external step just completed
+  double time_s = 0.0;     // simulation time at its end
+  double dt_s = 0.01;
+};
+
+class Actor {
+public:
+  explicit Actor(std::string name) : name_(std::move(name)) {}
+  virtual ~Actor() = default;
+  Actor(const Actor&) = delete;
+  Actor& operator=(const Actor&) = delete;
+  const std::string& name() const { return name_; }
+
+private:
+  std::string name_;
+};
+
+class GameActor : public Actor {
+public:
+  using Actor::Actor;
+  virtual void synchronize(const TickContext&) {}
+  virtual void advance(const TickContext& ctx) = 0;
+};
+
+class Component {
+public:
+  virtual ~Component() = default;
+  // Called once when added: subscribe to message types here.
+  virtual void subscribe(MessageQueue&) {}
+  virtual void on_external_step(const StepContext& ctx) = 0;
+};
+
+class GameManager {
+public:
+  explicit GameManager(const ClockDef& clock = {}) : clock_(clock) {}
+
+  template <class T, class... Args>
+  T& add_game_actor(Args&&... args) {
+    auto owned = std::make_unique<T>(std::forward<Args>(args)...);
+    T& ref = *owned;
+    game_actors_.push_back(std::move(owned));
+    return ref;
+  }
+  template <class T, class... Args>
+  T& add_actor(Args&&... args) {
+    auto owned = std::make_unique<T>(std::forward<Args>(args)...);
+    T& ref = *owned;
+    actors_.push_back(std::move(owned));
+    return ref;
+  }
+  template <class T, class... Args>
+  T& add_component(Args&&... args) {
+    auto owned = std::make_unique<T>(std::forward<Args>(args)...);
+    T& ref = *owned;
+    owned->subscribe(messages_);
+    components_.push_back(std::move(owned));
+    return ref;
+  }
+
+  void tick();
+  // Runs ticks_per_step ticks, then the components. Returns the step just completed.
+  StepContext step_external();
+
+  Actor* find_actor(const std::string& name) const;
+
+  MessageQueue& messages() { return messages_; }
+  SignalTable& signals() { return signals_; }
+  const SignalTable& signals() const { return signals_; }
+  const Clock& clock() const { return clock_; }
+  std::int64_t external_steps() const { return steps_; }
+  std::size_t game_actor_count() const { return game_actors_.size(); }
+
+private:
+  Clock clock_;
+  MessageQueue messages_;
+  SignalTable signals_;
+  std::vector<std::unique_ptr<GameActor>> game_actors_;
+  std::vector<std::unique_ptr<Actor>> actors_;
+  std::vector<std::unique_ptr<Component>> components_;
+  std::int64_t steps_ = 0;
+};
+
+}  // namespace cabsim
