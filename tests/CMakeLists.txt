@@ -1,3 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# Each room's tests in their own folder; data files shared by tests come from ../shared/data.
+set(CABSIM_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data")
 add_subdirectory(core)
+add_subdirectory(terrain)
+add_subdirectory(vehicle)
+add_subdirectory(session)
+add_subdirectory(motion)
+add_subdirectory(cab_io)
+add_subdirectory(render)

@@ -1,1 +1,2 @@
-
+add_library(cabsim_terrain heightmap.cpp)
+target_link_libraries(cabsim_terrain PUBLIC cabsim_core PRIVATE PNG::PNG)

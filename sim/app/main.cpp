@@ -1,0 +1,27 @@
+// The `cabsim` command: one executable, subcommands contributed by each room.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "sim/core/error.hpp"
+// ROOM COMMAND HEADERS (one line per room)
+
+int main(int argc, char** argv) {
+  CLI::App app{"cabsim — motion-platform driving simulator"};
+  app.require_subcommand(1);
+  // ROOM COMMANDS (one line per room, in this block)
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::cerr << "cabsim: error: " << e.what() << "\n";
+    return 2;
+  } catch (const cabsim::InputError& e) {
+    std::cerr << "cabsim: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "cabsim: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,20 @@
+#pragma once
+// Where a session's DriverInput comes from: a cab link, a game controller, a script, a recording
+// or the virtual driver. The session samples its source once per external step, on the
+// simulation thread; the value is applied for every tick of that step and is what the recorder
+// stores, so a replay applies exactly the same inputs at exactly the same ticks.
+#include "sim/core/driver_input.hpp"
+
+namespace cabsim {
+
+class InputSource {
+public:
+  virtual ~InputSource() = default;
+  // `time_s` is the simulation time at the start of the step about to be computed.
+  virtual DriverInput sample(double time_s) = 0;
+  // True while the source is healthy; a cab link that timed out says false and the session goes
+  // to its safe state (CONTRACT).
+  virtual bool link_ok() const { return true; }
+};
+
+}  // namespace cabsim
