@@ -27,10 +27,14 @@ find_package(PNG REQUIRED)
 set(CABSIM_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_subdirectory(sim)
-add_subdirectory(motion)
-add_subdirectory(cab_io)
-add_subdirectory(render)
-add_subdirectory(calibration)
+# A developer may leave rooms out of a build while they are being worked on
+# (-DCABSIM_SKIP_ROOMS="render;motion"); the shipped build has them all.
+set(CABSIM_SKIP_ROOMS "" CACHE STRING "Rooms to leave out of this build")
+foreach(room motion cab_io render calibration)
+  if(NOT room IN_LIST CABSIM_SKIP_ROOMS)
+    add_subdirectory(${room})
+  endif()
+endforeach()
 add_subdirectory(shaders)
 add_subdirectory(content)
 add_subdirectory(sim/app)

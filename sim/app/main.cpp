@@ -3,12 +3,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include "sim/app/session_commands.hpp"
 #include "sim/core/error.hpp"
 // ROOM COMMAND HEADERS (one line per room)
 
 int main(int argc, char** argv) {
   CLI::App app{"cabsim — motion-platform driving simulator"};
   app.require_subcommand(1);
+  cabsim::app::register_session_commands(app);
   // ROOM COMMANDS (one line per room, in this block)
   try {
     app.parse(argc, argv);

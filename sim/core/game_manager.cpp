@@ -2,6 +2,12 @@
 
 namespace cabsim {
 
+GameManager::~GameManager() {
+  while (!components_.empty()) components_.pop_back();
+  while (!game_actors_.empty()) game_actors_.pop_back();
+  while (!actors_.empty()) actors_.pop_back();
+}
+
 void GameManager::tick() {
   const TickContext ctx{clock_.tick_count(), clock_.time_s(), clock_.tick_s()};
   messages_.deliver();

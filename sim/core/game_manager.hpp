@@ -66,6 +66,9 @@ public:
 class GameManager {
 public:
   explicit GameManager(const ClockDef& clock = {}) : clock_(clock) {}
+  // Components and actors go in the reverse order of their addition: a later one may hold on to
+  // an earlier one (the vehicle to the physics world it is part of), never the other way round.
+  ~GameManager();
 
   template <class T, class... Args>
   T& add_game_actor(Args&&... args) {

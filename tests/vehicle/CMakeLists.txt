@@ -1,1 +1,10 @@
-# tests of vehicle/
+add_executable(vehicle_tests test_tir_file.cpp test_magic_formula.cpp test_powertrain_data.cpp)
+target_link_libraries(vehicle_tests PRIVATE cabsim_vehicle GTest::gtest_main)
+target_compile_definitions(vehicle_tests PRIVATE CABSIM_SHARED_DATA="${CABSIM_SHARED_DATA}")
+gtest_discover_tests(vehicle_tests)
+
+# Prints ns per force evaluation (Google Benchmark); not a test.
+find_package(benchmark REQUIRED)
+add_executable(bench_tyre bench_tyre.cpp)
+target_link_libraries(bench_tyre PRIVATE cabsim_vehicle benchmark::benchmark)
+target_compile_definitions(bench_tyre PRIVATE CABSIM_SHARED_DATA="${CABSIM_SHARED_DATA}")

@@ -1,0 +1,52 @@
+#include "sim/session/csv_logger.hpp"
+
+#include <charconv>
+
+#include "sim/core/error.hpp"
+
+namespace cabsim::session {
+
+namespace {
+void append_number(std::string& out, double v) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
+  out.append(buffer, result.ptr);
+}
+}  // namespace
+
+CsvLogger::CsvLogger(SignalTable& signals, const std::filesystem::path& file) : signals_(signals) {
+  signals.add("log/enabled", {.unit = "bool", .kind = SignalKind::boolean, .access = SignalAccess::writable,
+                              .min = 0, .max = 1, .initial = 1, .description = "CSV logging on or off"});
+  enabled_ = signals.resolve("log/enabled");
+  file_ = std::fopen(file.c_str(), "wb");
+  if (!file_) throw InputError(file.string(), 0, 0, "cannot create the log file");
+  std::string header = "t";
+  for (SignalId id = 0; id < signals.size(); ++id) {
+    if (id == enabled_) continue;
+    columns_.push_back(id);
+    header += ',';
+    header += signals.info(id).name;
+  }
+  header += '\n';
+  std::fwrite(header.data(), 1, header.size(), file_);
+}
+
+CsvLogger::~CsvLogger() {
+  if (file_) std::fclose(file_);
+}
+
+void CsvLogger::on_external_step(const StepContext& ctx) {
+  if (signals_.value(enabled_) == 0.0) return;
+  row_.clear();
+  append_number(row_, ctx.time_s);
+  for (SignalId id : columns_) {
+    row_ += ',';
+    append_number(row_, signals_.value(id));
+  }
+  row_ += '\n';
+  std::fwrite(row_.data(), 1, row_.size(), file_);
+}
+
+void CsvLogger::flush() { std::fflush(file_); }
+
+}  // namespace cabsim::session

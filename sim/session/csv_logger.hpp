@@ -1,0 +1,31 @@
+#pragma once
+// The CSV log: first row the signal names (first column t), one row per external step. Reads
+// only the signal table. Values are written in the shortest form that reads back to the same
+// double (std::to_chars), so a replay's log is byte-identical when the state is. The writable
+// signal `log/enabled` switches logging off and on during a run.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sim/core/game_manager.hpp"
+
+namespace cabsim::session {
+
+class CsvLogger final : public Component {
+public:
+  // Logs every signal declared so far, in declaration order.
+  CsvLogger(SignalTable& signals, const std::filesystem::path& file);
+  ~CsvLogger() override;
+  void on_external_step(const StepContext& ctx) override;
+  void flush();
+
+private:
+  SignalTable& signals_;
+  std::vector<SignalId> columns_;
+  SignalId enabled_;
+  std::FILE* file_ = nullptr;
+  std::string row_;
+};
+
+}  // namespace cabsim::session

@@ -1,0 +1,169 @@
+#include "sim/session/recording.hpp"
+
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include "sim/core/crc32.hpp"
+#include "sim/core/error.hpp"
+
+namespace cabsim::session {
+
+namespace {
+constexpr char kMagic[8] = {'C', 'B', 'R', 'E', 'C', '0', '0', '1'};
+constexpr std::size_t kInputBytes = 8 * 4 + 4 + 2 + 1 + 1;
+
+template <class T>
+void put(std::string& out, T v) {
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &v, sizeof(T));  // the host is little-endian (x86-64, aarch64)
+  out.append(bytes, sizeof(T));
+}
+template <class T>
+T get(const char* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return v;
+}
+}  // namespace
+
+RecordingWriter::RecordingWriter(const std::filesystem::path& file, const nlohmann::json& header) {
+  file_ = std::fopen(file.c_str(), "wb");
+  if (!file_) throw InputError(file.string(), 0, 0, "cannot create the recording file");
+  std::fwrite(kMagic, 1, sizeof kMagic, file_);
+  write_chunk(ChunkType::header, header.dump());
+  std::fflush(file_);
+}
+
+RecordingWriter::~RecordingWriter() {
+  if (!file_) return;
+  flush_inputs();
+  std::fclose(file_);
+}
+
+void RecordingWriter::write_chunk(ChunkType type, const std::string& payload) {
+  std::string chunk;
+  put(chunk, static_cast<std::uint32_t>(type));
+  put(chunk, static_cast<std::uint32_t>(payload.size()));
+  chunk += payload;
+  put(chunk, crc32_ieee(chunk.data(), chunk.size()));
+  std::fwrite(chunk.data(), 1, chunk.size(), file_);
+}
+
+void RecordingWriter::flush_inputs() {
+  if (pending_.empty()) return;
+  std::string payload;
+  put(payload, static_cast<std::uint64_t>(pending_.front().step));
+  put(payload, static_cast<std::uint32_t>(pending_.size()));
+  for (const InputRecord& r : pending_) {
+    put(payload, r.input.steer);
+    put(payload, r.input.throttle);
+    put(payload, r.input.brake);
+    put(payload, r.input.clutch);
+    put(payload, static_cast<std::int32_t>(r.input.gear));
+    put(payload, r.input.buttons);
+    put(payload, static_cast<std::uint8_t>(r.link_ok ? 1 : 0));
+    put(payload, static_cast<std::uint8_t>(0));
+  }
+  write_chunk(ChunkType::inputs, payload);
+  std::fflush(file_);  // in the OS's hands now: a SIGKILL of this process no longer loses it
+  pending_.clear();
+}
+
+void RecordingWriter::add_input(const InputRecord& record) {
+  pending_.push_back(record);
+  if (pending_.size() >= kStepsPerChunk) flush_inputs();
+}
+
+void RecordingWriter::add_event(ChunkType type, const nlohmann::json& body) {
+  flush_inputs();  // keep the file in step order
+  write_chunk(type, body.dump());
+  std::fflush(file_);
+}
+
+void RecordingWriter::finish(const nlohmann::json& end) {
+  flush_inputs();
+  write_chunk(ChunkType::end, end.dump());
+  std::fflush(file_);
+}
+
+Recording read_recording(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string(), 0, 0, "cannot open recording (missing or unreadable)");
+  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (data.size() < sizeof kMagic || std::memcmp(data.data(), kMagic, sizeof kMagic) != 0)
+    throw InputError(file.string(), 0, 0, "not a cabsim recording (bad magic)");
+  Recording rec;
+  std::size_t at = sizeof kMagic;
+  bool have_header = false;
+  while (at < data.size()) {
+    if (data.size() - at < 12) {
+      rec.damage = "truncated chunk header at byte " + std::to_string(at);
+      break;
+    }
+    const auto type = static_cast<ChunkType>(get<std::uint32_t>(data.data() + at));
+    const std::uint32_t length = get<std::uint32_t>(data.data() + at + 4);
+    if (data.size() - at - 8 < static_cast<std::size_t>(length) + 4) {
+      rec.damage = "truncated chunk at byte " + std::to_string(at);
+      break;
+    }
+    const std::uint32_t crc = get<std::uint32_t>(data.data() + at + 8 + length);
+    if (crc != crc32_ieee(data.data() + at, 8 + static_cast<std::size_t>(length))) {
+      rec.damage = "CRC mismatch in the chunk at byte " + std::to_string(at);
+      break;
+    }
+    const char* payload = data.data() + at + 8;
+    try {
+      switch (type) {
+        case ChunkType::header:
+          rec.header = nlohmann::json::parse(payload, payload + length);
+          have_header = true;
+          break;
+        case ChunkType::inputs: {
+          const auto first = static_cast<std::int64_t>(get<std::uint64_t>(payload));
+          const std::uint32_t count = get<std::uint32_t>(payload + 8);
+          if (12 + static_cast<std::size_t>(count) * kInputBytes != length) throw std::runtime_error("input chunk size");
+          for (std::uint32_t i = 0; i < count; ++i) {
+            const char* p = payload + 12 + static_cast<std::size_t>(i) * kInputBytes;
+            InputRecord r;
+            r.step = first + i;
+            r.input.steer = get<double>(p);
+            r.input.throttle = get<double>(p + 8);
+            r.input.brake = get<double>(p + 16);
+            r.input.clutch = get<double>(p + 24);
+            r.input.gear = get<std::int32_t>(p + 32);
+            r.input.buttons = get<std::uint16_t>(p + 36);
+            r.link_ok = get<std::uint8_t>(p + 38) != 0;
+            if (!rec.inputs.empty() && r.step != rec.inputs.back().step + 1) throw std::runtime_error("step gap");
+            rec.inputs.push_back(r);
+          }
+          break;
+        }
+        case ChunkType::reload:
+        case ChunkType::set: {
+          RecordedEvent e;
+          e.type = type;
+          e.body = nlohmann::json::parse(payload, payload + length);
+          e.step = e.body.at("step").get<std::int64_t>();
+          rec.events.push_back(std::move(e));
+          break;
+        }
+        case ChunkType::end:
+          rec.complete = true;
+          break;
+        default:
+          throw std::runtime_error("unknown chunk type " + std::to_string(static_cast<std::uint32_t>(type)));
+      }
+    } catch (const std::exception& e) {
+      rec.damage = std::string("malformed chunk at byte ") + std::to_string(at) + ": " + e.what();
+      break;
+    }
+    at += 12 + length;
+    if (rec.complete) break;
+  }
+  if (!have_header) throw InputError(file.string(), 0, 0, "recording has no intact header chunk");
+  if (!rec.complete && rec.damage.empty()) rec.damage = "recording ends without an end chunk (the session was killed)";
+  return rec;
+}
+
+}  // namespace cabsim::session

@@ -1,0 +1,66 @@
+#pragma once
+// Session recordings: append-only, chunked, each chunk with a CRC-32, flushed at least once per
+// simulated second, so a session killed with SIGKILL loses at most its last second and what was
+// written still replays.
+//
+// File: the 8 bytes "CBREC001", then chunks of
+//   u32 type | u32 payload length | payload | u32 CRC-32 of (type, length, payload)
+// all little-endian. Types: header (JSON: the scenario and every configuration file's text as it
+// was loaded, so a replay does not depend on files edited since), inputs (the DriverInput applied
+// at each external step, binary), reload (JSON: a configuration file re-read during the run and
+// the step it was applied at), set (JSON: a signal written from outside, e.g. by the console) and
+// end (JSON: the step count).
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/core/driver_input.hpp"
+
+namespace cabsim::session {
+
+enum class ChunkType : std::uint32_t { header = 1, inputs = 2, reload = 3, set = 4, end = 5 };
+
+struct InputRecord {
+  std::int64_t step = 0;
+  DriverInput input;
+  bool link_ok = true;
+};
+
+struct RecordedEvent {  // reload or set, applied before the step it names
+  std::int64_t step = 0;
+  ChunkType type = ChunkType::set;
+  nlohmann::json body;
+};
+
+class RecordingWriter {
+public:
+  RecordingWriter(const std::filesystem::path& file, const nlohmann::json& header);
+  ~RecordingWriter();
+  void add_input(const InputRecord& record);
+  void add_event(ChunkType type, const nlohmann::json& body);
+  void finish(const nlohmann::json& end);
+  static constexpr std::size_t kStepsPerChunk = 50;  // well under a second at any step length
+
+private:
+  void write_chunk(ChunkType type, const std::string& payload);
+  void flush_inputs();
+  std::FILE* file_ = nullptr;
+  std::vector<InputRecord> pending_;
+};
+
+struct Recording {
+  nlohmann::json header;
+  std::vector<InputRecord> inputs;
+  std::vector<RecordedEvent> events;
+  bool complete = false;        // an end chunk was read
+  std::string damage;           // why reading stopped early, "" when complete
+};
+
+// Reads as much as is intact. A file that is not a recording at all is an InputError.
+Recording read_recording(const std::filesystem::path& file);
+
+}  // namespace cabsim::session

@@ -1,0 +1,282 @@
+#include "sim/session/session.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <thread>
+
+#include "sim/core/crc32.hpp"
+#include "sim/core/error.hpp"
+#include "sim/core/paths.hpp"
+#include "sim/session/csv_logger.hpp"
+#include "sim/session/scripted_inputs.hpp"
+#include "sim/vehicle/virtual_driver.hpp"
+
+namespace cabsim::session {
+
+namespace {
+std::uint32_t file_crc(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string(), 0, 0, "cannot open file (missing or unreadable)");
+  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return crc32_ieee(data.data(), data.size());
+}
+
+nlohmann::json document_json(const TomlDocument& doc) { return {{"file", doc.file}, {"text", doc.text}}; }
+TomlDocument document_from(const nlohmann::json& j) {
+  return parse_toml_text(j.at("text").get<std::string>(), j.at("file").get<std::string>());
+}
+
+// Brake ramp of the safe state: full brake in one second, gently, not a step.
+constexpr double kSafeBrakeRatePerS = 1.0;
+}  // namespace
+
+std::filesystem::path default_output_dir(const std::filesystem::path& scenario_file) {
+  const std::time_t now = std::time(nullptr);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+  return std::filesystem::path("cabsim-out") / (scenario_file.stem().string() + "-" + stamp);
+}
+
+Session::Session(const SessionOptions& options) : options_(options) {
+  const TomlDocument scenario_doc = read_toml_file(resolve_content_path(options.scenario_file));
+  scenario_ = load_scenario_def(scenario_doc);
+  build(scenario_doc, read_toml_file(scenario_.vehicle_file), read_toml_file(scenario_.terrain_file),
+        read_toml_file(scenario_.surfaces_file));
+  if (!options.inputs_csv.empty()) {
+    set_input_source(std::make_unique<ScriptedInputs>(load_scripted_inputs(options.inputs_csv)));
+    header_["driver"] = "scripted";
+  }
+}
+
+Session::Session(const Recording& recording, const SessionOptions& options) : options_(options), replaying_(&recording) {
+  const nlohmann::json& h = recording.header;
+  try {
+    const TomlDocument scenario_doc = document_from(h.at("scenario"));
+    scenario_ = load_scenario_def(scenario_doc);
+    build(scenario_doc, document_from(h.at("vehicle")), document_from(h.at("terrain")), document_from(h.at("surfaces")));
+    cab_link_ = h.value("cab_link", false);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(std::string("recording header is malformed: ") + e.what());
+  }
+}
+
+Session::~Session() = default;
+
+void Session::build(const TomlDocument& scenario_doc, const TomlDocument& vehicle_doc, const TomlDocument& terrain_doc,
+                    const TomlDocument& surfaces_doc) {
+  const vehicle::VehicleDef vehicle_def = vehicle::load_vehicle_def(vehicle_doc);
+  const terrain::TerrainDef terrain_def = terrain::load_terrain_def(terrain_doc);
+  terrain::SurfaceTable surfaces = terrain::SurfaceTable::load(surfaces_doc);
+  const std::uint32_t height_crc = file_crc(terrain_def.heightmap_png);
+  const std::uint32_t mask_crc = terrain_def.mask_png.empty() ? 0 : file_crc(terrain_def.mask_png);
+  if (replaying_) {
+    const auto& t = replaying_->header.at("terrain_data");
+    if (t.at("heightmap_crc").get<std::uint32_t>() != height_crc || t.at("mask_crc").get<std::uint32_t>() != mask_crc)
+      throw InputError(terrain_def.heightmap_png.string(), 0, 0,
+                       "the terrain's images changed since the session was recorded; the replay would differ");
+  }
+  terrain_ = std::make_unique<terrain::Terrain>(terrain_def, std::move(surfaces));
+  manager_ = std::make_unique<GameManager>(scenario_.clock);
+  SignalTable& signals = manager_->signals();
+  time_signal_ = signals.add("session/time", {.unit = "s"});
+  safe_state_ = signals.add("session/safe_state", {.unit = "bool", .kind = SignalKind::boolean,
+                                                   .description = "1 while the cab link is lost, e-stop or physics failed"});
+  signals.add("session/estop", {.unit = "bool", .kind = SignalKind::boolean, .access = SignalAccess::writable, .min = 0,
+                                .max = 1, .description = "emergency stop from the console"});
+  signals.add("session/paused", {.unit = "bool", .kind = SignalKind::boolean, .access = SignalAccess::writable, .min = 0,
+                                 .max = 1});
+  estop_id_ = signals.resolve("session/estop");
+  paused_id_ = signals.resolve("session/paused");
+
+  // Run order: the physics step (which calls the vehicle's forces), then the vehicle publishes.
+  physics_ = &manager_->add_game_actor<vehicle::PhysicsWorld>(*terrain_);
+  vehicle_ = &manager_->add_game_actor<vehicle::Vehicle>(vehicle_def, *physics_, signals, scenario_.start);
+
+  header_ = {{"version", 1},
+             {"scenario", document_json(scenario_doc)},
+             {"vehicle", document_json(vehicle_doc)},
+             {"terrain", document_json(terrain_doc)},
+             {"surfaces", document_json(surfaces_doc)},
+             {"terrain_data", {{"heightmap_crc", height_crc}, {"mask_crc", mask_crc}}},
+             {"duration_s", options_.duration_s.value_or(scenario_.duration_s)},
+             {"driver", "virtual"}};
+
+  vehicle::VirtualDriverDef driver;
+  driver.path = scenario_.course;
+  driver.closed = scenario_.course_closed;
+  driver.target_speed_mps = scenario_.target_speed_mps;
+  driver.wheelbase_m = vehicle_def.axles.front().x_m - vehicle_def.axles.back().x_m;
+  driver.max_road_wheel_angle_rad = std::max(0.1, vehicle_def.axles.front().max_steer_deg * M_PI / 180.0);
+  if (driver.path.size() < 2) {  // no course: hold still
+    driver.path = {{scenario_.start.x_m, scenario_.start.y_m},
+                   {scenario_.start.x_m + std::cos(scenario_.start.yaw_rad), scenario_.start.y_m + std::sin(scenario_.start.yaw_rad)}};
+    driver.target_speed_mps = 0.0;
+    driver.closed = false;
+  }
+  source_ = std::make_unique<vehicle::VirtualDriver>(driver, signals);
+}
+
+void Session::set_input_source(std::unique_ptr<InputSource> source, bool is_cab_link) {
+  source_ = std::move(source);
+  cab_link_ = is_cab_link;
+  header_["driver"] = is_cab_link ? "cab" : "external";
+}
+
+void Session::request_set(const std::string& signal, double value) {
+  std::lock_guard<std::mutex> lock(requests_mutex_);
+  set_requests_.emplace_back(signal, value);
+}
+
+void Session::request_reload() { reload_requested_.store(true); }
+
+void Session::apply_requests(std::int64_t step) {
+  std::vector<std::pair<std::string, double>> sets;
+  {
+    std::lock_guard<std::mutex> lock(requests_mutex_);
+    sets.swap(set_requests_);
+  }
+  SignalTable& signals = manager_->signals();
+  for (const auto& [name, value] : sets) {
+    const auto id = signals.find(name);
+    const std::string error = id ? signals.try_set(*id, value) : "unknown signal '" + name + "'";
+    if (!error.empty()) {
+      std::cerr << "cabsim: error: set " << name << ": " << error << "\n";
+      continue;
+    }
+    if (recorder_) recorder_->add_event(ChunkType::set, {{"step", step}, {"signal", name}, {"value", value}});
+  }
+  if (reload_requested_.exchange(false)) {
+    // Re-read the vehicle file; on any error the running vehicle is untouched.
+    try {
+      const TomlDocument doc = read_toml_file(scenario_.vehicle_file);
+      vehicle_->apply_def(vehicle::load_vehicle_def(doc));
+      if (recorder_) recorder_->add_event(ChunkType::reload, {{"step", step}, {"vehicle", document_json(doc)}});
+      if (!options_.quiet) std::cerr << "cabsim: reloaded " << doc.file << " at t = " << manager_->clock().time_s() << " s\n";
+    } catch (const InputError& e) {
+      std::cerr << "cabsim: error: " << e.what() << " (reload refused; the previous vehicle stays in force)\n";
+    }
+  }
+}
+
+void Session::apply_recorded_events(std::int64_t step) {
+  const auto& events = replaying_->events;
+  SignalTable& signals = manager_->signals();
+  while (replay_event_ < events.size() && events[replay_event_].step <= step) {
+    const RecordedEvent& e = events[replay_event_++];
+    if (e.type == ChunkType::set) {
+      const auto id = signals.find(e.body.at("signal").get<std::string>());
+      if (id) signals.try_set(*id, e.body.at("value").get<double>());
+    } else if (e.type == ChunkType::reload) {
+      vehicle_->apply_def(vehicle::load_vehicle_def(document_from(e.body.at("vehicle"))));
+    }
+  }
+}
+
+DriverInput Session::apply_safe_state(DriverInput in, bool link_ok, double dt) {
+  const bool safe = !link_ok || manager_->signals().value(estop_id_) != 0.0 || vehicle_->failed();
+  safe_state_.set(safe ? 1.0 : 0.0);
+  if (!safe) {
+    safe_brake_ = 0.0;
+    return in;
+  }
+  safe_brake_ = std::min(1.0, safe_brake_ + kSafeBrakeRatePerS * dt);
+  in.throttle = 0.0;
+  in.brake = std::max(in.brake, safe_brake_);
+  return in;
+}
+
+nlohmann::json Session::make_summary(double wall_s) const {
+  const double sim_s = manager_->clock().time_s();
+  const SignalTable& s = manager_->signals();
+  auto v = [&](const char* name) { return s.value(s.resolve(name)); };
+  nlohmann::json j = {
+      {"scenario", scenario_.title},
+      {"vehicle", vehicle_->def().name},
+      {"sim_time_s", sim_s},
+      {"wall_time_s", wall_s},
+      {"realtime_factor", wall_s > 0 ? nlohmann::json(sim_s / wall_s) : nlohmann::json(nullptr)},
+      {"tick_s", manager_->clock().tick_s()},
+      {"external_step_s", manager_->clock().external_step_s()},
+      {"steps", steps_},
+      {"distance_m", distance_m_},
+      {"max_speed_mps", max_speed_mps_},
+      {"final_pose",
+       {{"x", v("vehicle/x")}, {"y", v("vehicle/y")}, {"z", v("vehicle/z")}, {"roll", v("vehicle/roll")},
+        {"pitch", v("vehicle/pitch")}, {"yaw", v("vehicle/yaw")}}},
+      {"physics_ok", !vehicle_->failed()},
+  };
+  if (vehicle_->failed()) j["failure"] = vehicle_->failure();
+  if (!stopped_because_.empty()) j["stopped"] = stopped_because_;
+  if (!options_.log_csv.empty()) j["log"] = options_.log_csv.string();
+  if (!options_.record_file.empty()) j["recording"] = options_.record_file.string();
+  return j;
+}
+
+nlohmann::json Session::run() {
+  SignalTable& signals = manager_->signals();
+  if (cab_link_) link_ok_signal_ = signals.add("cab/link_ok", {.unit = "bool", .kind = SignalKind::boolean, .initial = 1});
+  CsvLogger* logger = nullptr;
+  if (!options_.log_csv.empty()) logger = &manager_->add_component<CsvLogger>(signals, options_.log_csv);
+  header_["cab_link"] = cab_link_;
+  if (!options_.record_file.empty() && !replaying_) recorder_ = std::make_unique<RecordingWriter>(options_.record_file, header_);
+
+  const double dt = manager_->clock().external_step_s();
+  const double duration = replaying_ ? replaying_->inputs.size() * dt : options_.duration_s.value_or(scenario_.duration_s);
+  const auto total_steps = static_cast<std::int64_t>(std::llround(duration / dt));
+  const auto wall_start = std::chrono::steady_clock::now();
+  bool physics_reported = false;
+
+  for (std::int64_t step = 0; step < total_steps && !stop_.load();) {
+    if (replaying_) apply_recorded_events(step);
+    else apply_requests(step);
+    if (signals.value(paused_id_) != 0.0 && !replaying_) {  // time stands still; the loop stays responsive
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      continue;
+    }
+    const double t = manager_->clock().time_s();
+    DriverInput in;
+    bool link_ok = true;
+    if (replaying_) {
+      in = replaying_->inputs[static_cast<std::size_t>(step)].input;
+      link_ok = replaying_->inputs[static_cast<std::size_t>(step)].link_ok;
+    } else {
+      in = sanitized(source_->sample(t));
+      link_ok = source_->link_ok();
+    }
+    if (link_ok_signal_.bound()) link_ok_signal_.set(link_ok ? 1.0 : 0.0);
+    in = apply_safe_state(in, link_ok, dt);
+    vehicle_->set_input(in);
+    if (recorder_) recorder_->add_input({step, in, link_ok});
+
+    const StepContext ctx = manager_->step_external();
+    time_signal_.set(ctx.time_s);
+    ++steps_;
+    ++step;
+    const double speed = std::fabs(vehicle_->speed_mps());
+    distance_m_ += speed * dt;
+    max_speed_mps_ = std::max(max_speed_mps_, speed);
+    if (vehicle_->failed() && !physics_reported) {
+      std::cerr << "cabsim: error: " << vehicle_->failure() << "; physics stopped, platform and cab in their safe state\n";
+      physics_reported = true;
+    }
+    if (!options_.fast) std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(step * dt));
+  }
+  if (stop_.load()) stopped_because_ = "stopped by signal";
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  if (logger) logger->flush();
+  nlohmann::json summary = make_summary(wall_s);
+  if (recorder_) recorder_->finish({{"steps", steps_}});
+  if (!options_.summary_json.empty()) {
+    std::ofstream out(options_.summary_json);
+    if (!out) throw RuntimeFailure("cannot write " + options_.summary_json.string());
+    out << summary.dump(2) << "\n";
+  }
+  return summary;
+}
+
+}  // namespace cabsim::session

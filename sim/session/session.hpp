@@ -1,0 +1,107 @@
+#pragma once
+// A training session: the scenario's world built in one place, in its run order, and the loop
+// that steps it. The run order of one external step, the only place it is decided:
+//   1. signal writes and reloads queued from outside are applied (and recorded);
+//   2. the input source is sampled once; the safe state is applied to it; it is recorded;
+//   3. the game manager runs its ticks: physics (Bullet step, which calls the vehicle's tyre and
+//      driveline forces), then the vehicle publishes its state;
+//   4. the components take the step: those the application added (motion, cab outputs, frames,
+//      console) in the order added, then the CSV logger last, so it logs their outputs too.
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/core/game_manager.hpp"
+#include "sim/core/input_source.hpp"
+#include "sim/session/recording.hpp"
+#include "sim/session/scenario.hpp"
+#include "sim/terrain/terrain.hpp"
+#include "sim/vehicle/physics_world.hpp"
+#include "sim/vehicle/vehicle.hpp"
+
+namespace cabsim::session {
+
+class CsvLogger;
+
+struct SessionOptions {
+  std::filesystem::path scenario_file = "content/scenarios/default.toml";
+  std::optional<double> duration_s;  // default: the scenario's
+  bool fast = false;                 // as fast as possible; otherwise paced in real time
+  std::filesystem::path inputs_csv;  // scripted driver
+  std::filesystem::path log_csv;
+  std::filesystem::path record_file;
+  std::filesystem::path summary_json;
+  bool quiet = false;
+};
+
+class Session {
+public:
+  // Loads the scenario and everything it names; throws InputError with the file and line.
+  explicit Session(const SessionOptions& options);
+  // Rebuilds the recorded session from the texts a recording holds.
+  Session(const Recording& recording, const SessionOptions& options);
+  ~Session();
+
+  GameManager& manager() { return *manager_; }
+  SignalTable& signals() { return manager_->signals(); }
+  const terrain::Terrain& terrain() const { return *terrain_; }
+  const ScenarioDef& scenario() const { return scenario_; }
+  vehicle::Vehicle& vehicle() { return *vehicle_; }
+  const nlohmann::json& recording_header() const { return header_; }
+
+  // The default is the virtual driver on the scenario's course (or scripted inputs if given).
+  void set_input_source(std::unique_ptr<InputSource> source, bool is_cab_link = false);
+  // Thread-safe requests, applied at the start of the next external step.
+  void request_set(const std::string& signal, double value);
+  void request_reload();
+  void request_stop() { stop_.store(true); }
+
+  // Runs to the duration (or until stopped); returns the summary, also written if asked.
+  nlohmann::json run();
+
+private:
+  void build(const TomlDocument& scenario_doc, const TomlDocument& vehicle_doc, const TomlDocument& terrain_doc,
+             const TomlDocument& surfaces_doc);
+  void apply_requests(std::int64_t step);
+  void apply_recorded_events(std::int64_t step);
+  DriverInput apply_safe_state(DriverInput in, bool link_ok, double dt);
+  nlohmann::json make_summary(double wall_s) const;
+
+  SessionOptions options_;
+  ScenarioDef scenario_;
+  nlohmann::json header_;
+  std::unique_ptr<terrain::Terrain> terrain_;
+  std::unique_ptr<GameManager> manager_;
+  vehicle::PhysicsWorld* physics_ = nullptr;
+  vehicle::Vehicle* vehicle_ = nullptr;
+  std::unique_ptr<InputSource> source_;
+  bool cab_link_ = false;
+  std::unique_ptr<RecordingWriter> recorder_;
+  const Recording* replaying_ = nullptr;
+  std::size_t replay_event_ = 0;
+
+  Signal safe_state_, link_ok_signal_, time_signal_;
+  SignalId estop_id_ = 0, paused_id_ = 0;
+  double safe_brake_ = 0.0;
+
+  std::mutex requests_mutex_;
+  std::vector<std::pair<std::string, double>> set_requests_;
+  std::atomic<bool> reload_requested_{false};
+  std::atomic<bool> stop_{false};
+
+  double distance_m_ = 0.0;
+  double max_speed_mps_ = 0.0;
+  std::int64_t steps_ = 0;
+  std::string stopped_because_;
+};
+
+// The files a session writes when the user names none: cabsim-out/<scenario>-<time>/.
+std::filesystem::path default_output_dir(const std::filesystem::path& scenario_file);
+
+}  // namespace cabsim::session

@@ -1,0 +1,106 @@
+#include "sim/terrain/terrain.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+namespace cabsim::terrain {
+
+TerrainDef load_terrain_def(const TomlDocument& doc) {
+  const ConfigTable root = ConfigTable::root(doc);
+  TerrainDef def;
+  def.heightmap_png = root.path("heightmap");
+  if (auto mask = root.path_if("mask")) def.mask_png = *mask;
+  def.grid.cell_m = root.real("cell_m", Range::between(0.01, 1000.0));
+  def.grid.height_scale_m = root.real("height_scale_m", Range::between(0.0, 10000.0));
+  def.grid.height_offset_m = root.real("height_offset_m", Range::between(-10000.0, 10000.0), 0.0);
+  const auto origin = root.reals("origin_m", Range{}, 2, 2);
+  def.grid.origin_x_m = origin[0];
+  def.grid.origin_y_m = origin[1];
+  def.default_surface = root.string("default_surface", def.default_surface);
+  def.colour_tolerance = static_cast<int>(root.integer("colour_tolerance", 0, 255, def.colour_tolerance));
+  for (const ConfigTable& m : root.tables("material")) {
+    const auto c = m.reals("colour", Range::between(0, 255), 3, 3);
+    def.materials.push_back({{static_cast<int>(c[0]), static_cast<int>(c[1]), static_cast<int>(c[2])}, m.string("surface")});
+    m.finish();
+  }
+  root.finish();
+  return def;
+}
+
+Terrain::Terrain(const TerrainDef& def, SurfaceTable surfaces)
+    : def_(def), heights_(load_heightmap_png(def.heightmap_png, def.grid)), surfaces_(std::move(surfaces)) {
+  const int fallback = surfaces_.index_of(def.default_surface);
+  std::vector<MaterialColour> palette;
+  for (const auto& [rgb, name] : def.materials) {
+    MaterialColour mc;
+    for (int k = 0; k < 3; ++k) mc.rgb[k] = static_cast<std::uint8_t>(rgb[k]);
+    mc.surface = surfaces_.index_of(name);
+    palette.push_back(mc);
+  }
+  surface_grid_.assign(static_cast<std::size_t>(heights_.columns()) * heights_.rows(), static_cast<std::uint8_t>(fallback));
+  if (def.mask_png.empty()) return;
+  const RgbImage mask = load_rgb_png(def.mask_png);
+  if (mask.width != heights_.columns() || mask.height != heights_.rows())
+    throw InputError(def.mask_png.string(), 0, 0,
+                     "material mask is " + std::to_string(mask.width) + "x" + std::to_string(mask.height) +
+                         " pixels but the height map is " + std::to_string(heights_.columns()) + "x" +
+                         std::to_string(heights_.rows()));
+  for (int row = 0; row < heights_.rows(); ++row) {
+    const int image_row = heights_.rows() - 1 - row;  // image top is north, as for the height map
+    for (int col = 0; col < heights_.columns(); ++col) {
+      const std::uint8_t* px = &mask.rgb[(static_cast<std::size_t>(image_row) * mask.width + col) * 3];
+      int best = fallback, best_distance = def.colour_tolerance + 1;
+      for (const auto& mc : palette) {
+        const int d = std::max({std::abs(px[0] - mc.rgb[0]), std::abs(px[1] - mc.rgb[1]), std::abs(px[2] - mc.rgb[2])});
+        if (d < best_distance) {
+          best_distance = d;
+          best = mc.surface;
+        }
+      }
+      surface_grid_[static_cast<std::size_t>(row) * heights_.columns() + col] = static_cast<std::uint8_t>(best);
+    }
+  }
+}
+
+int Terrain::surface(double x, double y) const {
+  const auto& g = heights_.def();
+  const int col = std::clamp(static_cast<int>(std::lround((x - g.origin_x_m) / g.cell_m)), 0, heights_.columns() - 1);
+  const int row = std::clamp(static_cast<int>(std::lround((y - g.origin_y_m) / g.cell_m)), 0, heights_.rows() - 1);
+  return surface_grid_[static_cast<std::size_t>(row) * heights_.columns() + col];
+}
+
+bool Terrain::raycast(const double from[3], const double to[3], RayHit& hit) const {
+  // March in steps of a quarter cell to bracket the first crossing, then bisect. Wheel rays are
+  // short (about a metre), so this is a handful of height queries.
+  auto above = [&](double t) {
+    const double x = from[0] + (to[0] - from[0]) * t, y = from[1] + (to[1] - from[1]) * t;
+    return from[2] + (to[2] - from[2]) * t - height(x, y);
+  };
+  const double length = std::sqrt((to[0] - from[0]) * (to[0] - from[0]) + (to[1] - from[1]) * (to[1] - from[1]) +
+                                  (to[2] - from[2]) * (to[2] - from[2]));
+  const int steps = std::max(1, static_cast<int>(std::ceil(length / (0.25 * heights_.cell_m()))));
+  double t0 = 0.0, d0 = above(0.0);
+  if (d0 < 0.0) return false;  // starts below ground: no valid contact
+  for (int s = 1; s <= steps; ++s) {
+    const double t1 = static_cast<double>(s) / steps, d1 = above(t1);
+    if (d1 <= 0.0) {
+      double lo = t0, hi = t1;
+      for (int i = 0; i < 30; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (above(mid) > 0.0 ? lo : hi) = mid;
+      }
+      hit.fraction = hi;
+      for (int k = 0; k < 3; ++k) hit.point[k] = from[k] + (to[k] - from[k]) * hi;
+      hit.point[2] = height(hit.point[0], hit.point[1]);
+      normal(hit.point[0], hit.point[1], hit.normal);
+      hit.surface = surface(hit.point[0], hit.point[1]);
+      return true;
+    }
+    t0 = t1;
+    d0 = d1;
+  }
+  return false;
+}
+
+}  // namespace cabsim::terrain

@@ -1,0 +1,65 @@
+#pragma once
+// The terrain as everyone else sees it: one narrow query (height, normal, surface at a point, and
+// a ray cast), over a height map, a material mask and the surface table. The vehicle's wheel rays
+// ask this, not Bullet, so they feel detail finer than Bullet's collision heightfield.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/core/config.hpp"
+#include "sim/terrain/heightmap.hpp"
+#include "sim/terrain/surfaces.hpp"
+
+namespace cabsim::terrain {
+
+struct MaterialColour {
+  std::uint8_t rgb[3] = {0, 0, 0};
+  int surface = 0;
+};
+
+struct TerrainDef {
+  std::filesystem::path heightmap_png;
+  std::filesystem::path mask_png;      // empty: the whole terrain is `default_surface`
+  HeightmapDef grid;
+  std::vector<std::pair<std::array<int, 3>, std::string>> materials;  // colour -> surface name
+  std::string default_surface = "grass";
+  int colour_tolerance = 24;  // max per-channel distance for a mask colour to match
+};
+
+// Reads a terrain TOML file (see content/terrains/training_ground.toml).
+TerrainDef load_terrain_def(const TomlDocument& doc);
+
+struct RayHit {
+  double point[3];
+  double normal[3];
+  double fraction;  // 0 at `from`, 1 at `to`
+  int surface;
+};
+
+class Terrain {
+public:
+  Terrain(const TerrainDef& def, SurfaceTable surfaces);
+
+  double height(double x, double y) const { return heights_.height(x, y); }
+  void normal(double x, double y, double n[3]) const { heights_.normal(x, y, n); }
+  int surface(double x, double y) const;
+  // First crossing of the segment from -> to with the ground; false if it stays above.
+  bool raycast(const double from[3], const double to[3], RayHit& hit) const;
+
+  const Heightmap& heightmap() const { return heights_; }
+  Heightmap& heightmap_for_edit() { return heights_; }
+  const SurfaceTable& surfaces() const { return surfaces_; }
+  const std::vector<std::uint8_t>& surface_grid() const { return surface_grid_; }
+  const TerrainDef& def() const { return def_; }
+
+private:
+  TerrainDef def_;
+  Heightmap heights_;
+  SurfaceTable surfaces_;
+  std::vector<std::uint8_t> surface_grid_;  // one surface index per height-map sample
+};
+
+}  // namespace cabsim::terrain

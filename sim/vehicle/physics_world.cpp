@@ -1,0 +1,44 @@
+#include "sim/vehicle/physics_world.hpp"
+
+#include <btBulletDynamicsCommon.h>
+#include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
+
+namespace cabsim::vehicle {
+
+PhysicsWorld::PhysicsWorld(terrain::Terrain& terrain)
+    : GameActor("physics"),
+      terrain_(terrain),
+      config_(std::make_unique<btDefaultCollisionConfiguration>()),
+      dispatcher_(std::make_unique<btCollisionDispatcher>(config_.get())),
+      broadphase_(std::make_unique<btDbvtBroadphase>()),
+      solver_(std::make_unique<btSequentialImpulseConstraintSolver>()),
+      world_(std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(), config_.get())) {
+  world_->setGravity(btVector3(0, 0, -9.81f));
+  terrain::Heightmap& h = terrain_.heightmap_for_edit();
+  // Bullet keeps a pointer to the heights: edits by the soil model are seen by contacts at once.
+  const double lo = h.min_height_m() - 5.0, hi = h.max_height_m() + 5.0;
+  ground_shape_ = std::make_unique<btHeightfieldTerrainShape>(h.columns(), h.rows(), h.heights().data(), 1.0f,
+                                                              static_cast<btScalar>(lo), static_cast<btScalar>(hi), 2,
+                                                              PHY_FLOAT, true);
+  // The shape is centred on its bounding box; the grid's own triangles split (i,j)-(i+1,j+1),
+  // which is Bullet's flipped quad edge.
+  ground_shape_->setLocalScaling(btVector3(static_cast<btScalar>(h.cell_m()), static_cast<btScalar>(h.cell_m()), 1));
+  btTransform t;
+  t.setIdentity();
+  t.setOrigin(btVector3(static_cast<btScalar>(h.def().origin_x_m + 0.5 * h.size_x_m()),
+                        static_cast<btScalar>(h.def().origin_y_m + 0.5 * h.size_y_m()), static_cast<btScalar>(0.5 * (lo + hi))));
+  ground_motion_ = std::make_unique<btDefaultMotionState>(t);
+  btRigidBody::btRigidBodyConstructionInfo info(0.0f, ground_motion_.get(), ground_shape_.get());
+  info.m_friction = 0.8f;
+  ground_ = std::make_unique<btRigidBody>(info);
+  world_->addRigidBody(ground_.get());
+}
+
+PhysicsWorld::~PhysicsWorld() { world_->removeRigidBody(ground_.get()); }
+
+void PhysicsWorld::advance(const TickContext& ctx) {
+  // maxSubSteps = 0: one step of exactly dt, no interpolation, no accumulated remainder.
+  world_->stepSimulation(static_cast<btScalar>(ctx.dt_s), 0, static_cast<btScalar>(ctx.dt_s));
+}
+
+}  // namespace cabsim::vehicle

@@ -1,0 +1,44 @@
+#pragma once
+// The Bullet world: gravity, the terrain as a static heightfield (for the chassis and free
+// objects; the wheels ask the terrain query instead), and the fixed-step integration. A game
+// actor whose advance() is one Bullet step of exactly one tick: Bullet calls the vehicles'
+// btActionInterface::updateAction inside it, so tyre forces are computed on the state at the
+// start of the tick and integrated by Bullet in the same step.
+#include <memory>
+
+#include "sim/core/game_manager.hpp"
+#include "sim/terrain/terrain.hpp"
+
+class btDefaultCollisionConfiguration;
+class btCollisionDispatcher;
+class btBroadphaseInterface;
+class btSequentialImpulseConstraintSolver;
+class btDiscreteDynamicsWorld;
+class btHeightfieldTerrainShape;
+class btRigidBody;
+class btDefaultMotionState;
+
+namespace cabsim::vehicle {
+
+class PhysicsWorld final : public GameActor {
+public:
+  explicit PhysicsWorld(terrain::Terrain& terrain);
+  ~PhysicsWorld() override;
+  void advance(const TickContext& ctx) override;
+
+  btDiscreteDynamicsWorld& world() { return *world_; }
+  terrain::Terrain& terrain() { return terrain_; }
+
+private:
+  terrain::Terrain& terrain_;
+  std::unique_ptr<btDefaultCollisionConfiguration> config_;
+  std::unique_ptr<btCollisionDispatcher> dispatcher_;
+  std::unique_ptr<btBroadphaseInterface> broadphase_;
+  std::unique_ptr<btSequentialImpulseConstraintSolver> solver_;
+  std::unique_ptr<btDiscreteDynamicsWorld> world_;
+  std::unique_ptr<btHeightfieldTerrainShape> ground_shape_;
+  std::unique_ptr<btDefaultMotionState> ground_motion_;
+  std::unique_ptr<btRigidBody> ground_;
+};
+
+}  // namespace cabsim::vehicle

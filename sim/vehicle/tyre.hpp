@@ -1,0 +1,47 @@
+#pragma once
+// The tyre's side of the wheel: from slip to force. The wheel (vehicle.cpp) measures the contact
+// kinematics and the load; a TyreModel turns them into forces in the contact frame (ISO 8855:
+// x along the wheel heading, y to its left, z up along the contact normal).
+//
+// Slip definitions (ISO 8855), computed by the wheel with relaxation already applied:
+//   slip_ratio     kappa = (omega*R_e - vx) / |vx|   (positive when driving)
+//   slip_angle_rad alpha = atan(vy / |vx|) of the contact point velocity; a positive alpha gives
+//                  a negative (rightward) lateral force, as in the Magic Formula's sign convention.
+#include <memory>
+
+namespace cabsim::vehicle {
+
+struct TyreInput {
+  double fz_n = 0.0;            // vertical load, >= 0
+  double slip_ratio = 0.0;      // kappa
+  double slip_angle_rad = 0.0;  // alpha
+  double camber_rad = 0.0;      // gamma, positive top leaning out to the left side of the wheel
+  double vx_mps = 0.0;          // longitudinal speed of the wheel centre in the wheel frame
+  double mu_scale = 1.0;        // surface friction scaling (surface table), 1 = the tyre file's road
+};
+
+struct TyreOutput {
+  double fx_n = 0.0;   // longitudinal force
+  double fy_n = 0.0;   // lateral force
+  double mz_nm = 0.0;  // self-aligning moment about the contact normal
+};
+
+class TyreModel {
+public:
+  virtual ~TyreModel() = default;
+  virtual TyreOutput forces(const TyreInput& in) const = 0;
+  virtual double unloaded_radius_m() const = 0;
+  virtual double vertical_stiffness_n_per_m() const = 0;
+  // Relaxation lengths at a load (m): how far the tyre rolls before a slip change builds up its
+  // force; they keep the tyre stable at walking pace and at standstill.
+  virtual double longitudinal_relaxation_m(double fz_n) const = 0;
+  virtual double lateral_relaxation_m(double fz_n) const = 0;
+  // Peak longitudinal friction coefficient at a load on the reference surface (mu_scale = 1).
+  virtual double peak_mu_x(double fz_n) const = 0;
+  virtual double peak_mu_y(double fz_n) const = 0;
+  // Cornering stiffness dFy/dalpha at zero slip (N/rad), for the linear single-track model.
+  virtual double cornering_stiffness(double fz_n) const = 0;
+  virtual double nominal_load_n() const = 0;
+};
+
+}  // namespace cabsim::vehicle

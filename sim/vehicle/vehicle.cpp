@@ -1,0 +1,459 @@
+#include "sim/vehicle/vehicle.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <btBulletDynamicsCommon.h>
+
+#include "sim/core/error.hpp"
+#include "sim/vehicle/physics_world.hpp"
+#include "sim/vehicle/magic_formula.hpp"
+#include "sim/vehicle/simple_tyre.hpp"
+
+namespace cabsim::vehicle {
+
+namespace {
+constexpr double kGravity = 9.81;
+constexpr double kAirDensity = 1.225;
+constexpr double kDegToRad = M_PI / 180.0;
+
+btVector3 to_bt(double x, double y, double z) {
+  return btVector3(static_cast<btScalar>(x), static_cast<btScalar>(y), static_cast<btScalar>(z));
+}
+
+// Low-speed damping of the tyre's deflection states fades out between these speeds: above them
+// the relaxation itself damps; below, the deflection is a spring that would ring without it.
+double low_speed_fade(double speed_mps) { return std::clamp(1.0 - (speed_mps - 0.5) / 2.5, 0.0, 1.0); }
+}  // namespace
+
+std::unique_ptr<TyreModel> make_tyre(const TyreDef& def) {
+  if (!def.tir_file.empty()) return std::make_unique<MagicFormulaTyre>(MagicFormulaTyre::from_file(def.tir_file));
+  return std::make_unique<SimpleTyre>(def.simple);
+}
+
+struct Vehicle::Signals {
+  Signal x, y, z, roll, pitch, yaw, speed, vx_world, vy_world, vz_world;
+  Signal fx, fy, fz, p, q, r, head_fx, head_fy, head_fz;
+  Signal rpm, engine_torque, engine_running, gear, wheel_torque, steer_torque, abs_active, physics_ok;
+  Signal in_steer, in_throttle, in_brake, in_clutch, in_gear, in_buttons;
+  struct Wheel {
+    Signal omega, slip, slip_angle, fz, fx, fy, sinkage, surface, steer, compression;
+  };
+  std::vector<Wheel> wheel;
+  std::vector<SignalId> mu_scale;  // per surface index, writable by console and scripts
+  std::vector<SignalId> rolling_scale;
+};
+
+Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& signals, const StartPose& start)
+    : GameActor("vehicle"),
+      def_(def),
+      physics_(physics),
+      terrain_(physics.terrain()),
+      tyre_(make_tyre(def.tyre)),
+      powertrain_(def.engine, def.transmission),
+      wheels_(static_cast<std::size_t>(def.wheel_count())),
+      sig_(std::make_unique<Signals>()) {
+  Signals& s = *sig_;
+  s.x = signals.add_real("vehicle/x", "m", "CG east");
+  s.y = signals.add_real("vehicle/y", "m", "CG north");
+  s.z = signals.add_real("vehicle/z", "m", "CG up");
+  s.roll = signals.add_real("vehicle/roll", "rad");
+  s.pitch = signals.add_real("vehicle/pitch", "rad");
+  s.yaw = signals.add_real("vehicle/yaw", "rad");
+  s.speed = signals.add_real("vehicle/speed", "m/s", "forward speed");
+  s.vx_world = signals.add_real("vehicle/vx", "m/s", "world velocity east");
+  s.vy_world = signals.add_real("vehicle/vy", "m/s", "world velocity north");
+  s.vz_world = signals.add_real("vehicle/vz", "m/s", "world velocity up");
+  s.fx = signals.add_real("vehicle/fx", "m/s^2", "specific force at the CG, vehicle frame");
+  s.fy = signals.add_real("vehicle/fy", "m/s^2");
+  s.fz = signals.add_real("vehicle/fz", "m/s^2");
+  s.p = signals.add_real("vehicle/p", "rad/s", "roll rate, vehicle frame");
+  s.q = signals.add_real("vehicle/q", "rad/s");
+  s.r = signals.add_real("vehicle/r", "rad/s");
+  s.head_fx = signals.add_real("driver/fx", "m/s^2", "specific force at the driver's head, vehicle frame");
+  s.head_fy = signals.add_real("driver/fy", "m/s^2");
+  s.head_fz = signals.add_real("driver/fz", "m/s^2");
+  s.rpm = signals.add_real("engine/rpm", "rpm");
+  s.engine_torque = signals.add_real("engine/torque_nm", "N m");
+  s.engine_running = signals.add("engine/running", {.unit = "bool", .kind = SignalKind::boolean});
+  s.gear = signals.add("driveline/gear", {.unit = "index", .kind = SignalKind::integer});
+  s.wheel_torque = signals.add_real("driveline/wheel_torque_nm", "N m", "sum over driven wheels");
+  s.steer_torque = signals.add_real("steering/wheel_torque_nm", "N m", "feel torque at the steering wheel, + left");
+  s.abs_active = signals.add("brakes/abs_active", {.unit = "bool", .kind = SignalKind::boolean});
+  s.physics_ok = signals.add("vehicle/physics_ok", {.unit = "bool", .kind = SignalKind::boolean, .initial = 1});
+  s.in_steer = signals.add_real("input/steer", "", "-1..1, + left");
+  s.in_throttle = signals.add_real("input/throttle", "");
+  s.in_brake = signals.add_real("input/brake", "");
+  s.in_clutch = signals.add_real("input/clutch", "");
+  s.in_gear = signals.add("input/gear", {.unit = "index", .kind = SignalKind::integer});
+  s.in_buttons = signals.add("input/buttons", {.unit = "bits", .kind = SignalKind::integer});
+  for (int i = 0; i < def.wheel_count(); ++i) {
+    const std::string w = "wheel/" + std::to_string(i) + "/";
+    s.wheel.push_back({signals.add_real(w + "omega", "rad/s"), signals.add_real(w + "slip", ""),
+                       signals.add_real(w + "slip_angle", "rad"), signals.add_real(w + "fz", "N"),
+                       signals.add_real(w + "fx", "N"), signals.add_real(w + "fy", "N"),
+                       signals.add_real(w + "sinkage", "m"),
+                       signals.add(w + "surface", {.unit = "index", .kind = SignalKind::integer}),
+                       signals.add_real(w + "steer", "rad"), signals.add_real(w + "compression", "m")});
+  }
+  for (const auto& surface : terrain_.surfaces().all()) {
+    const std::string base = "surface/" + surface.name + "/";
+    signals.add(base + "mu_scale", {.access = SignalAccess::writable, .min = 0.0, .max = 2.0, .initial = surface.mu_scale,
+                                    .description = "friction scaling of the surface"});
+    s.mu_scale.push_back(signals.resolve(base + "mu_scale"));
+    signals.add(base + "rolling_resistance", {.access = SignalAccess::writable, .min = 0.0, .max = 0.5,
+                                              .initial = surface.rolling_resistance});
+    s.rolling_scale.push_back(signals.resolve(base + "rolling_resistance"));
+  }
+  signals_ = &signals;
+  build_body(start);
+  physics_.world().addAction(this);
+}
+
+Vehicle::~Vehicle() {
+  physics_.world().removeAction(this);
+  physics_.world().removeRigidBody(body_.get());
+}
+
+void Vehicle::build_body(const StartPose& start) {
+  const ChassisDef& c = def_.chassis;
+  box_ = std::make_unique<btBoxShape>(to_bt(0.5 * c.body_size_m[0], 0.5 * c.body_size_m[1], 0.5 * c.body_size_m[2]));
+  shape_ = std::make_unique<btCompoundShape>();
+  btTransform local;
+  local.setIdentity();
+  local.setOrigin(to_bt(c.body_offset_m[0], c.body_offset_m[1], c.body_offset_m[2]));
+  shape_->addChildShape(local, box_.get());
+
+  // Start at the ride height: the CG above the ground by cg_height_m, level with the ground.
+  const double ground = terrain_.height(start.x_m, start.y_m);
+  btTransform t;
+  t.setIdentity();
+  t.setOrigin(to_bt(start.x_m, start.y_m, ground + c.cg_height_m));
+  t.setRotation(btQuaternion(btVector3(0, 0, 1), static_cast<btScalar>(start.yaw_rad)));
+  motion_ = std::make_unique<btDefaultMotionState>(t);
+  const btVector3 inertia = to_bt(c.inertia_kgm2[0], c.inertia_kgm2[1], c.inertia_kgm2[2]);
+  btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(c.mass_kg), motion_.get(), shape_.get(), inertia);
+  info.m_friction = 0.5f;
+  info.m_linearDamping = 0.0f;
+  info.m_angularDamping = 0.0f;
+  body_ = std::make_unique<btRigidBody>(info);
+  body_->setActivationState(DISABLE_DEACTIVATION);
+  const btVector3 forward = t.getBasis().getColumn(0);
+  body_->setLinearVelocity(forward * static_cast<btScalar>(start.speed_mps));
+  physics_.world().addRigidBody(body_.get());
+  for (auto& w : wheels_) w.omega = start.speed_mps / tyre_->unloaded_radius_m();
+  // Start near the static load so the first ticks do not drop the chassis.
+  const double static_load = c.mass_kg * kGravity / def_.wheel_count();
+  for (std::size_t i = 0; i < wheels_.size(); ++i) {
+    const AxleDef& axle = def_.axles[i / 2];
+    wheels_[i].compression_m = static_load / axle.suspension.spring_n_per_m;
+  }
+}
+
+void Vehicle::apply_def(const VehicleDef& def) {
+  if (def.wheel_count() != def_.wheel_count())
+    throw InputError("a reloaded vehicle must keep its wheel count (" + std::to_string(def_.wheel_count()) + ")");
+  def_ = def;
+  tyre_ = make_tyre(def.tyre);
+  // The engine keeps running (or not) across a reload; its speed restarts at idle.
+  const bool running = powertrain_.state().running;
+  powertrain_ = Powertrain(def.engine, def.transmission);
+  powertrain_.reset(running);
+}
+
+double Vehicle::speed_mps() const {
+  const btVector3 forward = body_->getWorldTransform().getBasis().getColumn(0);
+  return static_cast<double>(body_->getLinearVelocity().dot(forward));
+}
+
+double Vehicle::wheel_inertia(int i) const {
+  double inertia = def_.tyre.wheel_inertia_kgm2;
+  if (def_.axles[static_cast<std::size_t>(i / 2)].driven) inertia += def_.transmission.driveline_inertia_kgm2;
+  return inertia;
+}
+
+double Vehicle::brake_torque(int i) const {
+  const AxleDef& axle = def_.axles[static_cast<std::size_t>(i / 2)];
+  double torque = input_.brake * axle.brake_torque_nm;
+  if (wheels_[static_cast<std::size_t>(i)].abs_releasing) torque *= def_.brakes.abs_min_fraction;
+  if (axle.handbrake && input_.pressed(CabButton::handbrake)) torque += def_.brakes.handbrake_torque_nm;
+  return torque;
+}
+
+void Vehicle::updateAction(btCollisionWorld*, btScalar dt_scalar) {
+  if (failed_) return;
+  const double dt = static_cast<double>(dt_scalar);
+  velocity_before_ = body_->getLinearVelocity();
+  angular_before_ = body_->getAngularVelocity();
+
+  // Driveline: torque for this tick from the driven wheels' mean speed.
+  double omega_sum = 0.0;
+  int driven = 0;
+  for (std::size_t i = 0; i < wheels_.size(); ++i)
+    if (def_.axles[i / 2].driven) {
+      omega_sum += wheels_[i].omega;
+      ++driven;
+    }
+  PowertrainInput pin;
+  pin.throttle = input_.throttle;
+  pin.gear_request = input_.gear <= 0 ? input_.gear : 1;
+  pin.ignition = input_.pressed(CabButton::ignition);
+  pin.starter = input_.pressed(CabButton::starter);
+  pin.low_range = input_.pressed(CabButton::low_range);
+  pin.driven_wheel_omega_mean = omega_sum / driven;
+  const double drive_total = powertrain_.advance(pin, dt);
+
+  const btVector3 up = body_->getWorldTransform().getBasis().getColumn(2);
+  for (int i = 0; i < def_.wheel_count(); ++i)
+    wheel_forces(i, dt, def_.axles[static_cast<std::size_t>(i / 2)].driven ? drive_total / driven : 0.0, up);
+
+  // Aerodynamic drag at the CG.
+  const btVector3 v = body_->getLinearVelocity();
+  const double speed = static_cast<double>(v.length());
+  if (speed > 1e-3)
+    body_->applyCentralImpulse(v * static_cast<btScalar>(-0.5 * kAirDensity * def_.chassis.drag_area_m2 * speed * dt));
+}
+
+void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector3& up) {
+  WheelState& w = wheels_[static_cast<std::size_t>(i)];
+  const AxleDef& axle = def_.axles[static_cast<std::size_t>(i / 2)];
+  const SuspensionDef& susp = axle.suspension;
+  const bool left = (i % 2) == 0;
+  const btTransform& body = body_->getWorldTransform();
+  const double radius = tyre_->unloaded_radius_m();
+
+  // Steering: Ackermann about the turn centre on the line x = ackermann_x.
+  const double nominal = input_.steer * axle.max_steer_deg * kDegToRad;
+  w.steer_rad = 0.0;
+  if (std::fabs(nominal) > 1e-9) {
+    const double lever = axle.x_m - def_.steering.ackermann_x_m;
+    const double turn_radius = lever / std::tan(nominal);  // + left
+    const double y = left ? 0.5 * axle.track_m : -0.5 * axle.track_m;
+    w.steer_rad = std::atan2(lever, turn_radius - y);
+    if (w.steer_rad > M_PI / 2) w.steer_rad -= M_PI;
+    if (w.steer_rad < -M_PI / 2) w.steer_rad += M_PI;
+  }
+
+  // Suspension ray from the hard point straight down the body's z axis.
+  const btVector3 hardpoint_local = to_bt(axle.x_m, left ? 0.5 * axle.track_m : -0.5 * axle.track_m, axle.hardpoint_z_m);
+  const btVector3 hardpoint = body * hardpoint_local;
+  const btVector3 down = -up;
+  const double ray_length = susp.rest_length_m + radius;
+  const double from[3] = {hardpoint.x(), hardpoint.y(), hardpoint.z()};
+  const double to[3] = {hardpoint.x() + down.x() * ray_length, hardpoint.y() + down.y() * ray_length,
+                        hardpoint.z() + down.z() * ray_length};
+  terrain::RayHit hit{};
+  const double previous_compression = w.compression_m;
+  w.contact = terrain_.raycast(from, to, hit);
+  if (!w.contact) {
+    w.compression_m = 0.0;
+    w.fz_n = w.fx_n = w.fy_n = w.mz_nm = 0.0;
+    w.deflection_x_m = w.deflection_y_m = 0.0;
+    integrate_wheel(i, dt, drive_torque, brake_torque(i));
+    return;
+  }
+  w.surface = hit.surface;
+  w.compression_m = std::max(0.0, susp.rest_length_m - (hit.fraction * ray_length - radius));
+  const double rate = (w.compression_m - previous_compression) / dt;
+  double spring = susp.spring_n_per_m * w.compression_m +
+                  (rate > 0 ? susp.damper_bump_n_s_per_m : susp.damper_rebound_n_s_per_m) * rate;
+  if (w.compression_m > susp.travel_m) spring += susp.bump_stop_n_per_m * (w.compression_m - susp.travel_m);
+  // Anti-roll bar: the difference to the other wheel of the axle, measured last tick for the
+  // right wheel's partner and this tick for the left's (an error of one tick at 1 kHz).
+  const WheelState& partner = wheels_[static_cast<std::size_t>(left ? i + 1 : i - 1)];
+  spring += susp.anti_roll_n_per_m * (w.compression_m - partner.compression_m);
+  w.fz_n = std::max(0.0, spring);
+
+  // Contact frame: wheel heading projected on the ground plane.
+  const btVector3 n = to_bt(hit.normal[0], hit.normal[1], hit.normal[2]);
+  const btVector3 heading = body.getBasis() * to_bt(std::cos(w.steer_rad), std::sin(w.steer_rad), 0.0);
+  btVector3 longitudinal = heading - n * heading.dot(n);
+  longitudinal.normalize();
+  const btVector3 lateral = n.cross(longitudinal);
+  const btVector3 contact = to_bt(hit.point[0], hit.point[1], hit.point[2]);
+  const btVector3 rel = contact - body.getOrigin();
+  const btVector3 v = body_->getVelocityInLocalPoint(rel);
+  const double vx = static_cast<double>(v.dot(longitudinal));
+  const double vy = static_cast<double>(v.dot(lateral));
+
+  // Tyre deflection states (relaxation): d(u)/dt = slip velocity - |vx|/sigma * u, integrated
+  // implicitly so it is stable at any speed; the slip the tyre feels is u / sigma.
+  const double sigma_x = tyre_->longitudinal_relaxation_m(w.fz_n);
+  const double sigma_y = tyre_->lateral_relaxation_m(w.fz_n);
+  const double slip_velocity_x = w.omega * radius - vx;
+  const double old_u = w.deflection_x_m, old_v = w.deflection_y_m;
+  w.deflection_x_m = (old_u + dt * slip_velocity_x) / (1.0 + dt * std::fabs(vx) / sigma_x);
+  w.deflection_y_m = (old_v + dt * vy) / (1.0 + dt * std::fabs(vx) / sigma_y);
+  w.deflection_x_m = std::clamp(w.deflection_x_m, -sigma_x, sigma_x);
+  w.deflection_y_m = std::clamp(w.deflection_y_m, -sigma_y * 1.5, sigma_y * 1.5);
+  w.slip_ratio = w.deflection_x_m / sigma_x;
+  w.slip_angle_rad = std::atan(w.deflection_y_m / sigma_y);
+
+  TyreInput tin;
+  tin.fz_n = w.fz_n;
+  tin.slip_ratio = w.slip_ratio;
+  tin.slip_angle_rad = w.slip_angle_rad;
+  tin.vx_mps = vx;
+  tin.mu_scale = signals_->value(sig_->mu_scale[static_cast<std::size_t>(w.surface)]);
+  const TyreOutput f = tyre_->forces(tin);
+  // At low speed the deflection spring is damped (Pacejka's low-speed model), so a parked
+  // vehicle settles instead of ringing. The damping is a fraction of critical for the chassis
+  // share on the tyre's spring; longitudinally it is also capped so that the explicit wheel-spin
+  // integration stays stable (c dt / (I / R^2) < 1/2).
+  const double fade = low_speed_fade(std::fabs(vx));
+  if (fade > 0.0) {
+    const double mass_share = def_.chassis.mass_kg / def_.wheel_count();
+    const double k_x = tyre_->peak_mu_x(std::max(w.fz_n, 1.0)) * 20.0 * w.fz_n / sigma_x;
+    const double k_y = tyre_->cornering_stiffness(std::max(w.fz_n, 1.0)) / sigma_y;
+    const double wheel_mass = wheel_inertia(i) / (radius * radius);
+    const double c_x = std::min(0.5 * wheel_mass / dt, 0.5 * 2.0 * std::sqrt(k_x * mass_share));
+    const double c_y = 0.5 * 2.0 * std::sqrt(k_y * mass_share);
+    w.fx_n = f.fx_n + fade * c_x * slip_velocity_x;
+    w.fy_n = f.fy_n - fade * c_y * vy;
+    const double limit = 1.2 * tin.mu_scale * tyre_->peak_mu_x(w.fz_n) * w.fz_n;
+    w.fx_n = std::clamp(w.fx_n, -limit, limit);
+    w.fy_n = std::clamp(w.fy_n, -limit, limit);
+  } else {
+    w.fx_n = f.fx_n;
+    w.fy_n = f.fy_n;
+  }
+  w.mz_nm = f.mz_nm;
+
+  const btVector3 force = up * static_cast<btScalar>(w.fz_n) + longitudinal * static_cast<btScalar>(w.fx_n) +
+                          lateral * static_cast<btScalar>(w.fy_n);
+  // As impulses: Bullet integrates velocities before it calls actions and clears forces after
+  // the step, so a force applied here would never act (btRaycastVehicle does the same).
+  body_->applyImpulse(force * static_cast<btScalar>(dt), rel);
+  body_->applyTorqueImpulse(n * static_cast<btScalar>(w.mz_nm * dt));
+
+  // Rolling resistance acts on the wheel like a brake that cannot reverse it.
+  const double rolling = signals_->value(sig_->rolling_scale[static_cast<std::size_t>(w.surface)]) * w.fz_n * radius;
+  integrate_wheel(i, dt, drive_torque, brake_torque(i) + rolling);
+}
+
+void Vehicle::integrate_wheel(int i, double dt, double drive_torque, double brake_torque) {
+  WheelState& w = wheels_[static_cast<std::size_t>(i)];
+  const double radius = tyre_->unloaded_radius_m();
+  const double inertia = wheel_inertia(i);
+  // Free spin-up from drive and tyre force, then the brake removes speed up to its capacity but
+  // never reverses the wheel: a locked wheel stays exactly at rest.
+  double omega = w.omega + dt * (drive_torque - w.fx_n * radius) / inertia;
+  const double brake_step = dt * brake_torque / inertia;
+  if (std::fabs(omega) <= brake_step) omega = 0.0;
+  else omega -= std::copysign(brake_step, omega);
+  w.omega = omega;
+
+  // ABS: release a wheel whose braking slip passes the threshold, re-apply once it recovers.
+  // Below walking pace ABS is off, as in real systems, so the vehicle can come to rest.
+  if (def_.brakes.abs && input_.brake > 0.05) {
+    const double vx = speed_mps();
+    const double slip = (w.omega * radius - vx) / std::max(std::fabs(vx), 1.0);
+    if (std::fabs(vx) < 2.0) w.abs_releasing = false;
+    else if (slip < -def_.brakes.abs_slip_threshold) w.abs_releasing = true;
+    else if (slip > -0.5 * def_.brakes.abs_slip_threshold) w.abs_releasing = false;
+  } else {
+    w.abs_releasing = false;
+  }
+}
+
+void Vehicle::fail(const std::string& why) {
+  failed_ = true;
+  failure_ = why;
+  body_->setLinearVelocity(btVector3(0, 0, 0));
+  body_->setAngularVelocity(btVector3(0, 0, 0));
+  body_->setMassProps(0.0f, btVector3(0, 0, 0));  // frozen: the session reports and goes safe
+  sig_->physics_ok.set(0.0);
+}
+
+void Vehicle::advance(const TickContext& ctx) {
+  if (failed_) return;
+  const btTransform& t = body_->getWorldTransform();
+  const btVector3 v = body_->getLinearVelocity();
+  const btVector3 w = body_->getAngularVelocity();
+  const double px = t.getOrigin().x(), py = t.getOrigin().y(), pz = t.getOrigin().z();
+  if (!std::isfinite(px) || !std::isfinite(py) || !std::isfinite(pz) || !std::isfinite(v.length()) ||
+      !std::isfinite(w.length()) || v.length() > 150.0f || w.length() > 60.0f) {
+    fail("vehicle physics diverged at t = " + std::to_string(ctx.time_s) + " s (position or velocity not finite or absurd)");
+    return;
+  }
+  for (int k = 0; k < 3; ++k) {
+    accel_world_[k] = static_cast<double>(v[k] - velocity_before_[k]) / ctx.dt_s;
+  }
+  const btVector3 w_body = w * t.getBasis();  // transpose(R) * w
+  const btVector3 w_body_before = angular_before_ * t.getBasis();
+  for (int k = 0; k < 3; ++k) angular_accel_body_[k] = static_cast<double>(w_body[k] - w_body_before[k]) / ctx.dt_s;
+  publish(ctx);
+}
+
+void Vehicle::publish(const TickContext&) {
+  Signals& s = *sig_;
+  const btTransform& t = body_->getWorldTransform();
+  const btMatrix3x3& R = t.getBasis();
+  s.x.set(t.getOrigin().x());
+  s.y.set(t.getOrigin().y());
+  s.z.set(t.getOrigin().z());
+  // R = Rz(yaw) Ry(pitch) Rx(roll)
+  s.yaw.set(std::atan2(static_cast<double>(R[1][0]), static_cast<double>(R[0][0])));
+  s.pitch.set(std::asin(std::clamp(-static_cast<double>(R[2][0]), -1.0, 1.0)));
+  s.roll.set(std::atan2(static_cast<double>(R[2][1]), static_cast<double>(R[2][2])));
+  const btVector3 v = body_->getLinearVelocity();
+  s.vx_world.set(v.x());
+  s.vy_world.set(v.y());
+  s.vz_world.set(v.z());
+  s.speed.set(speed_mps());
+  // Specific force f = a - g, g = (0, 0, -9.81), in the vehicle frame.
+  const btVector3 f_world = to_bt(accel_world_[0], accel_world_[1], accel_world_[2] + kGravity);
+  const btVector3 f = f_world * R;
+  s.fx.set(f.x());
+  s.fy.set(f.y());
+  s.fz.set(f.z());
+  const btVector3 w = body_->getAngularVelocity() * R;
+  s.p.set(w.x());
+  s.q.set(w.y());
+  s.r.set(w.z());
+  // At the head: f + dw/dt x r + w x (w x r).
+  const auto& h = def_.chassis.driver_head_m;
+  const btVector3 r = to_bt(h[0], h[1], h[2]);
+  const btVector3 alpha = to_bt(angular_accel_body_[0], angular_accel_body_[1], angular_accel_body_[2]);
+  const btVector3 fh = f + alpha.cross(r) + w.cross(w.cross(r));
+  s.head_fx.set(fh.x());
+  s.head_fy.set(fh.y());
+  s.head_fz.set(fh.z());
+
+  const PowertrainState& ps = powertrain_.state();
+  s.rpm.set(powertrain_.rpm());
+  s.engine_torque.set(ps.engine_torque_nm);
+  s.engine_running.set(ps.running ? 1.0 : 0.0);
+  s.gear.set(ps.gear);
+  s.wheel_torque.set(ps.wheel_torque_total_nm);
+  double feel = 0.0;
+  bool abs = false;
+  for (std::size_t i = 0; i < wheels_.size(); ++i) {
+    const WheelState& wh = wheels_[i];
+    const auto& ws = s.wheel[i];
+    ws.omega.set(wh.omega);
+    ws.slip.set(wh.slip_ratio);
+    ws.slip_angle.set(wh.slip_angle_rad);
+    ws.fz.set(wh.fz_n);
+    ws.fx.set(wh.fx_n);
+    ws.fy.set(wh.fy_n);
+    ws.sinkage.set(wh.sinkage_m);
+    ws.surface.set(wh.surface);
+    ws.steer.set(wh.steer_rad);
+    ws.compression.set(wh.compression_m);
+    abs = abs || wh.abs_releasing;
+    // Feel: aligning moment plus the caster trail's moment of the lateral force, on steered wheels.
+    if (def_.axles[i / 2].max_steer_deg != 0.0) feel += wh.mz_nm - 0.03 * wh.fy_n;
+  }
+  s.steer_torque.set(feel / def_.steering.steering_column_ratio);
+  s.abs_active.set(abs ? 1.0 : 0.0);
+  s.in_steer.set(input_.steer);
+  s.in_throttle.set(input_.throttle);
+  s.in_brake.set(input_.brake);
+  s.in_clutch.set(input_.clutch);
+  s.in_gear.set(input_.gear);
+  s.in_buttons.set(input_.buttons);
+}
+
+}  // namespace cabsim::vehicle

@@ -1,0 +1,115 @@
+#pragma once
+// The raycast vehicle: a Bullet rigid body for the chassis and, for each wheel, a ray to the
+// terrain query, a spring-damper, a tyre and a spinning wheel. It is a btActionInterface (Bullet
+// calls updateAction inside each step, with the state at the start of the tick) and a game actor
+// (advance() runs after the physics actor's step and publishes the new state to the signals).
+//
+// Hot per-wheel state is in WheelState (touched every tick); the definition (cold, read-only
+// while running) is VehicleDef. Wheel N: 0 front left, 1 front right, 2 next axle left ...
+#include <memory>
+#include <vector>
+
+#include <BulletDynamics/Dynamics/btActionInterface.h>
+#include <LinearMath/btVector3.h>
+
+#include "sim/core/driver_input.hpp"
+#include "sim/core/game_manager.hpp"
+#include "sim/terrain/terrain.hpp"
+#include "sim/vehicle/powertrain.hpp"
+#include "sim/vehicle/tyre.hpp"
+#include "sim/vehicle/vehicle_def.hpp"
+
+class btRigidBody;
+class btCompoundShape;
+class btBoxShape;
+class btDefaultMotionState;
+class btDynamicsWorld;
+
+namespace cabsim::vehicle {
+
+class PhysicsWorld;
+
+struct StartPose {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double yaw_rad = 0.0;  // about z from east (world x)
+  double speed_mps = 0.0;
+};
+
+struct WheelState {
+  double omega = 0.0;              // rad/s, positive rolling forward
+  double deflection_x_m = 0.0;     // longitudinal tyre deflection (relaxation state)
+  double deflection_y_m = 0.0;     // lateral
+  double compression_m = 0.0;
+  double fz_n = 0.0;
+  double fx_n = 0.0, fy_n = 0.0, mz_nm = 0.0;
+  double slip_ratio = 0.0, slip_angle_rad = 0.0;
+  double steer_rad = 0.0;
+  double sinkage_m = 0.0;
+  int surface = 0;
+  bool contact = false;
+  bool abs_releasing = false;
+};
+
+class Vehicle final : public GameActor, public btActionInterface {
+public:
+  Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& signals, const StartPose& start);
+  ~Vehicle() override;
+
+  void set_input(const DriverInput& in) { input_ = sanitized(in); }
+  // Swaps in new numbers (a reloaded file) at a tick boundary, keeping the motion state. The
+  // wheel count must stay the same: a different topology needs a new session.
+  void apply_def(const VehicleDef& def);
+
+  // btActionInterface: tyre, suspension and driveline forces for one tick.
+  void updateAction(btCollisionWorld* world, btScalar dt) override;
+  void debugDraw(btIDebugDraw*) override {}
+  // GameActor: after the physics step.
+  void advance(const TickContext& ctx) override;
+
+  bool failed() const { return failed_; }
+  const std::string& failure() const { return failure_; }
+  const VehicleDef& def() const { return def_; }
+  const std::vector<WheelState>& wheels() const { return wheels_; }
+  const TyreModel& tyre() const { return *tyre_; }
+  const Powertrain& powertrain() const { return powertrain_; }
+  double speed_mps() const;          // forward speed
+  btRigidBody& chassis() { return *body_; }
+
+private:
+  struct Signals;
+  void build_body(const StartPose& start);
+  void wheel_forces(int i, double dt, double drive_torque, const btVector3& gravity_free_up);
+  void integrate_wheel(int i, double dt, double drive_torque, double brake_torque);
+  double brake_torque(int i) const;
+  double wheel_inertia(int i) const;
+  void publish(const TickContext& ctx);
+  void fail(const std::string& why);
+
+  VehicleDef def_;
+  PhysicsWorld& physics_;
+  terrain::Terrain& terrain_;
+  std::unique_ptr<TyreModel> tyre_;
+  Powertrain powertrain_;
+  std::vector<WheelState> wheels_;
+  DriverInput input_;
+
+  std::unique_ptr<btCompoundShape> shape_;
+  std::unique_ptr<btBoxShape> box_;
+  std::unique_ptr<btDefaultMotionState> motion_;
+  std::unique_ptr<btRigidBody> body_;
+
+  btVector3 velocity_before_{0, 0, 0};
+  btVector3 angular_before_{0, 0, 0};
+  double accel_world_[3] = {0, 0, 0};
+  double angular_accel_body_[3] = {0, 0, 0};
+  bool failed_ = false;
+  std::string failure_;
+  std::unique_ptr<Signals> sig_;
+  SignalTable* signals_ = nullptr;
+};
+
+// The tyre model a definition names: the Magic Formula from its .tir file, or the simple tyre.
+std::unique_ptr<TyreModel> make_tyre(const TyreDef& def);
+
+}  // namespace cabsim::vehicle

@@ -1,0 +1,43 @@
+#pragma once
+// A virtual driver that follows a path at a target speed: steering by preview (pure pursuit on a
+// point ahead on the path), speed by a PI loop on throttle and a proportional brake. It reads the
+// vehicle only through the signal table, like any other reader, and is an InputSource.
+#include <array>
+#include <vector>
+
+#include "sim/core/input_source.hpp"
+#include "sim/core/signals.hpp"
+
+namespace cabsim::vehicle {
+
+struct VirtualDriverDef {
+  std::vector<std::array<double, 2>> path;  // world x, y (m)
+  bool closed = true;                       // a loop: after the last point comes the first
+  double target_speed_mps = 10.0;
+  double wheelbase_m = 3.0;                 // for the pure-pursuit geometry
+  double max_road_wheel_angle_rad = 0.55;   // the vehicle's full steering input
+  double preview_time_s = 0.9;
+  double min_preview_m = 6.0;
+  double speed_gain = 0.25;                 // throttle per m/s of speed error
+  double speed_integral_gain = 0.05;
+};
+
+class VirtualDriver final : public InputSource {
+public:
+  VirtualDriver(const VirtualDriverDef& def, const SignalTable& signals);
+  DriverInput sample(double time_s) override;
+  // Index of the path segment the vehicle is nearest to (progress along the path).
+  std::size_t segment() const { return segment_; }
+
+private:
+  std::array<double, 2> preview_point(double x, double y, double distance);
+
+  VirtualDriverDef def_;
+  const SignalTable& signals_;
+  SignalId x_, y_, yaw_, speed_;
+  std::size_t segment_ = 0;
+  double integral_ = 0.0;
+  double last_time_ = 0.0;
+};
+
+}  // namespace cabsim::vehicle
