@@ -6,12 +6,14 @@
 #include "sim/app/session_commands.hpp"
 #include "sim/core/error.hpp"
 // ROOM COMMAND HEADERS (one line per room)
+#include "sim/terrain/cli.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"cabsim — motion-platform driving simulator"};
   app.require_subcommand(1);
   cabsim::app::register_session_commands(app);
   // ROOM COMMANDS (one line per room, in this block)
+  cabsim::register_terrain_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <string>
+#include <utility>
 
 namespace cabsim::terrain {
 
@@ -61,6 +63,15 @@ Terrain::Terrain(const TerrainDef& def, SurfaceTable surfaces)
       surface_grid_[static_cast<std::size_t>(row) * heights_.columns() + col] = static_cast<std::uint8_t>(best);
     }
   }
+}
+
+Terrain::Terrain(Heightmap heights, SurfaceTable surfaces, int surface)
+    : heights_(std::move(heights)), surfaces_(std::move(surfaces)) {
+  if (surface < 0 || surface >= surfaces_.size())
+    throw InputError("surface index " + std::to_string(surface) + " is not in the surface table");
+  def_.grid = heights_.def();
+  def_.default_surface = surfaces_.at(surface).name;
+  surface_grid_.assign(static_cast<std::size_t>(heights_.columns()) * heights_.rows(), static_cast<std::uint8_t>(surface));
 }
 
 int Terrain::surface(double x, double y) const {

@@ -42,6 +42,9 @@ struct RayHit {
 class Terrain {
 public:
   Terrain(const TerrainDef& def, SurfaceTable surfaces);
+  // A terrain built in memory (the flat or tilted test grounds of `cabsim maneuver`): the given
+  // heights, one surface everywhere.
+  Terrain(Heightmap heights, SurfaceTable surfaces, int surface);
 
   double height(double x, double y) const { return heights_.height(x, y); }
   void normal(double x, double y, double n[3]) const { heights_.normal(x, y, n); }

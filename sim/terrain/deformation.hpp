@@ -1,0 +1,83 @@
+#pragma once
+// The fine deformation layer (the DEXTER idea: resolution only where the soil is deformed). A sparse
+// grid of small cells (default 5 cm) over the whole world, allocated in square tiles only where a
+// wheel has pressed deformable ground. Each cell holds the height change from the base terrain in
+// 0.1 mm steps: ruts below zero, the displaced berm beside them above. The depth below the
+// undisturbed surface is also the soil's compaction memory (SoilState) at that place.
+//
+// Edits are gradual: a cell moves at most max_rate_mps * dt per call, so the collision surface under
+// a resting or slow wheel never jumps. Memory is bounded by max_tiles; an edit that would need a tile
+// beyond it is refused (counted), never silently reallocated over existing ruts.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <unordered_map>
+#include <vector>
+
+#include "sim/terrain/soil.hpp"
+
+namespace cabsim::terrain {
+
+struct DeformationSettings {
+  double cell_m = 0.05;
+  int tile_cells = 64;              // a tile is tile_cells^2 cells (64 x 5 cm = 3.2 m)
+  std::size_t max_tiles = 8192;     // 8192 tiles of 64^2 int16 cells = 64 MiB of heights
+  double max_rate_mps = 0.5;        // fastest a cell may sink or rise
+  double berm_fraction = 0.5;       // share of the rut's volume pushed to its sides (the rest compacts)
+  double berm_width_ratio = 0.5;    // each berm's width as a fraction of the patch width
+};
+
+// A tyre's contact patch: a rectangle centred at (x, y), `length_m` along `heading_rad`.
+struct WheelPatch {
+  double x = 0.0, y = 0.0, heading_rad = 0.0;
+  double length_m = 0.3, width_m = 0.3;
+  double depth_m = 0.0;  // where the rut's bottom should end up, below the undisturbed surface
+};
+
+struct EditResult {
+  double removed_m3 = 0.0;   // volume pressed out of the rut this call
+  double berm_m3 = 0.0;      // volume added to the berms
+  std::size_t cells = 0;     // cells changed
+  std::size_t refused = 0;   // cells not edited because the tile budget was spent
+};
+
+struct Region {
+  double x0 = 0, y0 = 0, x1 = -1, y1 = -1;  // empty when x1 < x0
+  bool empty() const { return x1 < x0; }
+};
+
+class DeformationLayer {
+public:
+  // `deformable(x, y)` says whether the material there can take a rut (false on roads).
+  DeformationLayer(const DeformationSettings& settings, std::function<bool(double, double)> deformable);
+
+  EditResult press(const WheelPatch& patch, double dt_s);
+
+  // Height change from the base terrain at a point (bilinear between cell centres; 0 untouched).
+  double delta(double x, double y) const;
+  double height(double x, double y, double base_height_m) const { return base_height_m + delta(x, y); }
+  // The soil's memory there: how deep it has been pressed.
+  SoilState soil_state(double x, double y) const;
+
+  std::size_t tiles() const { return tiles_.size(); }
+  std::size_t memory_bytes() const;
+  // World box of everything changed since the last call (for the mesh and the physics to follow).
+  Region take_changed();
+  const DeformationSettings& settings() const { return settings_; }
+
+private:
+  struct Tile {
+    std::vector<std::int16_t> dz;  // tile_cells^2, 0.1 mm units
+  };
+  static std::uint64_t key(std::int64_t ti, std::int64_t tj);
+  std::int16_t* cell(std::int64_t i, std::int64_t j, bool create, bool& refused);
+  std::int16_t cell_value(std::int64_t i, std::int64_t j) const;
+  void mark(double x, double y);
+
+  DeformationSettings settings_;
+  std::function<bool(double, double)> deformable_;
+  std::unordered_map<std::uint64_t, std::unique_ptr<Tile>> tiles_;
+  Region changed_;
+};
+
+}  // namespace cabsim::terrain

@@ -1,0 +1,90 @@
+// The sparse fine deformation layer: ruts only on deformable ground, gradual edits, berms fed by
+// the rut's volume, bounded memory, and the soil's memory of the rut.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/terrain/deformation.hpp"
+#include "sim/terrain/soil.hpp"
+
+using namespace cabsim::terrain;
+
+TEST(Deformation, RutsOnlyWhereTheMaterialIsDeformable) {
+  // Road (not deformable) west of x = 10 m, mud east of it; a wheel drives east across the edge.
+  DeformationLayer layer({}, [](double x, double) { return x >= 10.0; });
+  for (int k = 0; k < 4000; ++k) {
+    WheelPatch p;
+    p.x = 8.0 + 0.001 * k;  // 4 m at 1 m/s, 1 kHz
+    p.y = 5.0;
+    p.depth_m = 0.08;
+    layer.press(p, 0.001);
+  }
+  for (double x = 7.9; x < 9.99; x += 0.05) EXPECT_EQ(layer.delta(x, 5.0), 0.0) << "road at x = " << x;
+  EXPECT_NEAR(layer.delta(11.0, 5.0), -0.08, 1e-4) << "the rut reached its depth in the mud";
+  EXPECT_GT(layer.delta(11.0, 5.0 + 0.2), 0.0) << "berm beside the rut";
+  EXPECT_EQ(layer.delta(11.0, 5.0 + 0.5), 0.0) << "beyond the berm nothing changed";
+  EXPECT_NEAR(layer.soil_state(11.0, 5.0).compacted_depth_m, 0.08, 1e-4);
+  EXPECT_EQ(layer.soil_state(9.0, 5.0).compacted_depth_m, 0.0);
+}
+
+TEST(Deformation, EditsAreGradualAndBermTakesItsShareOfTheVolume) {
+  DeformationSettings s;
+  s.max_rate_mps = 0.5;
+  s.berm_fraction = 0.5;
+  DeformationLayer layer(s, [](double, double) { return true; });
+  WheelPatch p;
+  p.x = 1.0;
+  p.y = 1.0;
+  p.depth_m = 0.1;
+  double removed = 0.0, berm = 0.0;
+  for (int k = 0; k < 10; ++k) {
+    const EditResult r = layer.press(p, 0.001);
+    removed += r.removed_m3;
+    berm += r.berm_m3;
+    // 0.5 m/s for 1 ms: at most 0.5 mm deeper per call.
+    EXPECT_NEAR(layer.delta(1.0, 1.0), -0.0005 * (k + 1), 1e-4 + 1e-9);
+  }
+  EXPECT_GT(removed, 0.0);
+  EXPECT_NEAR(berm, 0.5 * removed, 0.05 * removed);
+  for (int k = 0; k < 1000; ++k) layer.press(p, 0.001);
+  EXPECT_NEAR(layer.delta(1.0, 1.0), -0.1, 1e-4) << "reaches the target and stops there";
+  const Region changed = layer.take_changed();
+  EXPECT_FALSE(changed.empty());
+  EXPECT_LT(changed.x0, 0.85);
+  EXPECT_GT(changed.x1, 1.15);
+  EXPECT_TRUE(layer.take_changed().empty());
+}
+
+TEST(Deformation, MemoryIsBoundedByTheTileBudget) {
+  DeformationSettings s;
+  s.max_tiles = 4;
+  DeformationLayer layer(s, [](double, double) { return true; });
+  std::size_t refused = 0;
+  for (int k = 0; k < 20; ++k) {
+    WheelPatch p;
+    p.x = 1.6 + 10.0 * k;  // one tile each, far apart
+    p.y = 1.6;
+    p.depth_m = 0.05;
+    refused += layer.press(p, 0.01).refused;
+  }
+  EXPECT_EQ(layer.tiles(), 4u);
+  EXPECT_GT(refused, 0u);
+  EXPECT_LT(layer.memory_bytes(), 4 * (64 * 64 * 2 + 256));
+  EXPECT_NEAR(layer.delta(1.6, 1.6), -0.005, 1e-4) << "earlier ruts are kept";
+}
+
+TEST(Deformation, SoilAndRutTogetherMakeTheSecondPassSinkLess) {
+  // The soil's compaction memory is the rut depth stored in the layer.
+  const SoilParams soft = load_scm_soil(std::string(CABSIM_SHARED_DATA) + "/soil/scm_soft.json");
+  DeformationLayer layer({}, [](double, double) { return true; });
+  WheelOnSoil w;
+  w.load_n = 8000.0;
+  const SoilContact first = wheel_on_soil(soft, layer.soil_state(2.0, 2.0), w);
+  WheelPatch p;
+  p.x = 2.0;
+  p.y = 2.0;
+  p.depth_m = first.after.compacted_depth_m;
+  for (int k = 0; k < 1000; ++k) layer.press(p, 0.001);
+  const SoilContact second = wheel_on_soil(soft, layer.soil_state(2.0, 2.0), w);
+  EXPECT_LT(second.sinkage_m, first.sinkage_m / 5);
+}
