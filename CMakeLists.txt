@@ -12,6 +12,11 @@ endif()
 # Physics must give the same bits run after run and in replay: no -ffast-math, no FMA
 # contraction that could differ between translation units.
 add_compile_options(-Wall -Wextra -ffp-contract=off)
+# GCC 12 warns falsely about memcpy overlap inside libstdc++ string concatenation (GCC bug
+# 105329); the warning is off for that compiler only.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -1,1 +1,6 @@
-# cab_io: filled in by its issue
+# cab_io: the cab's hardware link ($CABIN in, $CABOUT and OutGauge out), its calibration and the
+# cab-sim / calibrate inputs tools. Depends only on sim/core (ARCHITECTURE).
+add_library(cabsim_cab_io
+  cab_protocol.cpp input_calibration.cpp link_transport.cpp cab_link.cpp cab_input_source.cpp
+  outgauge.cpp cab_output_component.cpp cab_tools.cpp cli.cpp)
+target_link_libraries(cabsim_cab_io PUBLIC cabsim_core CLI11::CLI11 PRIVATE Boost::system Threads::Threads)

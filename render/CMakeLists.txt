@@ -1,1 +1,12 @@
-# render: filled in by its issue
+# render/: the image generator. OpenSceneGraph on OpenGL; headless through EGL (STACK.md).
+find_package(OpenSceneGraph 3.6 REQUIRED COMPONENTS osgViewer osgDB osgGA osgUtil)
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+
+add_library(cabsim_render
+  egl_window.cpp offscreen_renderer.cpp frame_export.cpp cli.cpp)
+target_include_directories(cabsim_render SYSTEM PRIVATE ${OPENSCENEGRAPH_INCLUDE_DIRS})
+target_link_libraries(cabsim_render
+  PUBLIC cabsim_core cabsim_terrain cabsim_calibration CLI11::CLI11
+  PRIVATE cabsim_shaders ${OPENSCENEGRAPH_LIBRARIES} OpenGL::OpenGL OpenGL::EGL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/sound.cmake)

@@ -19,6 +19,30 @@
 #include "sim/session/session.hpp"
 #include "sim/terrain/surfaces.hpp"
 #include "sim/vehicle/vehicle_def.hpp"
+#ifdef CABSIM_WITH_MOTION
+#include "motion/motion_component.hpp"
+#include "motion/settings.hpp"
+#endif
+#ifdef CABSIM_WITH_CAB_IO
+#include "cab_io/cab_input_source.hpp"
+#include "cab_io/cab_link.hpp"
+#include "cab_io/cab_output_component.hpp"
+#include "cab_io/input_calibration.hpp"
+#include "cab_io/link_transport.hpp"
+#endif
+#ifdef CABSIM_WITH_RENDER
+#include "calibration/cab.hpp"
+#include "render/frame_export.hpp"
+#endif
+#ifdef CABSIM_WITH_CONSOLE
+#include "sim/console/console_component.hpp"
+#include "sim/console/console_map.hpp"
+#include "sim/console/console_server.hpp"
+#endif
+#ifdef CABSIM_WITH_SOUND
+#include "render/sound_component.hpp"
+#include "render/sound_vehicle.hpp"
+#endif
 
 namespace cabsim::app {
 
@@ -37,6 +61,7 @@ struct RunOptions {
   bool fast = false;
   bool headless = false;
   std::string inputs, log, record, summary, frames, audio_out, motion, cab_input, console_token;
+  std::string console_bind = "127.0.0.1";
   int frame_every = 1;
   int console_port = 0;
 };
@@ -58,7 +83,7 @@ void default_outputs(session::SessionOptions& o, const fs::path& scenario, bool 
 
 class ScopedSignalHandlers {
 public:
-  explicit ScopedSignalHandlers(session::Session& s) : session_(s) {
+  ScopedSignalHandlers() {
     g_stop = 0;
     g_reload = 0;
     std::signal(SIGINT, on_stop_signal);
@@ -70,9 +95,6 @@ public:
     std::signal(SIGTERM, SIG_DFL);
     std::signal(SIGHUP, SIG_DFL);
   }
-
-private:
-  session::Session& session_;
 };
 
 void print_outputs(const nlohmann::json& summary, const session::SessionOptions& o) {
@@ -85,7 +107,7 @@ void print_outputs(const nlohmann::json& summary, const session::SessionOptions&
 
 // Runs the loop while a watcher turns the process signals into session requests.
 nlohmann::json run_with_signals(session::Session& s) {
-  ScopedSignalHandlers handlers(s);
+  ScopedSignalHandlers handlers;
   std::atomic<bool> done{false};
   std::thread watcher([&] {
     while (!done.load()) {
@@ -110,40 +132,178 @@ nlohmann::json run_with_signals(session::Session& s) {
   return summary;
 }
 
-void unsupported_until_built(const std::string& option, const std::string& value) {
-  if (!value.empty())
-    throw InputError(option + " is not available in this build of cabsim (its room is not linked)");
+[[noreturn, maybe_unused]] void not_in_this_build(const std::string& option) {
+  throw InputError(option + " is not available in this build of cabsim (its room was left out with CABSIM_SKIP_ROOMS)");
+}
+
+// What the application adds around a session: the rooms' components, in this order (the
+// session's run order puts them after the physics and before the logger). Each piece is kept
+// alive here for as long as the session runs.
+struct SessionExtras {
+#ifdef CABSIM_WITH_CAB_IO
+  std::unique_ptr<cab::CabLink> cab_link;
+#endif
+};
+
+void add_motion(session::Session& s, const std::string& uri, bool enabled) {
+  if (!enabled) return;
+#ifdef CABSIM_WITH_MOTION
+  const MotionSettings settings = load_motion_settings(resolve_content_path("calibration/platform.toml"),
+                                                       resolve_content_path("calibration/washout.toml"));
+  s.manager().add_component<MotionComponent>(s.signals(), settings, uri.empty() ? nullptr : uri.c_str(),
+                                             s.manager().clock().external_step_s());
+  s.annotate_recording("motion", true);
+#else
+  (void)s;
+  (void)uri;
+  not_in_this_build("--motion");
+#endif
+}
+
+void add_cab(session::Session& s, SessionExtras& extras, const std::string& uri) {
+  if (uri.empty()) return;
+#ifdef CABSIM_WITH_CAB_IO
+  const auto calibration = cab::load_cab_input_calibration(resolve_content_path(cab::kDefaultCabInputsFile));
+  extras.cab_link = std::make_unique<cab::CabLink>(cab::parse_link_uri(uri));
+  s.set_input_source(std::make_unique<cab::CabInputSource>(*extras.cab_link, calibration), true);
+  s.manager().add_component<cab::CabOutputComponent>(s.signals(), *extras.cab_link);
+#else
+  (void)s;
+  (void)extras;
+  not_in_this_build("--cab-input");
+#endif
+}
+
+void add_frames(session::Session& s, const std::string& dir, int every) {
+  if (dir.empty()) return;
+#ifdef CABSIM_WITH_RENDER
+  const calibration::CabDef cab = calibration::load_cab(resolve_content_path("calibration/cab.toml"));
+  const auto& head = s.vehicle().def().chassis.driver_head_m;
+  s.manager().add_component<render::FrameExportComponent>(s.signals(), s.terrain().heightmap(), cab, dir, every, 640,
+                                                          360, Eigen::Vector3d(head[0], head[1], head[2]));
+#else
+  (void)s;
+  (void)every;
+  not_in_this_build("--frames");
+#endif
+}
+
+void add_sound(session::Session& s, const std::string& audio_out) {
+#ifdef CABSIM_WITH_SOUND
+  // Declared in every session, so the log's columns do not depend on --audio-out.
+  sound::SoundComponent::declare_signals(s.signals());
+  if (audio_out.empty()) return;
+  std::vector<std::string> surfaces;
+  for (int i = 0; i < s.terrain().surfaces().size(); ++i) surfaces.push_back(s.terrain().surfaces().at(i).name);
+  s.manager().add_component<sound::SoundComponent>(
+      s.signals(), sound::load_sound_settings(resolve_content_path("calibration/sound.toml")),
+      resolve_content_path("content/sounds"), sound::SoundOutput::wav_file(audio_out),
+      sound::sound_vehicle_from(s.vehicle().def()), surfaces);
+#else
+  (void)s;
+  if (!audio_out.empty()) not_in_this_build("--audio-out");
+#endif
+}
+
+// The instructor console outlives the sessions it serves: a reset from the console ends the
+// running session and starts the scenario again under the same server and token.
+class Console {
+public:
+  Console(const RunOptions& r, const terrain::Terrain& terrain) {
+#ifdef CABSIM_WITH_CONSOLE
+    console::ConsoleOptions co;
+    co.port = static_cast<unsigned short>(r.console_port);
+    co.token = r.console_token;
+    co.bind_address = r.console_bind;
+    co.map_json = console::terrain_map_json(terrain).dump();
+    console::CommandSink sink;
+    sink.set = [this](const std::string& name, double v) {
+      if (auto* s = current_.load()) s->request_set(name, v);
+    };
+    sink.stop = [this] {
+      if (auto* s = current_.load()) s->request_stop();
+    };
+    sink.reset = [this] {
+      reset_.store(true);
+      if (auto* s = current_.load()) s->request_stop();
+    };
+    server_ = std::make_unique<console::ConsoleServer>(co, sink);
+    server_->start();
+    std::cout << "cabsim: console at " << server_->url() << "\n" << std::flush;
+#else
+    (void)r;
+    (void)terrain;
+    not_in_this_build("--console");
+#endif
+  }
+  void attach(session::Session& s) {
+    current_.store(&s);
+#ifdef CABSIM_WITH_CONSOLE
+    s.manager().add_component<console::ConsoleComponent>(s.signals(), *server_);
+#endif
+  }
+  void detach() { current_.store(nullptr); }
+  bool take_reset() { return reset_.exchange(false); }
+
+private:
+  std::atomic<session::Session*> current_{nullptr};
+  std::atomic<bool> reset_{false};
+#ifdef CABSIM_WITH_CONSOLE
+  std::unique_ptr<console::ConsoleServer> server_;
+#endif
+};
+
+fs::path with_suffix(const fs::path& p, int n) {
+  if (p.empty() || n == 0) return p;
+  return p.parent_path() / (p.stem().string() + "-reset" + std::to_string(n) + p.extension().string());
 }
 
 void run_command(const RunOptions& r) {
-  session::SessionOptions o;
-  o.scenario_file = r.scenario;
-  if (r.duration_s >= 0) o.duration_s = r.duration_s;
-  o.fast = r.fast;
-  o.inputs_csv = r.inputs;
-  o.log_csv = r.log;
-  o.record_file = r.record;
-  o.summary_json = r.summary;
-  unsupported_until_built("--frames", r.frames);
-  unsupported_until_built("--audio-out", r.audio_out);
-  unsupported_until_built("--motion", r.motion);
-  unsupported_until_built("--cab-input", r.cab_input);
-  if (r.console_port != 0) throw InputError("--console is not available in this build of cabsim");
-  if (!r.headless && !has_display())
-    std::cerr << "cabsim: no display: running headless\n";
-  default_outputs(o, o.scenario_file, true);
-  session::Session s(o);
-  const nlohmann::json summary = run_with_signals(s);
-  print_outputs(summary, o);
+  session::SessionOptions base;
+  base.scenario_file = r.scenario;
+  if (r.duration_s >= 0) base.duration_s = r.duration_s;
+  base.fast = r.fast;
+  base.inputs_csv = r.inputs;
+  base.log_csv = r.log;
+  base.record_file = r.record;
+  base.summary_json = r.summary;
+  if (!r.headless && !has_display()) std::cout << "cabsim: no display: running headless\n";
+  default_outputs(base, base.scenario_file, true);
+  std::unique_ptr<Console> console;
+  for (int run = 0;; ++run) {
+    session::SessionOptions o = base;
+    o.log_csv = with_suffix(base.log_csv, run);
+    o.record_file = with_suffix(base.record_file, run);
+    o.summary_json = with_suffix(base.summary_json, run);
+    session::Session s(o);
+    SessionExtras extras;
+    add_cab(s, extras, r.cab_input);
+    add_motion(s, r.motion, !r.motion.empty());
+    add_frames(s, r.frames, r.frame_every);
+    add_sound(s, r.audio_out);
+    if (r.console_port != 0 && !console) console = std::make_unique<Console>(r, s.terrain());
+    if (console) console->attach(s);
+    const nlohmann::json summary = run_with_signals(s);
+    if (console) console->detach();
+    print_outputs(summary, o);
+    if (!console || !console->take_reset()) break;
+    std::cout << "cabsim: reset from the console: the scenario starts again\n";
+  }
 }
 
-void replay_command(const std::string& file, const std::string& log, const std::string& summary_file, bool realtime) {
+void replay_command(const std::string& file, const std::string& log, const std::string& summary_file,
+                    const std::string& frames, int frame_every, const std::string& audio_out, bool realtime) {
   const session::Recording rec = session::read_recording(file);
   session::SessionOptions o;
   o.fast = !realtime;
   o.log_csv = log;
   o.summary_json = summary_file;
   session::Session s(rec, o);
+  // The same components as the recorded session (without its links), so the log has the same
+  // columns and values.
+  add_motion(s, "", rec.header.value("motion", false));
+  add_frames(s, frames, frame_every);
+  add_sound(s, audio_out);
   const nlohmann::json summary = run_with_signals(s);
   print_outputs(summary, o);
   if (!rec.complete) {
@@ -211,18 +371,28 @@ void register_session_commands(CLI::App& app) {
   run->add_option("--cab-input", r->cab_input, "Cab link: udp:HOST:PORT or serial:DEVICE[@BAUD]");
   run->add_option("--console", r->console_port, "Serve the instructor console on this port")->check(CLI::Range(1, 65535));
   run->add_option("--console-token", r->console_token, "Console access token (default: made and printed)");
+  run->add_option("--console-bind", r->console_bind, "Address the console listens on (default 127.0.0.1)")->capture_default_str();
   run->callback([r] { run_command(*r); });
 
   auto replay_file = std::make_shared<std::string>();
   auto replay_log = std::make_shared<std::string>();
   auto replay_summary = std::make_shared<std::string>();
   auto replay_realtime = std::make_shared<bool>(false);
+  auto replay_frames = std::make_shared<std::string>();
+  auto replay_frame_every = std::make_shared<int>(1);
+  auto replay_audio = std::make_shared<std::string>();
   CLI::App* replay = app.add_subcommand("replay", "Re-simulate a recording");
   replay->add_option("FILE", *replay_file, "Recording")->required();
   replay->add_option("--log", *replay_log, "CSV log of the replay (byte-identical to the recorded session's)");
   replay->add_option("--summary", *replay_summary, "Summary JSON");
   replay->add_flag("--realtime", *replay_realtime, "Pace the replay in real time (default: as fast as possible)");
-  replay->callback([=] { replay_command(*replay_file, *replay_log, *replay_summary, *replay_realtime); });
+  replay->add_option("--frames", *replay_frames, "Write rendered frames to this folder");
+  replay->add_option("--frame-every", *replay_frame_every, "Write every Nth external step's frame")->check(CLI::PositiveNumber);
+  replay->add_option("--audio-out", *replay_audio, "Render the session's sound to a WAV file");
+  replay->callback([=] {
+    replay_command(*replay_file, *replay_log, *replay_summary, *replay_frames, *replay_frame_every, *replay_audio,
+                   *replay_realtime);
+  });
 
   auto what = std::make_shared<std::string>();
   CLI::App* list = app.add_subcommand("list", "List shipped vehicles, scenarios or surfaces as JSON");

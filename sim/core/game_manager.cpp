@@ -24,6 +24,11 @@ StepContext GameManager::step_external() {
   return ctx;
 }
 
+void GameManager::paused_step() {
+  const StepContext ctx{steps_ - 1, clock_.time_s(), 0.0};
+  for (auto& c : components_) c->on_paused(ctx);
+}
+
 Actor* GameManager::find_actor(const std::string& name) const {
   for (const auto& a : game_actors_)
     if (a->name() == name) return a.get();

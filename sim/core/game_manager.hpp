@@ -61,6 +61,9 @@ public:
   // Called once when added: subscribe to message types here.
   virtual void subscribe(MessageQueue&) {}
   virtual void on_external_step(const StepContext& ctx) = 0;
+  // Called instead, about every external step of wall time, while the session is paused and
+  // simulation time stands still (a console keeps showing the state; a logger logs nothing).
+  virtual void on_paused(const StepContext&) {}
 };
 
 class GameManager {
@@ -96,6 +99,9 @@ public:
   void tick();
   // Runs ticks_per_step ticks, then the components. Returns the step just completed.
   StepContext step_external();
+
+  // While paused: components get on_paused() with the current time; no actor runs.
+  void paused_step();
 
   Actor* find_actor(const std::string& name) const;
 

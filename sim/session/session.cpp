@@ -235,6 +235,7 @@ nlohmann::json Session::run() {
     if (replaying_) apply_recorded_events(step);
     else apply_requests(step);
     if (signals.value(paused_id_) != 0.0 && !replaying_) {  // time stands still; the loop stays responsive
+      manager_->paused_step();
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
       continue;
     }

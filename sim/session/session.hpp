@@ -54,6 +54,8 @@ public:
   const ScenarioDef& scenario() const { return scenario_; }
   vehicle::Vehicle& vehicle() { return *vehicle_; }
   const nlohmann::json& recording_header() const { return header_; }
+  // Notes what the application added (e.g. motion on), so a replay can add the same.
+  void annotate_recording(const std::string& key, const nlohmann::json& value) { header_[key] = value; }
 
   // The default is the virtual driver on the scenario's course (or scripted inputs if given).
   void set_input_source(std::unique_ptr<InputSource> source, bool is_cab_link = false);

@@ -23,6 +23,16 @@ void Powertrain::reset(bool running) {
   idle_integral_ = 0.0;
 }
 
+void Powertrain::preselect_gear(double driven_wheel_omega) {
+  const double transfer = low_range_ ? trans_.transfer_low_ratio : trans_.transfer_high_ratio;
+  const double output_omega = driven_wheel_omega * trans_.hub_ratio * trans_.final_drive_ratio * transfer;
+  const int top = static_cast<int>(trans_.forward_ratios.size());
+  int gear = 1;
+  while (gear < top && output_omega * gear_ratio(gear) * kRpmPerRadS > trans_.upshift_rpm_light) ++gear;
+  s_.gear = gear;
+  if (s_.running) s_.engine_omega = std::max(s_.engine_omega, output_omega * gear_ratio(gear));
+}
+
 double Powertrain::rpm() const { return s_.engine_omega * kRpmPerRadS; }
 
 double Powertrain::gear_ratio(int gear) const {

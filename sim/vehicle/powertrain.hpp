@@ -31,6 +31,9 @@ class Powertrain {
 public:
   explicit Powertrain(const EngineDef& engine, const TransmissionDef& transmission);
   void reset(bool running);
+  // Engages the forward gear the shift map would hold at this driven-wheel speed (light
+  // throttle), so that a vehicle started at speed does not begin in first gear.
+  void preselect_gear(double driven_wheel_omega);
   // One tick. Returns the torque to split among the driven wheels.
   double advance(const PowertrainInput& in, double dt_s);
   const PowertrainState& state() const { return s_; }

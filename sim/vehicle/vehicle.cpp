@@ -10,6 +10,7 @@
 #include "sim/vehicle/physics_world.hpp"
 #include "sim/vehicle/magic_formula.hpp"
 #include "sim/vehicle/simple_tyre.hpp"
+#include "sim/vehicle/vehicle_analysis.hpp"
 
 namespace cabsim::vehicle {
 
@@ -25,6 +26,11 @@ btVector3 to_bt(double x, double y, double z) {
 // Low-speed damping of the tyre's deflection states fades out between these speeds: above them
 // the relaxation itself damps; below, the deflection is a spring that would ring without it.
 double low_speed_fade(double speed_mps) { return std::clamp(1.0 - (speed_mps - 0.5) / 2.5, 0.0, 1.0); }
+// Below a few cm/s the relaxation's decay term |vx| u / sigma is turned off: the deflection is then
+// a spring tied to the ground (static friction), which only slides at the friction limit. With the
+// decay on, the tiny rocking of a parked vehicle bleeds the deflection away every tick and the
+// vehicle creeps down a slope.
+double standstill_hold(double speed_mps) { return std::clamp(1.0 - (speed_mps - 0.05) / 0.25, 0.0, 1.0); }
 }  // namespace
 
 std::unique_ptr<TyreModel> make_tyre(const TyreDef& def) {
@@ -107,6 +113,7 @@ Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& sign
     s.rolling_scale.push_back(signals.resolve(base + "rolling_resistance"));
   }
   signals_ = &signals;
+  static_axle_load_n_ = static_axle_loads(def_, tyre_->unloaded_radius_m());
   build_body(start);
   physics_.world().addAction(this);
 }
@@ -126,11 +133,21 @@ void Vehicle::build_body(const StartPose& start) {
   shape_->addChildShape(local, box_.get());
 
   // Start at the ride height: the CG above the ground by cg_height_m, level with the ground.
+  // On a slope the ride height is measured along the body's z axis, so the CG sits higher by
+  // 1 / cos of the tilt.
   const double ground = terrain_.height(start.x_m, start.y_m);
+  const double tilt_cos = std::max(0.2, std::cos(start.pitch_rad) * std::cos(start.roll_rad));
   btTransform t;
   t.setIdentity();
-  t.setOrigin(to_bt(start.x_m, start.y_m, ground + c.cg_height_m));
-  t.setRotation(btQuaternion(btVector3(0, 0, 1), static_cast<btScalar>(start.yaw_rad)));
+  t.setOrigin(to_bt(start.x_m, start.y_m, ground + c.cg_height_m / tilt_cos));
+  if (start.pitch_rad == 0.0 && start.roll_rad == 0.0) {
+    t.setRotation(btQuaternion(btVector3(0, 0, 1), static_cast<btScalar>(start.yaw_rad)));
+  } else {
+    btMatrix3x3 attitude;  // Bullet's setEulerZYX takes (x, y, z) angles and builds Rz Ry Rx
+    attitude.setEulerZYX(static_cast<btScalar>(start.roll_rad), static_cast<btScalar>(start.pitch_rad),
+                         static_cast<btScalar>(start.yaw_rad));
+    t.setBasis(attitude);
+  }
   motion_ = std::make_unique<btDefaultMotionState>(t);
   const btVector3 inertia = to_bt(c.inertia_kgm2[0], c.inertia_kgm2[1], c.inertia_kgm2[2]);
   btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(c.mass_kg), motion_.get(), shape_.get(), inertia);
@@ -143,6 +160,8 @@ void Vehicle::build_body(const StartPose& start) {
   body_->setLinearVelocity(forward * static_cast<btScalar>(start.speed_mps));
   physics_.world().addRigidBody(body_.get());
   for (auto& w : wheels_) w.omega = start.speed_mps / tyre_->unloaded_radius_m();
+  // A vehicle that starts moving starts in the gear its shift map would hold at that speed.
+  powertrain_.preselect_gear(start.speed_mps / tyre_->unloaded_radius_m());
   // Start near the static load so the first ticks do not drop the chassis.
   const double static_load = c.mass_kg * kGravity / def_.wheel_count();
   for (std::size_t i = 0; i < wheels_.size(); ++i) {
@@ -156,6 +175,8 @@ void Vehicle::apply_def(const VehicleDef& def) {
     throw InputError("a reloaded vehicle must keep its wheel count (" + std::to_string(def_.wheel_count()) + ")");
   def_ = def;
   tyre_ = make_tyre(def.tyre);
+  find_peak_slips();
+  static_axle_load_n_ = static_axle_loads(def_, tyre_->unloaded_radius_m());
   // The engine keeps running (or not) across a reload; its speed restarts at idle.
   const bool running = powertrain_.state().running;
   powertrain_ = Powertrain(def.engine, def.transmission);
@@ -167,6 +188,38 @@ double Vehicle::speed_mps() const {
   return static_cast<double>(body_->getLinearVelocity().dot(forward));
 }
 
+void Vehicle::find_peak_slips() {
+  // The slips where this tyre's pure forces peak at the static wheel load, found once by a scan
+  // (the tyre file does not state them).
+  const double fz = def_.chassis.mass_kg * kGravity / def_.wheel_count();
+  double best = 0.0;
+  peak_slip_ratio_ = 0.1;
+  for (double kappa = 0.005; kappa <= 0.6; kappa += 0.005) {
+    TyreInput in;
+    in.fz_n = fz;
+    in.slip_ratio = kappa;
+    in.vx_mps = 10.0;
+    const double fx = tyre_->forces(in).fx_n;
+    if (fx > best) {
+      best = fx;
+      peak_slip_ratio_ = kappa;
+    }
+  }
+  best = 0.0;
+  peak_slip_angle_rad_ = 0.1;
+  for (double alpha = 0.002; alpha <= 0.5; alpha += 0.002) {
+    TyreInput in;
+    in.fz_n = fz;
+    in.slip_angle_rad = alpha;
+    in.vx_mps = 10.0;
+    const double fy = std::fabs(tyre_->forces(in).fy_n);
+    if (fy > best) {
+      best = fy;
+      peak_slip_angle_rad_ = alpha;
+    }
+  }
+}
+
 double Vehicle::wheel_inertia(int i) const {
   double inertia = def_.tyre.wheel_inertia_kgm2;
   if (def_.axles[static_cast<std::size_t>(i / 2)].driven) inertia += def_.transmission.driveline_inertia_kgm2;
@@ -176,7 +229,14 @@ double Vehicle::wheel_inertia(int i) const {
 double Vehicle::brake_torque(int i) const {
   const AxleDef& axle = def_.axles[static_cast<std::size_t>(i / 2)];
   double torque = input_.brake * axle.brake_torque_nm;
-  if (wheels_[static_cast<std::size_t>(i)].abs_releasing) torque *= def_.brakes.abs_min_fraction;
+  const std::size_t a = static_cast<std::size_t>(i / 2);
+  if (def_.brakes.load_sensing && axle.x_m < 0.0 && static_axle_load_n_[a] > 0.0) {
+    const double load = wheels_[2 * a].fz_n + wheels_[2 * a + 1].fz_n;
+    torque *= std::clamp(load / static_axle_load_n_[a], def_.brakes.load_sensing_min_fraction, 1.0);
+  }
+  const WheelState& w = wheels_[static_cast<std::size_t>(i)];
+  if (w.abs_dumping) torque = 0.0;
+  else if (w.abs_releasing) torque *= def_.brakes.abs_min_fraction;
   if (axle.handbrake && input_.pressed(CabButton::handbrake)) torque += def_.brakes.handbrake_torque_nm;
   return torque;
 }
@@ -283,10 +343,18 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
   const double sigma_y = tyre_->lateral_relaxation_m(w.fz_n);
   const double slip_velocity_x = w.omega * radius - vx;
   const double old_u = w.deflection_x_m, old_v = w.deflection_y_m;
-  w.deflection_x_m = (old_u + dt * slip_velocity_x) / (1.0 + dt * std::fabs(vx) / sigma_x);
-  w.deflection_y_m = (old_v + dt * vy) / (1.0 + dt * std::fabs(vx) / sigma_y);
-  w.deflection_x_m = std::clamp(w.deflection_x_m, -sigma_x, sigma_x);
-  w.deflection_y_m = std::clamp(w.deflection_y_m, -sigma_y * 1.5, sigma_y * 1.5);
+  const double decay_speed = std::fabs(vx) * (1.0 - standstill_hold(std::fabs(vx)));
+  w.deflection_x_m = (old_u + dt * slip_velocity_x) / (1.0 + dt * decay_speed / sigma_x);
+  w.deflection_y_m = (old_v + dt * vy) / (1.0 + dt * decay_speed / sigma_y);
+  // Near standstill the contact sticks: the deflection may build up to the slip of peak force
+  // and no further, so a parked tyre holds with its peak (static) friction. Without this a
+  // slow creep drives the relaxed slip to the sliding end of the curve, whose lower force lets
+  // the vehicle creep on for ever (a 20 % slope was not held).
+  const double hold = standstill_hold(std::fabs(vx));
+  const double limit_x = sigma_x * (hold * peak_slip_ratio_ + (1.0 - hold));
+  const double limit_y = sigma_y * (hold * std::tan(peak_slip_angle_rad_) + (1.0 - hold) * 1.5);
+  w.deflection_x_m = std::clamp(w.deflection_x_m, -limit_x, limit_x);
+  w.deflection_y_m = std::clamp(w.deflection_y_m, -limit_y, limit_y);
   w.slip_ratio = w.deflection_x_m / sigma_x;
   w.slip_angle_rad = std::atan(w.deflection_y_m / sigma_y);
 
@@ -319,6 +387,16 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
     w.fy_n = f.fy_n;
   }
   w.mz_nm = f.mz_nm;
+  // A locked wheel slides: Coulomb friction acts against the contact patch's sliding velocity,
+  // whatever way the wheel points, so steering a locked wheel does not turn the vehicle. The
+  // Magic Formula's combined-slip force keeps its magnitude, not its direction.
+  const double sliding = std::hypot(vx, vy);
+  if (w.omega == 0.0 && sliding > 0.5) {
+    const double magnitude = std::hypot(w.fx_n, w.fy_n);
+    w.fx_n = -magnitude * vx / sliding;
+    w.fy_n = -magnitude * vy / sliding;
+    w.mz_nm = 0.0;
+  }
 
   const btVector3 force = up * static_cast<btScalar>(w.fz_n) + longitudinal * static_cast<btScalar>(w.fx_n) +
                           lateral * static_cast<btScalar>(w.fy_n);
@@ -349,11 +427,15 @@ void Vehicle::integrate_wheel(int i, double dt, double drive_torque, double brak
   if (def_.brakes.abs && input_.brake > 0.05) {
     const double vx = speed_mps();
     const double slip = (w.omega * radius - vx) / std::max(std::fabs(vx), 1.0);
+    // Past twice the threshold the held-back torque is not enough to spin the wheel up (an
+    // unloaded rear wheel on a heavy vehicle): the valve dumps the pressure entirely.
     if (std::fabs(vx) < 2.0) w.abs_releasing = false;
     else if (slip < -def_.brakes.abs_slip_threshold) w.abs_releasing = true;
     else if (slip > -0.5 * def_.brakes.abs_slip_threshold) w.abs_releasing = false;
+    w.abs_dumping = w.abs_releasing && slip < -2.0 * def_.brakes.abs_slip_threshold;
   } else {
     w.abs_releasing = false;
+    w.abs_dumping = false;
   }
 }
 
@@ -402,8 +484,10 @@ void Vehicle::publish(const TickContext&) {
   s.vy_world.set(v.y());
   s.vz_world.set(v.z());
   s.speed.set(speed_mps());
-  // Specific force f = a - g, g = (0, 0, -9.81), in the vehicle frame.
-  const btVector3 f_world = to_bt(accel_world_[0], accel_world_[1], accel_world_[2] + kGravity);
+  // Specific force f = a - g, g = (0, 0, -9.81), in the vehicle frame. Bullet has already added
+  // gravity's dv to the velocity when updateAction records velocity_before_, so the change over
+  // the tick is what the tyres, drag and contacts did: that is f itself (at rest +9.81 up).
+  const btVector3 f_world = to_bt(accel_world_[0], accel_world_[1], accel_world_[2]);
   const btVector3 f = f_world * R;
   s.fx.set(f.x());
   s.fy.set(f.y());

@@ -34,6 +34,10 @@ struct StartPose {
   double y_m = 0.0;
   double yaw_rad = 0.0;  // about z from east (world x)
   double speed_mps = 0.0;
+  // Attitude at the start (R = Rz(yaw) Ry(pitch) Rx(roll)): a vehicle parked on a slope starts
+  // lying on it instead of dropping onto it.
+  double pitch_rad = 0.0;
+  double roll_rad = 0.0;
 };
 
 struct WheelState {
@@ -49,6 +53,7 @@ struct WheelState {
   int surface = 0;
   bool contact = false;
   bool abs_releasing = false;
+  bool abs_dumping = false;        // released fully: the wheel is deep in slip and must spin up
 };
 
 class Vehicle final : public GameActor, public btActionInterface {
@@ -83,6 +88,7 @@ private:
   void integrate_wheel(int i, double dt, double drive_torque, double brake_torque);
   double brake_torque(int i) const;
   double wheel_inertia(int i) const;
+  void find_peak_slips();
   void publish(const TickContext& ctx);
   void fail(const std::string& why);
 
@@ -103,6 +109,9 @@ private:
   btVector3 angular_before_{0, 0, 0};
   double accel_world_[3] = {0, 0, 0};
   double angular_accel_body_[3] = {0, 0, 0};
+  std::vector<double> static_axle_load_n_;  // for the load-sensing rear brakes
+  double peak_slip_ratio_ = 0.1;
+  double peak_slip_angle_rad_ = 0.1;
   bool failed_ = false;
   std::string failure_;
   std::unique_ptr<Signals> sig_;

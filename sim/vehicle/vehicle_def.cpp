@@ -143,6 +143,8 @@ BrakeDef read_brakes(const ConfigTable& t) {
   b.abs_slip_threshold = t.real("abs_slip_threshold", Range::between(0.02, 0.5), b.abs_slip_threshold);
   b.abs_min_fraction = t.real("abs_min_fraction", Range::between(0.0, 0.9), b.abs_min_fraction);
   b.handbrake_torque_nm = t.real("handbrake_torque_nm", Range::between(0.0, 1e5), b.handbrake_torque_nm);
+  b.load_sensing = t.boolean("load_sensing", b.load_sensing);
+  b.load_sensing_min_fraction = t.real("load_sensing_min_fraction", Range::between(0.05, 1.0), b.load_sensing_min_fraction);
   t.finish();
   return b;
 }

@@ -107,6 +107,11 @@ struct BrakeDef {
   double abs_slip_threshold = 0.15;
   double abs_min_fraction = 0.2;        // of the demanded torque while releasing
   double handbrake_torque_nm = 4000.0;  // per handbrake wheel
+  // Load-sensing valve: the brakes of axles behind the CG get pedal torque scaled by the axle's
+  // load over its static load (no more than 1, no less than load_sensing_min_fraction), so that
+  // the unloaded rear axles do not lock first under hard braking.
+  bool load_sensing = false;
+  double load_sensing_min_fraction = 0.3;
 };
 
 struct VehicleDef {

@@ -73,9 +73,9 @@ DriverInput VirtualDriver::sample(double time_s) {
   const double road_wheel = std::atan(2.0 * def_.wheelbase_m * std::sin(heading_error) / distance);
   in.steer = std::clamp(road_wheel / def_.max_road_wheel_angle_rad, -1.0, 1.0);
 
-  // Slow down for the path's bend ahead: keep lateral acceleration near 3 m/s^2.
+  // Slow down for the path's bend ahead: keep lateral acceleration below the set limit.
   const double curvature = std::fabs(2.0 * std::sin(heading_error) / distance);
-  const double bend_speed = curvature > 1e-4 ? std::sqrt(3.0 / curvature) : def_.target_speed_mps;
+  const double bend_speed = curvature > 1e-4 ? std::sqrt(def_.max_lateral_accel_mps2 / curvature) : def_.target_speed_mps;
   const double wanted = std::min(def_.target_speed_mps, bend_speed);
   const double error = wanted - speed;
   integral_ = std::clamp(integral_ + error * dt, -10.0, 10.0);

@@ -20,6 +20,7 @@ struct VirtualDriverDef {
   double min_preview_m = 6.0;
   double speed_gain = 0.25;                 // throttle per m/s of speed error
   double speed_integral_gain = 0.05;
+  double max_lateral_accel_mps2 = 3.0;      // the driver slows for bends to stay below this
 };
 
 class VirtualDriver final : public InputSource {
@@ -28,6 +29,8 @@ public:
   DriverInput sample(double time_s) override;
   // Index of the path segment the vehicle is nearest to (progress along the path).
   std::size_t segment() const { return segment_; }
+  // A maneuver changes the target speed as it goes (the circle test's slow speed ramp).
+  void set_target_speed(double speed_mps) { def_.target_speed_mps = speed_mps; }
 
 private:
   std::array<double, 2> preview_point(double x, double y, double distance);

@@ -1,1 +1,10 @@
-# tests of session/
+add_executable(session_tests test_session.cpp test_scenario_errors.cpp test_scripted_inputs.cpp test_recording.cpp)
+target_link_libraries(session_tests PRIVATE cabsim_session GTest::gtest_main)
+gtest_discover_tests(session_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The command as a user runs it: exit codes, one error line, SIGKILL then replay.
+add_test(NAME cli.errors_exit_2_with_one_line COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:cabsim>)
+add_test(NAME cli.killed_session_replays COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_replay.sh $<TARGET_FILE:cabsim>)
+add_test(NAME cli.run_defaults_and_list COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_defaults.sh $<TARGET_FILE:cabsim>)
+set_tests_properties(cli.killed_session_replays cli.run_defaults_and_list PROPERTIES TIMEOUT 120)
+target_compile_definitions(session_tests PRIVATE CABSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

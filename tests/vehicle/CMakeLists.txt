@@ -1,7 +1,9 @@
-add_executable(vehicle_tests test_tir_file.cpp test_magic_formula.cpp test_powertrain_data.cpp)
+add_executable(vehicle_tests test_tir_file.cpp test_magic_formula.cpp test_powertrain_data.cpp test_maneuvers.cpp)
 target_link_libraries(vehicle_tests PRIVATE cabsim_vehicle GTest::gtest_main)
 target_compile_definitions(vehicle_tests PRIVATE CABSIM_SHARED_DATA="${CABSIM_SHARED_DATA}")
-gtest_discover_tests(vehicle_tests)
+# The maneuver tests run whole vehicles for tens of simulated seconds each: give them time on a
+# shared 2-core CI machine.
+gtest_discover_tests(vehicle_tests PROPERTIES TIMEOUT 300)
 
 # Prints ns per force evaluation (Google Benchmark); not a test.
 find_package(benchmark REQUIRED)

@@ -1,0 +1,452 @@
+// cabsim instructor console: live view and control of one session. No libraries: canvas only.
+'use strict';
+
+const TOKEN = window.CABSIM_TOKEN || '';
+const $ = (id) => document.getElementById(id);
+const CHART_SPAN_S = 30;
+const SURFACE_COLOURS = {
+  asphalt_dry: [90, 90, 96], asphalt_wet: [62, 68, 82], gravel: [168, 150, 108], grass: [79, 138, 60],
+  mud: [107, 74, 42], sand: [216, 194, 122], snow: [238, 242, 246], ice: [168, 216, 240],
+};
+
+const state = {
+  catalog: [], byName: {}, generation: -1, values: {}, time: null, step: -1, ageS: -1, fresh: false,
+  wsOpen: false, pausedRequested: false, history: [], map: null, mapImage: null, track: [],
+  surfaceNames: [], nextId: 1, pending: {}, rpmMax: 3000, lastTableUpdate: 0,
+};
+
+function api(path) {
+  return fetch(path, { headers: { Authorization: 'Bearer ' + TOKEN }, cache: 'no-store' }).then((r) => {
+    if (!r.ok) throw new Error(path + ': HTTP ' + r.status);
+    return r.json();
+  });
+}
+
+function fmt(v, digits) {
+  if (v === null || v === undefined || Number.isNaN(v)) return '—';
+  return Number(v).toFixed(digits);
+}
+
+function message(text, kind) {
+  const li = document.createElement('li');
+  li.textContent = new Date().toLocaleTimeString() + '  ' + text;
+  if (kind) li.className = kind;
+  const ul = $('messages');
+  ul.insertBefore(li, ul.firstChild);
+  while (ul.children.length > 30) ul.removeChild(ul.lastChild);
+}
+
+// ---- the link ----------------------------------------------------------------------------
+let ws = null;
+function connect() {
+  const proto = location.protocol === 'https:' ? 'wss' : 'ws';
+  ws = new WebSocket(proto + '://' + location.host + '/ws?token=' + encodeURIComponent(TOKEN));
+  ws.onopen = () => { state.wsOpen = true; updateHealth(); };
+  ws.onclose = () => { state.wsOpen = false; updateHealth(); setTimeout(connect, 1000); };
+  ws.onerror = () => {};
+  ws.onmessage = (ev) => {
+    let m;
+    try { m = JSON.parse(ev.data); } catch (e) { return; }
+    if (m.type === 'telemetry') onTelemetry(m);
+    else if (m.type === 'hello') onHello(m);
+    else if (m.type === 'ack' || m.type === 'error') onReply(m);
+  };
+}
+
+function send(cmd) {
+  if (!ws || ws.readyState !== WebSocket.OPEN) { message('not connected: ' + cmd.cmd + ' not sent', 'error'); return; }
+  cmd.id = state.nextId++;
+  state.pending[cmd.id] = cmd;
+  ws.send(JSON.stringify(cmd));
+}
+
+function onHello(m) {
+  $('btn-reset').disabled = !m.reset_available;
+  $('btn-reset').title = m.reset_available ? '' : 'reset is not available in this session';
+  $('btn-stop').disabled = !m.stop_available;
+}
+
+function onReply(m) {
+  const cmd = state.pending[m.id];
+  delete state.pending[m.id];
+  if (m.type === 'ack') {
+    if (m.cmd === 'pause') state.pausedRequested = true;
+    if (m.cmd === 'resume' || m.cmd === 'reset') state.pausedRequested = false;
+    message(m.cmd + (m.signal ? ' ' + m.signal + ' = ' + m.value : '') + ': accepted', 'ack');
+  } else {
+    message((cmd ? cmd.cmd + ': ' : '') + m.error, 'error');
+  }
+  updateHealth();
+}
+
+function onTelemetry(m) {
+  if (m.catalog !== state.generation) loadCatalog(m.catalog);
+  const previous = state.time;
+  state.values = m.signals;
+  state.time = m.time_s;
+  state.step = m.step;
+  state.ageS = m.age_s;
+  state.fresh = m.fresh;
+  const v = state.values;
+  if (previous !== null && m.time_s < previous - 1e-9) { state.history = []; state.track = []; }  // a reset
+  if (previous === null || m.time_s > previous) {
+    state.history.push({ t: m.time_s, speed: (v['vehicle/speed'] || 0) * 3.6, rpm: v['engine/rpm'] || 0,
+      thr: v['input/throttle'] || 0, brk: v['input/brake'] || 0, clu: v['input/clutch'] || 0, steer: v['input/steer'] || 0 });
+    while (state.history.length && state.history[0].t < m.time_s - CHART_SPAN_S) state.history.shift();
+    const x = v['vehicle/x'], y = v['vehicle/y'];
+    if (x !== undefined && y !== undefined) {
+      const last = state.track[state.track.length - 1];
+      if (!last || Math.hypot(x - last[0], y - last[1]) >= 0.5) state.track.push([x, y]);
+      if (state.track.length > 40000) state.track = state.track.filter((_, i) => i % 2 === 0);
+    }
+  }
+  render();
+}
+
+function loadCatalog(generation) {
+  state.generation = generation;
+  api('/api/signals').then((list) => {
+    state.catalog = list;
+    state.byName = {};
+    for (const s of list) state.byName[s.name] = s;
+    buildSetForm();
+    buildFriction();
+    buildSignalTable();
+    buildWheels();
+  }).catch((e) => message(e.message, 'error'));
+}
+
+// ---- health ------------------------------------------------------------------------------
+function pill(el, text, kind) { el.textContent = text; el.className = 'pill' + (kind ? ' ' + kind : ''); }
+
+function updateHealth() {
+  pill($('ws-state'), state.wsOpen ? 'console: live' : 'console: reconnecting', state.wsOpen ? 'ok' : 'bad');
+  const v = state.values;
+  if ('cab/link_ok' in v) pill($('cab-link'), v['cab/link_ok'] ? 'cab link: ok' : 'cab link: LOST', v['cab/link_ok'] ? 'ok' : 'bad');
+  else pill($('cab-link'), 'cab link: none (desk driver)', '');
+  const stalled = state.ageS > 0.4;
+  let sim = 'running', kind = 'ok';
+  if (!state.wsOpen) { sim = '—'; kind = ''; }
+  else if (v['session/paused']) { sim = 'paused'; kind = 'warn'; }
+  else if (stalled && state.pausedRequested) { sim = 'paused'; kind = 'warn'; }
+  else if (stalled) { sim = 'no steps for ' + state.ageS.toFixed(1) + ' s'; kind = 'bad'; }
+  pill($('sim-state'), 'sim: ' + sim, kind);
+  if ('session/estop' in v) pill($('estop-state'), v['session/estop'] ? 'e-stop: ACTIVE' : 'e-stop: off', v['session/estop'] ? 'bad' : 'ok');
+  if ('log/enabled' in v) {
+    $('btn-log').hidden = false;
+    $('btn-log').textContent = 'Logging: ' + (v['log/enabled'] ? 'on' : 'off');
+  }
+}
+
+// ---- gauges ------------------------------------------------------------------------------
+function gauge(canvas, value, max, step) {
+  const g = canvas.getContext('2d');
+  const w = canvas.width, h = canvas.height, cx = w / 2, cy = h * 0.58, r = Math.min(w / 2 - 8, h * 0.5);
+  const a0 = Math.PI * 0.8, a1 = Math.PI * 2.2;
+  g.clearRect(0, 0, w, h);
+  g.lineWidth = 10; g.lineCap = 'round';
+  g.strokeStyle = '#2a323c';
+  g.beginPath(); g.arc(cx, cy, r, a0, a1); g.stroke();
+  const f = Math.max(0, Math.min(1, value / max));
+  g.strokeStyle = '#4fb3ff';
+  g.beginPath(); g.arc(cx, cy, r, a0, a0 + (a1 - a0) * f); g.stroke();
+  g.fillStyle = '#8a96a3'; g.font = '10px sans-serif'; g.textAlign = 'center';
+  for (let t = 0; t <= max + 1e-9; t += step) {
+    const a = a0 + (a1 - a0) * (t / max);
+    g.fillText(String(t), cx + Math.cos(a) * (r - 20), cy + Math.sin(a) * (r - 20) + 3);
+  }
+}
+
+function drawChart(canvas, series, lo, hi, unit) {
+  const g = canvas.getContext('2d');
+  const w = canvas.width, h = canvas.height;
+  g.clearRect(0, 0, w, h);
+  g.strokeStyle = '#222a33'; g.lineWidth = 1;
+  for (let i = 1; i < 4; ++i) { g.beginPath(); g.moveTo(0, h * i / 4); g.lineTo(w, h * i / 4); g.stroke(); }
+  const hist = state.history;
+  if (!hist.length) return;
+  const tEnd = hist[hist.length - 1].t, tStart = tEnd - CHART_SPAN_S;
+  const X = (t) => (t - tStart) / CHART_SPAN_S * w;
+  const Y = (v) => h - 4 - (v - lo) / (hi - lo) * (h - 8);
+  for (const s of series) {
+    g.strokeStyle = s.colour; g.lineWidth = 1.5; g.beginPath();
+    hist.forEach((p, i) => { const x = X(p.t), y = Y(p[s.key]); if (i) g.lineTo(x, y); else g.moveTo(x, y); });
+    g.stroke();
+  }
+  g.fillStyle = '#8a96a3'; g.font = '11px sans-serif'; g.textAlign = 'left';
+  g.fillText(series.map((s) => s.label).join('  ') + '  [' + lo + ' … ' + hi + ' ' + unit + ']', 6, 13);
+}
+
+// ---- map ---------------------------------------------------------------------------------
+function surfaceColour(name) {
+  if (SURFACE_COLOURS[name]) return SURFACE_COLOURS[name];
+  let hsh = 0;
+  for (const c of name) hsh = (hsh * 31 + c.charCodeAt(0)) & 0xffffff;
+  return [(hsh & 0xff), (hsh >> 8) & 0xff, (hsh >> 16) & 0xff];
+}
+
+function buildMapImage(m) {
+  const cols = m.columns, rows = m.rows, cell = m.cell_m;
+  const img = document.createElement('canvas');
+  img.width = cols; img.height = rows;
+  const g = img.getContext('2d');
+  const data = g.createImageData(cols, rows);
+  const H = (c, r) => m.heights[Math.min(rows - 1, Math.max(0, r)) * cols + Math.min(cols - 1, Math.max(0, c))] / 100;
+  const light = [-0.5, 0.5, 0.7071];
+  for (let r = 0; r < rows; ++r) {
+    for (let c = 0; c < cols; ++c) {
+      const dx = (H(c + 1, r) - H(c - 1, r)) / (2 * cell), dy = (H(c, r + 1) - H(c, r - 1)) / (2 * cell);
+      const n = Math.hypot(dx, dy, 1);
+      const shade = 0.6 + 0.5 * ((-dx * light[0] - dy * light[1] + light[2]) / n - light[2]);
+      const col = surfaceColour(m.surface_names[m.surfaces[r * cols + c]] || '');
+      const o = ((rows - 1 - r) * cols + c) * 4;  // row 0 is south: the image's last row
+      data.data[o] = Math.min(255, col[0] * shade); data.data[o + 1] = Math.min(255, col[1] * shade);
+      data.data[o + 2] = Math.min(255, col[2] * shade); data.data[o + 3] = 255;
+    }
+  }
+  g.putImageData(data, 0, 0);
+  return img;
+}
+
+function drawMap() {
+  const canvas = $('map'), g = canvas.getContext('2d'), size = canvas.width;
+  g.fillStyle = '#0b0e11'; g.fillRect(0, 0, size, size);
+  const m = state.map, v = state.values;
+  const vx = v['vehicle/x'], vy = v['vehicle/y'], yaw = v['vehicle/yaw'] || 0;
+  let cx = 0, cy = 0, span = 200;
+  if (m) {
+    const w = m.columns * m.cell_m, h = m.rows * m.cell_m;
+    cx = m.origin_x - m.cell_m / 2 + w / 2; cy = m.origin_y - m.cell_m / 2 + h / 2; span = Math.max(w, h);
+  }
+  if ($('map-follow').checked && vx !== undefined) { cx = vx; cy = vy; span = 120; }
+  const P = (x, y) => [(x - cx) / span * size + size / 2, size / 2 - (y - cy) / span * size];
+  if (m && state.mapImage) {
+    const [x0, y0] = P(m.origin_x - m.cell_m / 2, m.origin_y - m.cell_m / 2 + m.rows * m.cell_m);
+    g.imageSmoothingEnabled = span < 150 ? false : true;
+    g.drawImage(state.mapImage, x0, y0, m.columns * m.cell_m / span * size, m.rows * m.cell_m / span * size);
+  }
+  if (state.track.length > 1) {
+    g.strokeStyle = 'rgba(255, 230, 90, 0.9)'; g.lineWidth = 2; g.beginPath();
+    state.track.forEach((p, i) => { const [x, y] = P(p[0], p[1]); if (i) g.lineTo(x, y); else g.moveTo(x, y); });
+    g.stroke();
+  }
+  if (vx !== undefined) {
+    const [x, y] = P(vx, vy);
+    const s = Math.max(7, 5 / span * size);
+    g.save(); g.translate(x, y); g.rotate(-yaw);
+    g.fillStyle = '#ff4d4d'; g.strokeStyle = '#fff'; g.lineWidth = 1.5;
+    g.beginPath(); g.moveTo(s * 1.4, 0); g.lineTo(-s, s * 0.8); g.lineTo(-s * 0.5, 0); g.lineTo(-s, -s * 0.8); g.closePath();
+    g.fill(); g.stroke(); g.restore();
+  }
+  g.fillStyle = '#d8dee6'; g.font = '11px sans-serif';
+  g.fillText('N ↑   ' + span.toFixed(0) + ' m across' + (vx !== undefined ? '   x ' + fmt(vx, 1) + '  y ' + fmt(vy, 1) : ''), 8, size - 8);
+}
+
+function loadMap() {
+  api('/api/map').then((m) => {
+    state.map = m;
+    state.surfaceNames = m.surface_names;
+    state.mapImage = buildMapImage(m);
+    const legend = $('map-legend');
+    legend.innerHTML = '';
+    const seen = new Set(m.surfaces);
+    m.surface_names.forEach((n, i) => {
+      if (!seen.has(i)) return;
+      const c = surfaceColour(n), span = document.createElement('span'), sw = document.createElement('i');
+      sw.style.background = 'rgb(' + c.join(',') + ')';
+      span.appendChild(sw); span.appendChild(document.createTextNode(n));
+      legend.appendChild(span);
+    });
+    drawMap();
+  }).catch(() => { $('map-legend').textContent = 'no terrain map in this session'; });
+  api('/api/track').then((t) => { if (t.points.length > state.track.length) state.track = t.points; }).catch(() => {});
+}
+
+// ---- forms and tables ----------------------------------------------------------------------
+function rangeText(s) {
+  const lo = s.min === null ? '−∞' : s.min, hi = s.max === null ? '∞' : s.max;
+  return '[' + lo + ', ' + hi + ']' + (s.unit ? ' ' + s.unit : '');
+}
+
+function buildSetForm() {
+  const sel = $('set-signal'), keep = sel.value;
+  sel.innerHTML = '';
+  for (const s of state.catalog.filter((s) => s.writable)) {
+    const o = document.createElement('option');
+    o.value = s.name; o.textContent = s.name;
+    sel.appendChild(o);
+  }
+  if (keep && state.byName[keep]) sel.value = keep;
+  updateSetInfo();
+}
+
+function updateSetInfo() {
+  const s = state.byName[$('set-signal').value];
+  if (!s) { $('set-info').textContent = 'no writable signals'; return; }
+  const input = $('set-value');
+  input.min = s.min === null ? '' : s.min; input.max = s.max === null ? '' : s.max;
+  input.step = s.kind === 'real' ? 'any' : '1';
+  $('set-info').textContent = s.kind + ' ' + rangeText(s) + ', now ' + fmt(state.values[s.name], 4) +
+    (s.description ? ' — ' + s.description : '');
+}
+
+function buildFriction() {
+  const box = $('friction');
+  box.innerHTML = '';
+  const list = state.catalog.filter((s) => /^surface\/[^/]+\/mu_scale$/.test(s.name));
+  if (!list.length) { box.textContent = 'no surface friction signals'; return; }
+  for (const s of list) {
+    const row = document.createElement('div'); row.className = 'row';
+    const label = document.createElement('span'); label.textContent = s.name.split('/')[1];
+    const range = document.createElement('input');
+    range.type = 'range'; range.min = s.min ?? 0; range.max = s.max ?? 2; range.step = 0.05;
+    range.value = state.values[s.name] ?? 1; range.dataset.signal = s.name;
+    const out = document.createElement('span'); out.textContent = fmt(state.values[s.name], 2);
+    range.oninput = () => { out.textContent = Number(range.value).toFixed(2); };
+    range.onchange = () => send({ cmd: 'set', signal: s.name, value: Number(range.value) });
+    row.append(label, range, out);
+    box.appendChild(row);
+  }
+}
+
+function buildSignalTable() {
+  const body = $('signals').tBodies[0];
+  body.innerHTML = '';
+  for (const s of state.catalog) {
+    const tr = document.createElement('tr');
+    tr.dataset.name = s.name;
+    if (s.writable) tr.className = 'writable';
+    tr.title = (s.description || '') + ' ' + rangeText(s) + (s.writable ? ' (writable)' : '');
+    const a = document.createElement('td'), b = document.createElement('td'), c = document.createElement('td');
+    a.textContent = s.name; c.textContent = s.unit;
+    tr.append(a, b, c);
+    body.appendChild(tr);
+  }
+  applyFilter();
+}
+
+function applyFilter() {
+  const f = $('filter').value.trim().toLowerCase();
+  for (const tr of $('signals').tBodies[0].rows) tr.hidden = f !== '' && !tr.dataset.name.includes(f);
+}
+
+function wheelName(i) {
+  const axle = Math.floor(i / 2), side = i % 2 ? 'R' : 'L';
+  return axle === 0 ? 'front ' + side : 'axle ' + (axle + 1) + ' ' + side;
+}
+
+function wheelCount() {
+  let n = 0;
+  while (state.byName['wheel/' + n + '/slip']) ++n;
+  return n;
+}
+
+function buildWheels() {
+  const body = $('wheels').tBodies[0];
+  body.innerHTML = '';
+  for (let i = 0; i < wheelCount(); ++i) {
+    const tr = document.createElement('tr');
+    for (let k = 0; k < 6; ++k) tr.appendChild(document.createElement('td'));
+    tr.cells[0].textContent = i + ' ' + wheelName(i);
+    body.appendChild(tr);
+  }
+}
+
+function renderWheels() {
+  const rows = $('wheels').tBodies[0].rows, v = state.values;
+  for (let i = 0; i < rows.length; ++i) {
+    const w = 'wheel/' + i + '/';
+    const slip = v[w + 'slip'] || 0;
+    rows[i].cells[1].innerHTML = '<span class="slip" style="width:' + Math.min(60, Math.abs(slip) * 60).toFixed(0) + 'px"></span>' + fmt(slip, 3);
+    rows[i].cells[2].textContent = fmt((v[w + 'slip_angle'] || 0) * 180 / Math.PI, 1);
+    rows[i].cells[3].textContent = fmt((v[w + 'sinkage'] || 0) * 1000, 1);
+    rows[i].cells[4].textContent = fmt((v[w + 'fz'] || 0) / 1000, 2);
+    const si = v[w + 'surface'];
+    rows[i].cells[5].textContent = si === undefined ? '—' : (state.surfaceNames[si] || String(si));
+  }
+}
+
+function renderPlatform() {
+  const v = state.values;
+  if (!('motion/x' in v)) return;
+  const box = $('platform');
+  const deg = (k) => fmt((v['motion/' + k] || 0) * 180 / Math.PI, 2);
+  const mm = (k) => fmt((v['motion/' + k] || 0) * 1000, 0);
+  let html = '<div>pose: x ' + mm('x') + ' mm, y ' + mm('y') + ' mm, z ' + mm('z') + ' mm; roll ' + deg('roll') +
+    '°, pitch ' + deg('pitch') + '°, yaw ' + deg('yaw') + '°' + ('motion/state' in v ? '; state ' + v['motion/state'] : '') + '</div>';
+  for (let i = 0; 'motion/actuator/' + i + '/length' in v; ++i) {
+    const name = 'motion/actuator/' + i + '/length', s = state.byName[name], len = v[name];
+    let f = null;
+    if (s && s.min !== null && s.max !== null && s.max > s.min) f = (len - s.min) / (s.max - s.min);
+    html += '<div class="act"><span>' + (i + 1) + '</span><div class="track">' +
+      (f === null ? '' : '<i style="left:calc(' + (Math.max(0, Math.min(1, f)) * 100).toFixed(1) + '% - 2px)"></i>') +
+      '</div><span>' + fmt(len, 3) + ' m</span></div>';
+  }
+  box.innerHTML = html;
+  box.className = '';
+}
+
+// ---- one frame ---------------------------------------------------------------------------
+function render() {
+  const v = state.values;
+  const kmh = (v['vehicle/speed'] || 0) * 3.6, rpm = v['engine/rpm'] || 0;
+  $('sim-time').textContent = fmt(state.time, 2);
+  $('speed-readout').textContent = fmt(kmh, 1);
+  $('rpm-readout').textContent = fmt(rpm, 0);
+  const gear = v['driveline/gear'];
+  $('gear-readout').textContent = gear === undefined ? '—' : gear < 0 ? 'R' : gear === 0 ? 'N' : String(gear);
+  state.rpmMax = Math.max(state.rpmMax, Math.ceil(rpm / 1000) * 1000);
+  gauge($('g-speed'), Math.abs(kmh), 120, 20);
+  gauge($('g-rpm'), rpm, state.rpmMax, state.rpmMax > 4000 ? 1000 : 500);
+  const pct = (k) => (Math.max(0, Math.min(1, v[k] || 0)) * 100).toFixed(1) + '%';
+  $('bar-throttle').style.width = pct('input/throttle');
+  $('bar-brake').style.width = pct('input/brake');
+  $('bar-clutch').style.width = pct('input/clutch');
+  // + steers left: the mark moves left.
+  $('steer-mark').style.left = (50 - Math.max(-1, Math.min(1, v['input/steer'] || 0)) * 50).toFixed(1) + '%';
+  drawChart($('chart-speed'), [{ key: 'speed', colour: '#4fb3ff', label: 'speed km/h' }], 0, 120, 'km/h');
+  drawChart($('chart-rpm'), [{ key: 'rpm', colour: '#f0b43c', label: 'engine rpm' }], 0, state.rpmMax, 'rpm');
+  drawChart($('chart-pedals'), [{ key: 'thr', colour: '#3ecf6e', label: 'throttle' }, { key: 'brk', colour: '#ff4d4d', label: 'brake' },
+    { key: 'clu', colour: '#4fb3ff', label: 'clutch' }, { key: 'steer', colour: '#f0b43c', label: 'steer' }], -1, 1, '');
+  drawMap();
+  renderWheels();
+  renderPlatform();
+  updateHealth();
+  for (const r of document.querySelectorAll('#friction input[type=range]')) {
+    if (document.activeElement !== r && r.dataset.signal in v) {
+      r.value = v[r.dataset.signal];
+      r.nextSibling.textContent = fmt(v[r.dataset.signal], 2);
+    }
+  }
+  const now = performance.now();
+  if (now - state.lastTableUpdate > 200) {
+    state.lastTableUpdate = now;
+    for (const tr of $('signals').tBodies[0].rows) if (!tr.hidden) tr.cells[1].textContent = fmt(v[tr.dataset.name], 4);
+    if (document.activeElement !== $('set-value')) updateSetInfo();
+  }
+}
+
+// ---- wiring ------------------------------------------------------------------------------
+$('btn-pause').onclick = () => send({ cmd: 'pause' });
+$('btn-resume').onclick = () => send({ cmd: 'resume' });
+$('btn-reset').onclick = () => send({ cmd: 'reset' });
+$('btn-estop').onclick = () => send({ cmd: 'estop' });
+$('btn-engage').onclick = () => send({ cmd: 'engage' });
+$('btn-log').onclick = () => send({ cmd: 'set', signal: 'log/enabled', value: state.values['log/enabled'] ? 0 : 1 });
+$('btn-stop').onclick = () => { if (confirm('End the session?')) send({ cmd: 'stop' }); };
+$('set-signal').onchange = updateSetInfo;
+$('filter').oninput = applyFilter;
+$('set-form').onsubmit = (e) => {
+  e.preventDefault();
+  const signal = $('set-signal').value, value = Number($('set-value').value);
+  if (!signal || $('set-value').value === '' || !Number.isFinite(value)) { message('set: enter a number', 'error'); return; }
+  send({ cmd: 'set', signal, value });
+};
+document.addEventListener('keydown', (e) => {  // the e-stop key: Escape, anywhere on the page
+  if (e.key === 'Escape') send({ cmd: 'estop' });
+});
+window.addEventListener('error', (e) => message('page error: ' + e.message, 'error'));
+
+updateHealth();
+loadMap();
+connect();

@@ -1,0 +1,63 @@
+#pragma once
+// One motion step: washout → inverse kinematics → safety envelope, and what the driver then
+// feels on the platform. The same object serves the live session (MotionComponent), the offline
+// tool (`cabsim washout`) and the benchmark, so all three compute the same numbers.
+#include <cstdint>
+#include <optional>
+
+#include "motion/envelope.hpp"
+#include "motion/settings.hpp"
+#include "motion/washout.hpp"
+
+namespace cabsim::motion {
+
+// What goes to the motion computer and the log each step.
+struct MotionFrame {
+  double time_s = 0.0;
+  PlatformState state = PlatformState::parked;
+  Pose pose{};
+  Lengths lengths{};
+  Lengths velocities{};
+  Vec3 felt_specific_force{0.0, 0.0, 9.80665};  // platform frame, gravity included through tilt
+  Vec3 felt_angular_velocity{0.0, 0.0, 0.0};    // platform frame
+};
+
+// The specific force and angular velocity at the platform origin from its pose history
+// (backward differences, so one step behind the pose).
+class FeltMotion {
+public:
+  FeltMotion(double dt, double gravity) : dt_(dt), g_(gravity) {}
+  void step(const Pose& pose, Vec3& specific_force, Vec3& angular_velocity);
+
+private:
+  double dt_, g_;
+  int history_ = 0;
+  Pose p1_{}, p2_{};
+};
+
+class MotionCueing {
+public:
+  MotionCueing(const MotionSettings& settings, double dt);
+
+  // Inputs at the driver's head. Non-finite inputs fault the envelope (and never enter the filters).
+  const MotionFrame& step(double time_s, const WashoutInput& in);
+  // Applies new washout tuning smoothly. Geometry and safety limits change only while parked
+  // (a running platform keeps the envelope it engaged with); returns false if they were deferred.
+  bool reload(const MotionSettings& settings);
+
+  SafetyEnvelope& envelope() { return envelope_; }
+  const ClassicalWashout& washout() const { return washout_; }
+  const MotionFrame& frame() const { return frame_; }
+  const MotionSettings& settings() const { return settings_; }
+
+private:
+  MotionSettings settings_;
+  std::optional<MotionSettings> pending_;
+  double dt_;
+  ClassicalWashout washout_;
+  SafetyEnvelope envelope_;
+  FeltMotion felt_;
+  MotionFrame frame_{};
+};
+
+}  // namespace cabsim::motion

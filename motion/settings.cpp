@@ -1,0 +1,182 @@
+#include "motion/settings.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "motion/stewart.hpp"
+#include "sim/core/config.hpp"
+
+namespace cabsim::motion {
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+WashoutParams make_default_washout() {
+  WashoutParams p{};
+  p.translation[2].hp_omega = 4.0;  // heave washes out faster: least stroke to spare
+  p.translation[2].limit = 3.0;
+  p.rotation[2].hp_omega = 0.5;     // yaw: the platform yaws least, but slowest cues matter most
+  return p;
+}
+
+// An array of six [x, y, z] points, e.g. base_joints.
+std::array<Vec3, 6> read_joints(const ConfigTable& t, const std::string& key) {
+  t.has(key);
+  const toml::node* node = t.raw().get(key);
+  const toml::array* rows = node ? node->as_array() : nullptr;
+  if (!rows || rows->size() != 6) t.fail(key, "expected six [x, y, z] points (metres)");
+  std::array<Vec3, 6> out{};
+  for (std::size_t i = 0; i < 6; ++i) {
+    const toml::array* row = (*rows)[i].as_array();
+    if (!row || row->size() != 3) t.fail(key, "point " + std::to_string(i) + " is not [x, y, z]");
+    for (std::size_t k = 0; k < 3; ++k) {
+      const toml::node& c = (*row)[k];
+      std::optional<double> v = c.value_exact<double>();
+      if (!v) {
+        if (auto integer = c.value_exact<std::int64_t>()) v = static_cast<double>(*integer);
+      }
+      if (!v || !std::isfinite(*v) || std::abs(*v) > 10.0)
+        t.fail(key, "point " + std::to_string(i) + " coordinate " + std::to_string(k) +
+                        " must be a finite number of metres in [-10, 10]");
+      out[i][static_cast<Eigen::Index>(k)] = *v;
+    }
+  }
+  return out;
+}
+
+void read_translational(const ConfigTable& root, const std::string& key, TranslationalChannel& c) {
+  auto t = root.table_if(key);
+  if (!t) return;
+  c.scale = t->real("scale", Range::between(0.0, 2.0), c.scale);
+  c.limit = t->real("limit", Range::between(0.01, 50.0), c.limit);
+  c.hp_omega = t->real("hp_omega", Range::between(0.01, 50.0), c.hp_omega);
+  c.hp_zeta = t->real("hp_zeta", Range::between(0.1, 5.0), c.hp_zeta);
+  c.hp_break = t->real("hp_break", Range::between(0.001, 50.0), c.hp_break);
+  t->finish();
+}
+
+void read_rotational(const ConfigTable& root, const std::string& key, RotationalChannel& c) {
+  auto t = root.table_if(key);
+  if (!t) return;
+  c.scale = t->real("scale", Range::between(0.0, 2.0), c.scale);
+  c.limit = t->real("limit", Range::between(0.01, 10.0), c.limit);
+  c.hp_omega = t->real("hp_omega", Range::between(0.01, 50.0), c.hp_omega);
+  c.hp_zeta = t->real("hp_zeta", Range::between(0.1, 5.0), c.hp_zeta);
+  t->finish();
+}
+}  // namespace
+
+WashoutParams::WashoutParams() = default;
+MotionSettings::MotionSettings() : geometry(default_geometry()), washout(make_default_washout()) {}
+
+void fill_radial_joints(const RadialGeometry& r, PlatformGeometry& g) {
+  static constexpr std::array<double, 6> base_centre{0, 0, 120, 120, 240, 240};
+  static constexpr std::array<double, 6> base_side{-1, 1, -1, 1, -1, 1};
+  static constexpr std::array<double, 6> platform_centre{-60, 60, 60, 180, 180, 300};
+  for (std::size_t i = 0; i < 6; ++i) {
+    const double b = (base_centre[i] + base_side[i] * r.base_separation_deg / 2.0) * kDeg;
+    const double p = (platform_centre[i] - base_side[i] * r.platform_separation_deg / 2.0) * kDeg;
+    g.base_joints[i] = Vec3(r.base_radius * std::cos(b), r.base_radius * std::sin(b), r.base_joint_z);
+    g.platform_joints[i] = Vec3(r.platform_radius * std::cos(p), r.platform_radius * std::sin(p), r.platform_joint_z);
+  }
+}
+
+PlatformGeometry default_geometry() {
+  PlatformGeometry g;
+  fill_radial_joints(RadialGeometry{}, g);
+  g.neutral_z = 1.027;  // actuators at mid-stroke (1.25 m) in the neutral pose
+  return g;
+}
+
+PlatformGeometry load_platform_geometry(const std::filesystem::path& path, SafetyDef* safety) {
+  const TomlDocument doc = read_toml_file(path);
+  const ConfigTable root = ConfigTable::root(doc);
+  const ConfigTable t = root.table("platform");
+  PlatformGeometry g;
+  const bool explicit_joints = t.has("base_joints") || t.has("platform_joints");
+  const bool radial = t.has("base_radius");
+  if (explicit_joints && radial) t.fail("base_radius", "give either base_joints/platform_joints or the radial description, not both");
+  if (explicit_joints) {
+    g.base_joints = read_joints(t, "base_joints");
+    g.platform_joints = read_joints(t, "platform_joints");
+  } else if (radial) {
+    RadialGeometry r;
+    r.base_radius = t.real("base_radius", Range::between(0.1, 10.0));
+    r.platform_radius = t.real("platform_radius", Range::between(0.1, 10.0));
+    r.base_separation_deg = t.real("base_separation_deg", Range::between(0.0, 110.0));
+    r.platform_separation_deg = t.real("platform_separation_deg", Range::between(0.0, 110.0));
+    r.base_joint_z = t.real("base_joint_z", Range::between(-5.0, 5.0), 0.0);
+    r.platform_joint_z = t.real("platform_joint_z", Range::between(-5.0, 5.0), 0.0);
+    fill_radial_joints(r, g);
+  } else {
+    t.fail("base_joints", "missing: give base_joints and platform_joints, or base_radius, platform_radius, "
+                          "base_separation_deg and platform_separation_deg");
+  }
+  g.neutral_z = t.real("neutral_z", Range::between(0.05, 10.0));
+  g.min_length = t.real("min_length", Range::between(0.05, 20.0));
+  g.max_length = t.real("max_length", Range::between(0.05, 20.0));
+  g.max_speed = t.real("max_speed", Range::between(0.001, 10.0));
+  g.max_accel = t.real("max_accel", Range::between(0.01, 200.0));
+  t.finish();
+  if (g.max_length <= g.min_length) t.fail("max_length", "must be greater than min_length");
+
+  SafetyDef s;
+  if (auto st = root.table_if("safety")) {
+    const double stroke = g.max_length - g.min_length;
+    s.end_margin = st->real("end_margin", Range::between(0.0, stroke / 4.0), s.end_margin);
+    s.soft_zone = st->real("soft_zone", Range::between(0.0, stroke / 4.0), s.soft_zone);
+    s.park_length = st->real("park_length", Range::between(0.0, g.max_length), s.park_length);
+    s.ramp_speed = st->real("ramp_speed", Range::between(0.001, g.max_speed), s.ramp_speed);
+    s.blend_s = st->real("blend_s", Range::between(0.0, 60.0), s.blend_s);
+    s.estop_speed_scale = st->real("estop_speed_scale", Range::between(0.05, 1.0), s.estop_speed_scale);
+    s.engage_on_start = st->boolean("engage_on_start", s.engage_on_start);
+    st->finish();
+    if (s.park_length != 0.0 && (s.park_length < g.min_length + s.end_margin || s.park_length > g.max_length - s.end_margin))
+      st->fail("park_length", "must lie within [min_length + end_margin, max_length - end_margin]");
+  }
+  root.finish();
+
+  // The neutral pose must be reachable with room to spare, or the envelope could never engage.
+  const Lengths neutral = inverse_kinematics(g, Pose{});
+  for (double l : neutral)
+    if (l < g.min_length + s.end_margin + s.soft_zone || l > g.max_length - s.end_margin - s.soft_zone)
+      t.fail("neutral_z", "the neutral pose needs actuator length " + std::to_string(l) +
+                              " m, outside the usable stroke [min_length + end_margin + soft_zone, max_length - end_margin - soft_zone]");
+  if (!jacobian_well_conditioned(g, Pose{}))
+    t.fail("base_joints", "the geometry is singular at the neutral pose (joints collinear or coincident)");
+  if (safety) *safety = s;
+  return g;
+}
+
+WashoutParams load_washout_params(const std::filesystem::path& path) {
+  const TomlDocument doc = read_toml_file(path);
+  const ConfigTable root = ConfigTable::root(doc);
+  WashoutParams p = make_default_washout();
+  read_translational(root, "surge", p.translation[0]);
+  read_translational(root, "sway", p.translation[1]);
+  read_translational(root, "heave", p.translation[2]);
+  read_rotational(root, "roll", p.rotation[0]);
+  read_rotational(root, "pitch", p.rotation[1]);
+  read_rotational(root, "yaw", p.rotation[2]);
+  if (auto t = root.table_if("tilt")) {
+    p.tilt.lp_omega = t->real("lp_omega", Range::between(0.01, 50.0), p.tilt.lp_omega);
+    p.tilt.lp_zeta = t->real("lp_zeta", Range::between(0.1, 5.0), p.tilt.lp_zeta);
+    p.tilt.scale = t->real("scale", Range::between(0.0, 2.0), p.tilt.scale);
+    p.tilt.rate_limit = t->real("rate_limit_deg_s", Range::between(0.01, 30.0), p.tilt.rate_limit / kDeg) * kDeg;
+    p.tilt.angle_limit = t->real("angle_limit_deg", Range::between(0.0, 30.0), p.tilt.angle_limit / kDeg) * kDeg;
+    t->finish();
+  }
+  root.finish();
+  return p;
+}
+
+MotionSettings load_motion_settings(const std::filesystem::path& platform_path,
+                                    const std::filesystem::path& washout_path) {
+  MotionSettings s;
+  s.geometry = load_platform_geometry(platform_path, &s.safety);
+  s.washout = load_washout_params(washout_path);
+  return s;
+}
+
+}  // namespace cabsim::motion

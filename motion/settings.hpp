@@ -1,0 +1,100 @@
+#pragma once
+// Definitions read from calibration/platform.toml (geometry, limits, safety ramps) and
+// calibration/washout.toml (classical washout tuning). Plain structs with defaults; the loaders
+// build a fresh struct and throw InputError on any bad key, so a bad file changes nothing.
+#include <array>
+#include <filesystem>
+
+#include <Eigen/Core>
+
+namespace cabsim::motion {
+
+using Vec3 = Eigen::Vector3d;
+
+// Six-actuator hexapod. Actuator i joins base_joints[i] (base frame) to platform_joints[i]
+// (platform frame); the platform frame sits at (0, 0, neutral_z) above the base origin at neutral.
+struct PlatformGeometry {
+  std::array<Vec3, 6> base_joints{};
+  std::array<Vec3, 6> platform_joints{};
+  double neutral_z = 1.0;
+  double min_length = 1.0;   // m, cylinder fully retracted (joint centre to joint centre)
+  double max_length = 1.5;   // m, fully extended
+  double max_speed = 0.6;    // m/s per actuator
+  double max_accel = 10.0;   // m/s^2 per actuator
+};
+
+// The usual description of a hexapod: joints in three pairs on two circles. Pair k of the base is
+// centred at 120k deg, platform pairs are centred between the base pairs (60 + 120k deg), so each
+// actuator runs from a base joint to the nearer joint of the neighbouring platform pair.
+struct RadialGeometry {
+  double base_radius = 1.2;
+  double platform_radius = 0.8;
+  double base_separation_deg = 20.0;      // angle between the two joints of a base pair
+  double platform_separation_deg = 30.0;  // same on the platform
+  double base_joint_z = 0.0;
+  double platform_joint_z = 0.0;
+};
+void fill_radial_joints(const RadialGeometry& radial, PlatformGeometry& geometry);
+
+// How the safety envelope ramps and limits (platform.toml [safety]).
+struct SafetyDef {
+  double end_margin = 0.01;       // m kept clear of each mechanical end stop
+  double soft_zone = 0.03;        // m over which a length command is bent smoothly onto the margin
+  double park_length = 0.0;       // m; 0 means min_length + end_margin (settled on the stops)
+  double ramp_speed = 0.02;       // m/s of the fastest-moving actuator while engaging or parking
+  double blend_s = 2.0;           // s to fade the washout cue in after engaging and out before parking
+  double estop_speed_scale = 1.0; // e-stop ramps at this fraction of max_speed/max_accel
+  bool engage_on_start = true;    // a session engages the platform by itself once the cab link is up
+};
+
+// One translational axis: scale, smooth limit, third-order high-pass (second order cascaded with
+// a first-order one), then double integration to displacement.
+struct TranslationalChannel {
+  double scale = 0.5;
+  double limit = 4.0;       // m/s^2 after scaling (smooth saturation)
+  double hp_omega = 2.5;    // rad/s, second-order high-pass natural frequency
+  double hp_zeta = 1.0;
+  double hp_break = 1.0;    // rad/s, first-order high-pass break frequency
+};
+
+// One rotational axis: scale, smooth limit, second-order high-pass on the rate, integrated to angle.
+struct RotationalChannel {
+  double scale = 0.5;
+  double limit = 1.0;       // rad/s after scaling
+  double hp_omega = 1.0;    // rad/s
+  double hp_zeta = 1.0;
+};
+
+// Tilt coordination: low-pass specific force (x, y) becomes pitch and roll.
+struct TiltDef {
+  double lp_omega = 5.0;         // rad/s, second-order low-pass
+  double lp_zeta = 1.0;
+  double scale = 0.6;            // on the specific force fed to the tilt channel
+  double rate_limit = 3.0 * 3.14159265358979323846 / 180.0;   // rad/s (vestibular threshold)
+  double angle_limit = 12.0 * 3.14159265358979323846 / 180.0; // rad
+};
+
+struct WashoutParams {
+  std::array<TranslationalChannel, 3> translation{};  // surge, sway, heave
+  std::array<RotationalChannel, 3> rotation{};        // roll, pitch, yaw
+  TiltDef tilt{};
+  double gravity = 9.80665;
+  WashoutParams();
+};
+
+struct MotionSettings {
+  PlatformGeometry geometry{};
+  SafetyDef safety{};
+  WashoutParams washout{};
+  MotionSettings();
+};
+
+// The default real-size hexapod (500 mm stroke) as calibration/platform.toml ships it.
+PlatformGeometry default_geometry();
+
+PlatformGeometry load_platform_geometry(const std::filesystem::path& path, SafetyDef* safety = nullptr);
+WashoutParams load_washout_params(const std::filesystem::path& path);
+MotionSettings load_motion_settings(const std::filesystem::path& platform_path,
+                                    const std::filesystem::path& washout_path);
+
+}  // namespace cabsim::motion

@@ -1,0 +1,494 @@
+#include "render/offscreen_renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <osg/Camera>
+#include <osg/CullFace>
+#include <osg/Depth>
+#include <osg/GLObjects>
+#include <osg/Geode>
+#include <osg/Geometry>
+#include <osg/Image>
+#include <osg/MatrixTransform>
+#include <osg/Program>
+#include <osg/Shader>
+#include <osg/Texture2D>
+#include <osgViewer/Viewer>
+
+#include "render/egl_window.hpp"
+#include "sim/core/error.hpp"
+
+#ifndef CABSIM_SHADER_DIR
+#error "CABSIM_SHADER_DIR must be defined by the build (shaders/ target)"
+#endif
+
+namespace cabsim::render {
+
+namespace {
+
+osg::Matrixd to_osg(const Eigen::Matrix4d& m) {
+  // OSG multiplies row vectors (v' = v M): its matrix is the transpose of the column-vector one.
+  osg::Matrixd o;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) o(i, j) = m(j, i);
+  return o;
+}
+
+osg::Matrixf to_osgf(const Eigen::Matrix4d& m) {
+  osg::Matrixf o;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) o(i, j) = static_cast<float>(m(j, i));
+  return o;
+}
+
+std::string read_shader(const std::string& name) {
+  const std::string path = std::string(CABSIM_SHADER_DIR) + "/" + name;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RuntimeFailure("cannot read shader " + path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+osg::ref_ptr<osg::Program> make_program(const std::string& vert, const std::string& frag) {
+  osg::ref_ptr<osg::Program> p = new osg::Program;
+  p->addShader(new osg::Shader(osg::Shader::VERTEX, read_shader(vert)));
+  p->addShader(new osg::Shader(osg::Shader::FRAGMENT, read_shader(frag)));
+  return p;
+}
+
+osg::Vec3 vec3(const std::array<float, 3>& a) { return {a[0], a[1], a[2]}; }
+
+// A lat-long sphere seen from inside; the vertices are directions times the radius.
+osg::ref_ptr<osg::Geometry> make_sky_dome(float radius) {
+  const int slices = 48, stacks = 24;
+  osg::ref_ptr<osg::Vec3Array> v = new osg::Vec3Array;
+  for (int i = 0; i <= stacks; ++i) {
+    const double el = -M_PI / 2 + M_PI * i / stacks;
+    for (int j = 0; j <= slices; ++j) {
+      const double az = 2 * M_PI * j / slices;
+      v->push_back(osg::Vec3(radius * std::cos(el) * std::cos(az), radius * std::cos(el) * std::sin(az),
+                             radius * std::sin(el)));
+    }
+  }
+  osg::ref_ptr<osg::DrawElementsUInt> tris = new osg::DrawElementsUInt(GL_TRIANGLES);
+  for (int i = 0; i < stacks; ++i)
+    for (int j = 0; j < slices; ++j) {
+      const unsigned a = i * (slices + 1) + j, b = a + 1, c = a + slices + 1, d = c + 1;
+      for (unsigned k : {a, b, d, a, d, c}) tris->push_back(k);
+    }
+  osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+  g->setVertexArray(v);
+  g->addPrimitiveSet(tris);
+  g->setUseVertexBufferObjects(true);
+  g->setUseDisplayList(false);
+  g->setCullingActive(false);
+  return g;
+}
+
+osg::ref_ptr<osg::Geometry> make_box(const Eigen::Vector3d& size, const std::array<float, 3>& color) {
+  const float hx = static_cast<float>(size.x() / 2), hy = static_cast<float>(size.y() / 2),
+              hz = static_cast<float>(size.z() / 2);
+  osg::ref_ptr<osg::Vec3Array> v = new osg::Vec3Array;
+  osg::ref_ptr<osg::Vec3Array> n = new osg::Vec3Array;
+  const osg::Vec3 normals[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (const osg::Vec3& f : normals) {
+    // Two axes spanning the face, ordered so that the face winds counter-clockwise from outside.
+    osg::Vec3 u = std::abs(f.z()) > 0.5f ? osg::Vec3(1, 0, 0) : osg::Vec3(0, 0, 1);
+    osg::Vec3 w = f ^ u;
+    const osg::Vec3 h(hx, hy, hz);
+    auto scale = [&](const osg::Vec3& p) { return osg::Vec3(p.x() * h.x(), p.y() * h.y(), p.z() * h.z()); };
+    const osg::Vec3 corners[4] = {scale(f - u - w), scale(f + u - w), scale(f + u + w), scale(f - u + w)};
+    // Orient: (c1-c0) x (c2-c0) must point along f.
+    const bool flip = ((corners[1] - corners[0]) ^ (corners[2] - corners[0])) * f < 0;
+    const int order[6] = {0, 1, 2, 0, 2, 3};
+    const int flipped[6] = {0, 2, 1, 0, 3, 2};
+    for (int k = 0; k < 6; ++k) {
+      v->push_back(corners[flip ? flipped[k] : order[k]]);
+      n->push_back(f);
+    }
+  }
+  osg::ref_ptr<osg::Vec4Array> c = new osg::Vec4Array;
+  c->push_back(osg::Vec4(color[0], color[1], color[2], 1.0f));
+  osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+  g->setVertexArray(v);
+  g->setNormalArray(n, osg::Array::BIND_PER_VERTEX);
+  g->setColorArray(c, osg::Array::BIND_OVERALL);
+  g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLES, 0, static_cast<int>(v->size())));
+  g->setUseVertexBufferObjects(true);
+  g->setUseDisplayList(false);
+  return g;
+}
+
+}  // namespace
+
+Eigen::Isometry3d world_from_vehicle(const Pose& p) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translate(Eigen::Vector3d(p.x, p.y, p.z));
+  t.rotate(Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(p.pitch, Eigen::Vector3d::UnitY()) *
+           Eigen::AngleAxisd(p.roll, Eigen::Vector3d::UnitX()));
+  return t;
+}
+
+struct OffscreenRenderer::Impl {
+  calibration::CabDef cab;
+  std::vector<calibration::ScreenFrustum> frusta;
+  int width = 0, height = 0;
+  SceneSettings settings;
+  EglContext egl;
+  osg::ref_ptr<EglGraphicsWindow> window;
+  osg::ref_ptr<osgViewer::Viewer> viewer;
+  std::vector<osg::ref_ptr<osg::Camera>> cameras;
+  std::vector<osg::ref_ptr<osg::Image>> targets;
+  std::vector<ChannelImage> images;
+
+  osg::ref_ptr<osg::Group> root;
+  osg::ref_ptr<osg::MatrixTransform> sky;
+  osg::ref_ptr<osg::Group> terrain;      // the heightmap mesh
+  osg::ref_ptr<osg::Geode> grid_ground;  // pattern mode
+  osg::ref_ptr<osg::MatrixTransform> vehicle;
+  osg::ref_ptr<osg::Geode> vehicle_geode;
+  VehicleBody body;
+  std::size_t terrain_tris = 0;
+
+  osg::ref_ptr<osg::Program> lit, sky_program;
+  osg::ref_ptr<osg::Uniform> u_eye, u_grid, u_vehicle_model;
+  std::string renderer_text;
+  bool pattern = false;
+
+  ~Impl() {
+    // Release every GL object of the scene and the cameras while this context is current: OSG
+    // reuses context ids, and a later renderer must not inherit names of a dead context.
+    if (window && window->makeCurrent()) {
+      osg::State* state = window->getState();
+      if (root) root->releaseGLObjects(state);
+      for (auto& cam : cameras) cam->releaseGLObjects(state);
+      osg::flushAllDeletedGLObjects(state->getContextID());
+      window->releaseContext();
+    }
+    root = nullptr;
+    sky = nullptr;
+    terrain = nullptr;
+    grid_ground = nullptr;
+    vehicle = nullptr;
+    vehicle_geode = nullptr;
+    lit = nullptr;
+    sky_program = nullptr;
+    cameras.clear();
+    viewer = nullptr;  // closes the window (its remaining GL objects) while the EGL context exists
+    window = nullptr;
+    destroy_egl_context(egl);
+  }
+};
+
+OffscreenRenderer::OffscreenRenderer(const calibration::CabDef& cab, int width, int height,
+                                     const SceneSettings& settings)
+    : impl_(std::make_unique<Impl>()) {
+  if (width < 16 || height < 16 || width > 8192 || height > 8192)
+    throw InputError("channel size " + std::to_string(width) + "x" + std::to_string(height) +
+                     " is out of range; allowed 16..8192 each way");
+  Impl& m = *impl_;
+  m.cab = cab;
+  m.frusta = calibration::compute_frusta(cab);
+  m.width = width;
+  m.height = height;
+  m.settings = settings;
+  m.egl = create_egl_context();
+
+  osg::ref_ptr<osg::GraphicsContext::Traits> traits = new osg::GraphicsContext::Traits;
+  traits->x = 0;
+  traits->y = 0;
+  traits->width = width;
+  traits->height = height;
+  traits->doubleBuffer = false;
+  traits->windowDecoration = false;
+  m.window = new EglGraphicsWindow(traits.get(), m.egl);
+
+  m.viewer = new osgViewer::Viewer;
+  m.viewer->setThreadingModel(osgViewer::Viewer::SingleThreaded);
+  m.viewer->setKeyEventSetsDone(0);
+  m.viewer->setQuitEventSetsDone(false);
+  m.viewer->getCamera()->setComputeNearFarMode(osg::CullSettings::DO_NOT_COMPUTE_NEAR_FAR);
+  m.viewer->getCamera()->setCullingMode(osg::CullSettings::VIEW_FRUSTUM_CULLING);
+
+  // The scene.
+  m.root = new osg::Group;
+  osg::StateSet* rs = m.root->getOrCreateStateSet();
+  const osg::Vec3 sun = vec3(settings.sun_direction) / vec3(settings.sun_direction).length();
+  const double density = std::sqrt(-std::log(0.05)) / std::max(settings.visibility_m, 1.0);
+  m.u_eye = new osg::Uniform("u_eye", osg::Vec3(0, 0, 0));
+  m.u_grid = new osg::Uniform("u_grid", 0);
+  rs->addUniform(new osg::Uniform("u_sun_dir", sun));
+  rs->addUniform(m.u_eye);
+  rs->addUniform(m.u_grid);
+  rs->addUniform(new osg::Uniform("u_fog_color", vec3(settings.sky_horizon)));
+  rs->addUniform(new osg::Uniform("u_fog_density", static_cast<float>(density)));
+  rs->addUniform(new osg::Uniform("u_zenith", vec3(settings.sky_zenith)));
+  rs->addUniform(new osg::Uniform("u_horizon", vec3(settings.sky_horizon)));
+  rs->addUniform(new osg::Uniform("u_textured", 0));
+  rs->addUniform(new osg::Uniform("u_model", osg::Matrixf::identity()));
+  rs->addUniform(new osg::Uniform("u_material", 0));
+  rs->addUniform(new osg::Uniform("u_extent", osg::Vec4(0, 0, 1, 1)));
+  rs->setMode(GL_DEPTH_TEST, osg::StateAttribute::ON);
+  rs->setMode(GL_LIGHTING, osg::StateAttribute::OFF | osg::StateAttribute::PROTECTED);
+  m.lit = make_program("lit.vert", "lit.frag");
+  m.sky_program = make_program("sky.vert", "sky.frag");
+  rs->setAttributeAndModes(m.lit.get());
+
+  m.sky = new osg::MatrixTransform;
+  {
+    osg::ref_ptr<osg::Geode> g = new osg::Geode;
+    g->addDrawable(make_sky_dome(static_cast<float>(std::max(2.0 * cab.near, std::min(0.5 * cab.far, 2000.0)))));
+    osg::StateSet* ss = g->getOrCreateStateSet();
+    ss->setAttributeAndModes(m.sky_program.get());
+    ss->setRenderBinDetails(-1, "RenderBin");
+    ss->setAttributeAndModes(new osg::Depth(osg::Depth::ALWAYS, 0.0, 1.0, false));
+    ss->setMode(GL_CULL_FACE, osg::StateAttribute::OFF);
+    m.sky->addChild(g);
+    m.sky->setCullingActive(false);
+  }
+  m.root->addChild(m.sky);
+  m.terrain = new osg::Group;
+  m.root->addChild(m.terrain);
+  m.vehicle = new osg::MatrixTransform;
+  m.u_vehicle_model = new osg::Uniform("u_model", osg::Matrixf::identity());
+  m.vehicle->getOrCreateStateSet()->addUniform(m.u_vehicle_model);
+  // Back faces culled: the driver inside the body looks out through it, others see it.
+  m.vehicle->getOrCreateStateSet()->setAttributeAndModes(new osg::CullFace(osg::CullFace::BACK));
+  m.root->addChild(m.vehicle);
+  set_vehicle_body(VehicleBody{});
+
+  // One slave camera per screen, each into an FBO read back into an image.
+  for (const auto& f : m.frusta) {
+    osg::ref_ptr<osg::Camera> cam = new osg::Camera;
+    cam->setGraphicsContext(m.window.get());
+    cam->setViewport(0, 0, width, height);
+    cam->setRenderTargetImplementation(osg::Camera::FRAME_BUFFER_OBJECT);
+    cam->setReferenceFrame(osg::Transform::ABSOLUTE_RF);
+    cam->setComputeNearFarMode(osg::CullSettings::DO_NOT_COMPUTE_NEAR_FAR);
+    cam->setClearMask(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    cam->setClearColor(osg::Vec4(vec3(settings.sky_horizon), 1.0f));
+    cam->setProjectionMatrix(to_osg(f.projection));
+    osg::ref_ptr<osg::Image> image = new osg::Image;
+    image->allocateImage(width, height, 1, GL_RGB, GL_UNSIGNED_BYTE);
+    cam->attach(osg::Camera::COLOR_BUFFER, image.get());
+    cam->attach(osg::Camera::DEPTH_BUFFER, GL_DEPTH_COMPONENT24);
+    m.viewer->addSlave(cam.get(), true);
+    m.cameras.push_back(cam);
+    m.targets.push_back(image);
+    ChannelImage ci;
+    ci.name = f.name;
+    ci.width = width;
+    ci.height = height;
+    ci.rgb.resize(static_cast<std::size_t>(width) * height * 3);
+    m.images.push_back(std::move(ci));
+  }
+  m.viewer->setSceneData(m.root.get());
+  m.viewer->realize();
+}
+
+OffscreenRenderer::~OffscreenRenderer() = default;
+
+void OffscreenRenderer::set_terrain(const terrain::Heightmap& hm, const terrain::RgbImage* colors) {
+  Impl& m = *impl_;
+  m.terrain->removeChildren(0, m.terrain->getNumChildren());
+  m.terrain_tris = 0;
+  if (hm.columns() < 2 || hm.rows() < 2) return;
+  const int limit = std::max(2, m.settings.max_terrain_grid);
+  const int stride = std::max(1, (std::max(hm.columns(), hm.rows()) - 2) / (limit - 1) + 1);
+  std::vector<int> cols, rows;
+  for (int c = 0; c < hm.columns(); c += stride) cols.push_back(c);
+  if (cols.back() != hm.columns() - 1) cols.push_back(hm.columns() - 1);
+  for (int r = 0; r < hm.rows(); r += stride) rows.push_back(r);
+  if (rows.back() != hm.rows() - 1) rows.push_back(hm.rows() - 1);
+
+  // Tiles of at most kTile x kTile cells, each its own drawable, so that every channel's view
+  // frustum culls the tiles it cannot see.
+  constexpr unsigned kTile = 32;
+  const double lo = hm.min_height_m(), span = std::max(1e-3, hm.max_height_m() - hm.min_height_m());
+  osg::ref_ptr<osg::Geode> geode = new osg::Geode;
+  for (unsigned ti = 0; ti + 1 < rows.size(); ti += kTile)
+    for (unsigned tj = 0; tj + 1 < cols.size(); tj += kTile) {
+      const unsigned i1 = std::min<unsigned>(ti + kTile, static_cast<unsigned>(rows.size()) - 1);
+      const unsigned j1 = std::min<unsigned>(tj + kTile, static_cast<unsigned>(cols.size()) - 1);
+      osg::ref_ptr<osg::Vec3Array> v = new osg::Vec3Array;
+      osg::ref_ptr<osg::Vec3Array> n = new osg::Vec3Array;
+      osg::ref_ptr<osg::Vec4Array> c = new osg::Vec4Array;
+      for (unsigned i = ti; i <= i1; ++i)
+        for (unsigned j = tj; j <= j1; ++j) {
+          const int r = rows[i], col = cols[j];
+          v->push_back(osg::Vec3(static_cast<float>(hm.x_of(col)), static_cast<float>(hm.y_of(r)), hm.at(col, r)));
+          // The normal of the mesh actually drawn: central differences over the stride.
+          const int c0 = std::max(0, col - stride), c1 = std::min(hm.columns() - 1, col + stride);
+          const int r0 = std::max(0, r - stride), r1 = std::min(hm.rows() - 1, r + stride);
+          const double dzdx = (hm.at(c1, r) - hm.at(c0, r)) / ((c1 - c0) * hm.cell_m());
+          const double dzdy = (hm.at(col, r1) - hm.at(col, r0)) / ((r1 - r0) * hm.cell_m());
+          osg::Vec3 normal(static_cast<float>(-dzdx), static_cast<float>(-dzdy), 1.0f);
+          normal.normalize();
+          n->push_back(normal);
+          const float t = static_cast<float>((hm.at(col, r) - lo) / span);
+          c->push_back(osg::Vec4(0.30f + 0.35f * t, 0.45f + 0.15f * t, 0.20f + 0.30f * t, 1.0f));
+        }
+      const unsigned w = j1 - tj + 1;
+      osg::ref_ptr<osg::DrawElementsUInt> tris = new osg::DrawElementsUInt(GL_TRIANGLES);
+      for (unsigned i = 0; i < i1 - ti; ++i)
+        for (unsigned j = 0; j + 1 < w; ++j) {
+          const unsigned a = i * w + j, b = a + 1, d = a + w, e = d + 1;
+          for (unsigned k : {a, b, e, a, e, d}) tris->push_back(k);
+        }
+      m.terrain_tris += tris->size() / 3;
+      osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+      g->setVertexArray(v);
+      g->setNormalArray(n, osg::Array::BIND_PER_VERTEX);
+      g->setColorArray(c, osg::Array::BIND_PER_VERTEX);
+      g->addPrimitiveSet(tris);
+      g->setUseDisplayList(false);
+      g->setUseVertexBufferObjects(true);
+      geode->addDrawable(g);
+    }
+  if (!(colors && colors->width > 0 && colors->height > 0)) {
+    // No material colours: a 1x1 white texture keeps unit 0 complete for the sampler.
+    osg::ref_ptr<osg::Image> white = new osg::Image;
+    white->allocateImage(1, 1, 1, GL_RGB, GL_UNSIGNED_BYTE);
+    std::fill_n(white->data(), 3, 255);
+    geode->getOrCreateStateSet()->setTextureAttribute(0, new osg::Texture2D(white));
+  } else {
+    osg::ref_ptr<osg::Image> image = new osg::Image;
+    image->allocateImage(colors->width, colors->height, 1, GL_RGB, GL_UNSIGNED_BYTE);
+    const std::size_t row_bytes = static_cast<std::size_t>(colors->width) * 3;
+    for (int r = 0; r < colors->height; ++r)  // osg rows go up: first row is the south edge
+      std::copy_n(&colors->rgb[static_cast<std::size_t>(colors->height - 1 - r) * row_bytes], row_bytes, image->data(0, r));
+    osg::ref_ptr<osg::Texture2D> tex = new osg::Texture2D(image);
+    tex->setResizeNonPowerOfTwoHint(false);
+    tex->setFilter(osg::Texture::MIN_FILTER, osg::Texture::LINEAR_MIPMAP_LINEAR);
+    tex->setFilter(osg::Texture::MAG_FILTER, osg::Texture::LINEAR);
+    tex->setWrap(osg::Texture::WRAP_S, osg::Texture::CLAMP_TO_EDGE);
+    tex->setWrap(osg::Texture::WRAP_T, osg::Texture::CLAMP_TO_EDGE);
+    tex->setMaxAnisotropy(8.0f);
+    osg::StateSet* ss = geode->getOrCreateStateSet();
+    ss->setTextureAttribute(0, tex);
+    ss->addUniform(new osg::Uniform("u_textured", 1));
+    ss->addUniform(new osg::Uniform("u_extent", osg::Vec4(static_cast<float>(hm.x_of(0)), static_cast<float>(hm.y_of(0)),
+                                                          static_cast<float>(hm.size_x_m()), static_cast<float>(hm.size_y_m()))));
+  }
+  m.terrain->addChild(geode);
+  m.terrain->setNodeMask(m.pattern ? 0u : ~0u);
+}
+
+void OffscreenRenderer::set_pattern(bool on, double ground_z) {
+  Impl& m = *impl_;
+  m.pattern = on;
+  m.u_grid->set(on ? 1 : 0);
+  if (m.grid_ground) {
+    m.root->removeChild(m.grid_ground);
+    m.grid_ground = nullptr;
+  }
+  if (on) {
+    // A flat square, 2 km a side, in tiles so that the depth and interpolation stay accurate.
+    const float half = 1000.0f, tile = 50.0f, z = static_cast<float>(ground_z);
+    osg::ref_ptr<osg::Vec3Array> v = new osg::Vec3Array;
+    for (float y = -half; y < half; y += tile)
+      for (float x = -half; x < half; x += tile) {
+        v->push_back({x, y, z});
+        v->push_back({x + tile, y, z});
+        v->push_back({x + tile, y + tile, z});
+        v->push_back({x, y, z});
+        v->push_back({x + tile, y + tile, z});
+        v->push_back({x, y + tile, z});
+      }
+    osg::ref_ptr<osg::Vec3Array> n = new osg::Vec3Array;
+    n->push_back({0, 0, 1});
+    osg::ref_ptr<osg::Vec4Array> c = new osg::Vec4Array;
+    c->push_back({0.2f, 0.2f, 0.2f, 1});
+    osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+    g->setVertexArray(v);
+    g->setNormalArray(n, osg::Array::BIND_OVERALL);
+    g->setColorArray(c, osg::Array::BIND_OVERALL);
+    g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLES, 0, static_cast<int>(v->size())));
+    g->setUseDisplayList(false);
+    g->setUseVertexBufferObjects(true);
+    m.grid_ground = new osg::Geode;
+    m.grid_ground->addDrawable(g);
+    m.root->addChild(m.grid_ground);
+  }
+  m.terrain->setNodeMask(on ? 0u : ~0u);
+}
+
+void OffscreenRenderer::set_vehicle_body(const VehicleBody& body) {
+  Impl& m = *impl_;
+  m.body = body;
+  m.vehicle->removeChildren(0, m.vehicle->getNumChildren());
+  if (!body.visible) return;
+  m.vehicle_geode = new osg::Geode;
+  m.vehicle_geode->addDrawable(make_box(body.size, body.color));
+  m.vehicle->addChild(m.vehicle_geode);
+}
+
+void OffscreenRenderer::render(const Eigen::Isometry3d& world_from_cab, const Eigen::Isometry3d& world_from_body) {
+  Impl& m = *impl_;
+  const Eigen::Matrix4d cab_from_world = world_from_cab.inverse().matrix();
+  for (std::size_t i = 0; i < m.cameras.size(); ++i)
+    m.cameras[i]->setViewMatrix(to_osg(m.frusta[i].view * cab_from_world));
+  const Eigen::Vector3d eye = world_from_cab * m.cab.eye;
+  m.sky->setMatrix(osg::Matrixd::translate(eye.x(), eye.y(), eye.z()));
+  m.u_eye->set(osg::Vec3(static_cast<float>(eye.x()), static_cast<float>(eye.y()), static_cast<float>(eye.z())));
+  Eigen::Isometry3d box = world_from_body;
+  box.translate(m.body.center);
+  m.vehicle->setMatrix(to_osg(box.matrix()));
+  m.u_vehicle_model->set(to_osgf(box.matrix()));
+  m.vehicle->setNodeMask(m.body.visible && !m.pattern ? ~0u : 0u);
+
+  m.viewer->frame();
+
+  if (m.renderer_text.empty() && m.window->makeCurrent()) {
+    const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    const char* v = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+    m.renderer_text = std::string(r ? r : "?") + " | " + (v ? v : "?") + " | EGL " + m.egl.platform;
+    m.window->releaseContext();
+  }
+  const std::size_t row_bytes = static_cast<std::size_t>(m.width) * 3;
+  for (std::size_t i = 0; i < m.targets.size(); ++i) {
+    const osg::Image& src = *m.targets[i];
+    for (int r = 0; r < m.height; ++r)  // GL rows go up; ours go down
+      std::copy_n(src.data(0, m.height - 1 - r), row_bytes, &m.images[i].rgb[r * row_bytes]);
+  }
+}
+
+void OffscreenRenderer::render_vehicle(const Pose& pose, const Eigen::Vector3d& eye_offset) {
+  const Eigen::Isometry3d wv = world_from_vehicle(pose);
+  Eigen::Isometry3d vehicle_from_cab = Eigen::Isometry3d::Identity();
+  vehicle_from_cab.translate(eye_offset - impl_->cab.eye);  // cab axes are the vehicle's
+  render(wv * vehicle_from_cab, wv);
+}
+
+const std::vector<ChannelImage>& OffscreenRenderer::images() const { return impl_->images; }
+const std::vector<calibration::ScreenFrustum>& OffscreenRenderer::frusta() const { return impl_->frusta; }
+std::string OffscreenRenderer::gl_renderer() const { return impl_->renderer_text; }
+std::size_t OffscreenRenderer::terrain_triangles() const { return impl_->terrain_tris; }
+
+ChannelImage OffscreenRenderer::mosaic() const {
+  const auto& imgs = impl_->images;
+  ChannelImage out;
+  out.name = "mosaic";
+  out.width = impl_->width * static_cast<int>(imgs.size());
+  out.height = impl_->height;
+  out.rgb.resize(static_cast<std::size_t>(out.width) * out.height * 3);
+  const std::size_t row_bytes = static_cast<std::size_t>(impl_->width) * 3;
+  for (std::size_t i = 0; i < imgs.size(); ++i)
+    for (int r = 0; r < out.height; ++r)
+      std::copy_n(&imgs[i].rgb[r * row_bytes], row_bytes, &out.rgb[(static_cast<std::size_t>(r) * out.width) * 3 + i * row_bytes]);
+  return out;
+}
+
+void write_png(const std::filesystem::path& file, const ChannelImage& image) {
+  terrain::RgbImage out;
+  out.width = image.width;
+  out.height = image.height;
+  out.rgb = image.rgb;
+  terrain::write_rgb_png(file, out);
+}
+
+}  // namespace cabsim::render

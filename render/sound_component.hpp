@@ -1,0 +1,92 @@
+#pragma once
+// The session's sound: OpenAL Soft sources placed on the vehicle around the listener at the
+// driver's head, updated from the signal table once per external step.
+//
+//   engine   several loops recorded at set rpm, the two nearest crossfaded (equal power) and each
+//            pitched by rpm / its rpm; gain by load (torque and throttle); played from the engine
+//            bay and, louder with load, from the exhaust. Below running: the engine runs down.
+//   starter  a loop while the starter is held with the ignition on and the engine not running.
+//   stall    a one-shot when the engine stops with the ignition still on.
+//   tyres    per wheel: squeal from combined slip on surfaces that squeal (asphalt), scaled by
+//            load and sliding speed; rolling noise of the wheel's surface by wheel speed.
+//   wind     by airspeed (|vehicle/vx, vy, vz|: still air).
+//   impact   a one-shot by `vehicle/impact_impulse_ns` (the collision impulse of the step).
+//
+// Outputs: a WAV file through ALC_SOFT_loopback — each external step renders exactly the samples
+// of its dt (rounded on the running total, so any dt keeps the file's length true) and appends
+// them: deterministic (same signals, same samples) and as fast as the mixer runs; or the live
+// device (OpenAL's default or a named one), where no device means no sound and one note on stderr,
+// never an error. Paused (session/paused) is silent; an e-stopped session keeps its sound.
+//
+// Every input signal is optional: one the table lacks reads as 0 (input/buttons as "ignition on").
+// The signals are resolved once, at construction; each step reads them through their slots.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "render/sound_settings.hpp"
+#include "sim/core/game_manager.hpp"
+#include "sim/core/signals.hpp"
+
+namespace cabsim::sound {
+
+struct SoundOutput {
+  enum class Kind { wav_file, live_device };
+  Kind kind = Kind::live_device;
+  std::filesystem::path wav;
+  static SoundOutput wav_file(std::filesystem::path path) { return {Kind::wav_file, std::move(path)}; }
+  static SoundOutput live() { return {Kind::live_device, {}}; }
+};
+
+// What one step asked of the mixer, for tests and the console: the targets before smoothing.
+struct SoundLevels {
+  double engine = 0.0, exhaust = 0.0, starter = 0.0, wind = 0.0;
+  std::vector<double> squeal;   // per wheel
+  std::vector<double> rolling;  // per wheel
+  bool paused = false;
+  int impacts = 0;              // one-shots triggered so far
+  int stalls = 0;
+};
+
+class SoundComponent final : public Component {
+public:
+  // Declares the signals this component reads that no other room owns yet
+  // (vehicle/impact_impulse_ns), so a later collision model and the console find them. Call once
+  // on the session's table before constructing; the component works without it (no impacts).
+  static void declare_signals(SignalTable& signals);
+
+  // Loads the sound bank from sounds_dir (sounds.toml and its WAVs) and opens the output.
+  // Throws InputError for a bad bank or settings, RuntimeFailure when the WAV file or the loopback
+  // device cannot be made. A missing live device is not an error (see active()).
+  SoundComponent(const SignalTable& signals, const SoundSettings& settings, const std::filesystem::path& sounds_dir,
+                 const SoundOutput& output, const SoundVehicle& vehicle = {},
+                 const std::vector<std::string>& surface_names = default_surface_names());
+  ~SoundComponent() override;
+
+  void on_external_step(const StepContext& ctx) override;
+
+  // The parameter update alone (signals -> OpenAL sources), without rendering: what the bench
+  // times. on_external_step() = update() + render.
+  void update(const StepContext& ctx);
+  // Renders and appends the samples up to ctx.time_s (loopback only).
+  void render(const StepContext& ctx);
+  // Writes the WAV file's final header and closes it (also done by the destructor).
+  void finish();
+
+  bool active() const;                 // false: a live output with no device, nothing plays
+  const std::string& note() const;     // why it is inactive, or which device plays
+  int channels() const;
+  int sample_rate() const;
+  std::uint64_t frames_written() const;
+  const SoundLevels& levels() const;
+
+  struct Impl;
+
+private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cabsim::sound

@@ -1,0 +1,314 @@
+#include "sim/console/console_protocol.hpp"
+
+#include <array>
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <system_error>
+
+#include "sim/core/error.hpp"
+
+namespace cabsim::console {
+
+namespace {
+
+using nlohmann::json;
+
+json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+const char* kind_name(SignalKind k) {
+  switch (k) {
+    case SignalKind::real: return "real";
+    case SignalKind::integer: return "integer";
+    case SignalKind::boolean: return "boolean";
+  }
+  return "real";
+}
+
+std::string number_text(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+// Deepest nesting of [ and { outside strings: refused before parsing so that a hostile message
+// cannot make the parser or the destructor recurse deeply.
+std::size_t nesting_depth(std::string_view text) {
+  std::size_t depth = 0, deepest = 0;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') in_string = true;
+    else if (c == '[' || c == '{') deepest = std::max(deepest, ++depth);
+    else if ((c == ']' || c == '}') && depth > 0) --depth;
+  }
+  return deepest;
+}
+
+constexpr std::array<std::string_view, 7> kCommands = {"pause", "resume", "reset", "estop", "engage", "stop", "set"};
+
+struct Reply {
+  json id;  // null when none was given
+  json error(const std::string& what) const {
+    json r = {{"type", "error"}, {"error", what}};
+    if (!id.is_null()) r["id"] = id;
+    return r;
+  }
+  json ack(const std::string& cmd) const {
+    json r = {{"type", "ack"}, {"cmd", cmd}};
+    if (!id.is_null()) r["id"] = id;
+    return r;
+  }
+};
+
+// A set of a known, writable signal to a value of the right type within its range, or the
+// reason it is refused. Mirrors SignalTable::try_set so that what is acknowledged is applied.
+std::string check_set(const SignalCatalog& catalog, const std::string& name, double value) {
+  const SignalInfo* info = catalog.find(name);
+  if (!info) {
+    std::vector<std::string_view> names;
+    names.reserve(catalog.infos.size());
+    for (const auto& i : catalog.infos) names.push_back(i.name);
+    const std::string nearest = nearest_name(name, names);
+    return "unknown signal '" + name + "'" + (nearest.empty() ? "" : " (nearest: '" + nearest + "')");
+  }
+  if (info->access != SignalAccess::writable) return "signal '" + name + "' is read-only";
+  if (!std::isfinite(value)) return "value for '" + name + "' must be finite";
+  if (info->kind == SignalKind::boolean && value != 0.0 && value != 1.0)
+    return "signal '" + name + "' is boolean: value must be 0 or 1";
+  if (info->kind == SignalKind::integer && value != std::floor(value))
+    return "signal '" + name + "' is an integer: value " + number_text(value) + " is not whole";
+  if (value < info->min || value > info->max)
+    return "value " + number_text(value) + " is out of range for '" + name + "' [" + number_text(info->min) + ", " +
+           number_text(info->max) + "]";
+  return {};
+}
+
+json run_command(const json& msg, const SignalCatalog* catalog, const CommandSink& sink) {
+  Reply reply;
+  if (!msg.is_object()) return reply.error("a command is a JSON object such as {\"cmd\": \"pause\"}");
+  if (const auto it = msg.find("id"); it != msg.end()) {
+    if (!(it->is_string() || it->is_number()) || (it->is_string() && it->get_ref<const std::string&>().size() > 64))
+      return reply.error("\"id\" must be a number or a string of at most 64 characters");
+    reply.id = *it;
+  }
+  const auto cmd_it = msg.find("cmd");
+  if (cmd_it == msg.end()) return reply.error("missing \"cmd\"");
+  if (!cmd_it->is_string()) return reply.error("\"cmd\" must be a string");
+  const std::string cmd = cmd_it->get<std::string>();
+  bool known = false;
+  for (const auto c : kCommands) known = known || c == cmd;
+  if (!known) {
+    const std::string nearest = nearest_name(cmd, kCommands);
+    return reply.error("unknown command '" + cmd.substr(0, 64) + "'" +
+                       (nearest.empty() ? "" : " (nearest: '" + nearest + "')") +
+                       "; commands: pause, resume, reset, estop, engage, stop, set");
+  }
+  for (const auto& [key, value] : msg.items()) {
+    const bool allowed = key == "cmd" || key == "id" || (cmd == "set" && (key == "signal" || key == "value"));
+    if (!allowed) return reply.error("unknown key '" + key.substr(0, 64) + "' in command '" + cmd + "'");
+  }
+  if (!catalog) return reply.error("no simulation state yet; try again in a moment");
+
+  auto set_signal = [&](const std::string& name, double value) -> json {
+    if (!sink.set) return reply.error("setting signals is not available in this session");
+    if (const std::string why = check_set(*catalog, name, value); !why.empty()) return reply.error(why);
+    sink.set(name, value);
+    json r = reply.ack(cmd);
+    r["signal"] = name;
+    r["value"] = value;
+    return r;
+  };
+
+  if (cmd == "pause") return set_signal("session/paused", 1.0);
+  if (cmd == "resume") return set_signal("session/paused", 0.0);
+  if (cmd == "estop") return set_signal("session/estop", 1.0);
+  if (cmd == "engage") return set_signal("session/estop", 0.0);
+  if (cmd == "reset") {
+    if (!sink.reset) return reply.error("reset is not available in this session");
+    sink.reset();
+    return reply.ack(cmd);
+  }
+  if (cmd == "stop") {
+    if (!sink.stop) return reply.error("stop is not available in this session");
+    sink.stop();
+    return reply.ack(cmd);
+  }
+  // set
+  const auto sig = msg.find("signal");
+  if (sig == msg.end()) return reply.error("\"set\" needs \"signal\"");
+  if (!sig->is_string()) return reply.error("\"signal\" must be a string");
+  const auto val = msg.find("value");
+  if (val == msg.end()) return reply.error("\"set\" needs \"value\"");
+  double value = 0.0;
+  if (val->is_boolean()) value = val->get<bool>() ? 1.0 : 0.0;
+  else if (val->is_number()) value = val->get<double>();
+  else return reply.error("\"value\" must be a number (or true/false)");
+  const std::string name = sig->get<std::string>();
+  if (name.size() > 200) return reply.error("\"signal\" is too long");
+  return set_signal(name, value);
+}
+
+}  // namespace
+
+std::shared_ptr<const SignalCatalog> SignalCatalog::of(const SignalTable& table, std::uint64_t generation) {
+  auto c = std::make_shared<SignalCatalog>();
+  c->generation = generation;
+  c->infos.reserve(table.size());
+  for (SignalId id = 0; id < table.size(); ++id) {
+    c->infos.push_back(table.info(id));
+    c->index.emplace(c->infos.back().name, id);
+  }
+  return c;
+}
+
+const SignalInfo* SignalCatalog::find(std::string_view name) const {
+  const auto it = index.find(std::string(name));
+  return it == index.end() ? nullptr : &infos[it->second];
+}
+
+json state_json(const Snapshot& s) {
+  json signals = json::object();
+  if (s.catalog) {
+    const std::size_t n = std::min(s.values.size(), s.catalog->infos.size());
+    for (std::size_t i = 0; i < n; ++i) signals[s.catalog->infos[i].name] = finite_or_null(s.values[i]);
+  }
+  return {{"step", s.step}, {"time_s", s.time_s}, {"signals", std::move(signals)}};
+}
+
+json signals_json(const SignalCatalog& c) {
+  json out = json::array();
+  for (const auto& i : c.infos) {
+    out.push_back({{"name", i.name},
+                   {"unit", i.unit},
+                   {"kind", kind_name(i.kind)},
+                   {"writable", i.access == SignalAccess::writable},
+                   {"min", finite_or_null(i.min)},
+                   {"max", finite_or_null(i.max)},
+                   {"description", i.description}});
+  }
+  return out;
+}
+
+json handle_command(std::string_view text, const SignalCatalog* catalog, const CommandSink& sink) {
+  if (nesting_depth(text) > 16) return Reply{}.error("malformed command: nested too deeply");
+  json msg;
+  try {
+    msg = json::parse(text);
+  } catch (const json::exception& e) {
+    return Reply{}.error(std::string("malformed JSON: ") + e.what());
+  }
+  try {
+    return run_command(msg, catalog, sink);
+  } catch (const std::exception& e) {  // a sink that throws: refuse, keep serving
+    return Reply{}.error(std::string("command failed: ") + e.what());
+  }
+}
+
+std::string make_token() {
+  std::random_device rd;
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string t;
+  for (int i = 0; i < 4; ++i) {
+    std::uint32_t r = rd();
+    for (int j = 0; j < 8; ++j, r >>= 4) t.push_back(kHex[r & 0xF]);
+  }
+  return t;
+}
+
+bool token_matches(std::string_view given, std::string_view expected) {
+  if (given.size() != expected.size() || expected.empty()) return false;
+  unsigned char diff = 0;
+  for (std::size_t i = 0; i < given.size(); ++i)
+    diff |= static_cast<unsigned char>(given[i] ^ expected[i]);
+  return diff == 0;
+}
+
+std::optional<std::string> percent_decode(std::string_view s, bool plus_is_space) {
+  auto hex = [](char c) -> int {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+  };
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '%') {
+      if (i + 2 >= s.size()) return std::nullopt;
+      const int hi = hex(s[i + 1]), lo = hex(s[i + 2]);
+      if (hi < 0 || lo < 0) return std::nullopt;
+      const char c = static_cast<char>(hi * 16 + lo);
+      if (c == '\0') return std::nullopt;
+      out.push_back(c);
+      i += 2;
+    } else if (s[i] == '+' && plus_is_space) {
+      out.push_back(' ');
+    } else {
+      out.push_back(s[i]);
+    }
+  }
+  return out;
+}
+
+std::optional<std::string> query_param(std::string_view query, std::string_view key) {
+  while (!query.empty()) {
+    const std::size_t amp = query.find('&');
+    const std::string_view pair = query.substr(0, amp);
+    const std::size_t eq = pair.find('=');
+    if (pair.substr(0, eq) == key) return eq == std::string_view::npos ? std::string() : percent_decode(pair.substr(eq + 1), true);
+    if (amp == std::string_view::npos) break;
+    query.remove_prefix(amp + 1);
+  }
+  return std::nullopt;
+}
+
+StaticFile resolve_static(const std::filesystem::path& root, std::string_view url_path) {
+  namespace fs = std::filesystem;
+  if (url_path.empty() || url_path.front() != '/') return {StaticLookup::bad_request, {}};
+  const auto decoded = percent_decode(url_path);
+  if (!decoded) return {StaticLookup::bad_request, {}};
+  std::string rel = decoded->substr(1);
+  if (rel.empty()) rel = "index.html";
+  if (rel.find('\\') != std::string::npos) return {StaticLookup::forbidden, {}};
+  // Every segment must be an ordinary name: no "..", no ".", no hidden files, no empty segment.
+  std::size_t start = 0;
+  while (start <= rel.size()) {
+    const std::size_t slash = rel.find('/', start);
+    const std::string_view seg = std::string_view(rel).substr(start, slash == std::string::npos ? std::string::npos : slash - start);
+    if (seg.empty() || seg.front() == '.') return {StaticLookup::forbidden, {}};
+    if (slash == std::string::npos) break;
+    start = slash + 1;
+  }
+  std::error_code ec;
+  const fs::path candidate = fs::weakly_canonical(root / rel, ec);
+  if (ec) return {StaticLookup::not_found, {}};
+  // The canonical path must lie inside the root: compare element by element.
+  auto r = root.begin();
+  auto c = candidate.begin();
+  for (; r != root.end(); ++r, ++c) {
+    if (c == candidate.end() || *r != *c) return {StaticLookup::forbidden, {}};
+  }
+  if (!fs::is_regular_file(candidate, ec)) return {StaticLookup::not_found, {}};
+  return {StaticLookup::found, candidate};
+}
+
+std::string_view mime_type(const std::filesystem::path& file) {
+  const std::string ext = file.extension().string();
+  if (ext == ".html") return "text/html; charset=utf-8";
+  if (ext == ".js" || ext == ".mjs") return "text/javascript; charset=utf-8";
+  if (ext == ".css") return "text/css; charset=utf-8";
+  if (ext == ".json") return "application/json";
+  if (ext == ".png") return "image/png";
+  if (ext == ".svg") return "image/svg+xml";
+  if (ext == ".ico") return "image/x-icon";
+  if (ext == ".txt") return "text/plain; charset=utf-8";
+  return "application/octet-stream";
+}
+
+}  // namespace cabsim::console

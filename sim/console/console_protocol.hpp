@@ -1,0 +1,83 @@
+#pragma once
+// What the instructor console says and understands, apart from the network: the snapshot of the
+// signal table the simulation hands over, the JSON it is shown as, the commands a console sends
+// and their validation, the token, and the mapping of a URL path to a file of the page.
+//
+// Everything here is a pure function of its arguments, so it is tested without sockets.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/core/signals.hpp"
+
+namespace cabsim::console {
+
+// The table's metadata (names, units, access, ranges) as of one moment. Made on the simulation
+// thread when the table grows, then shared read-only with the server thread.
+struct SignalCatalog {
+  std::uint64_t generation = 0;  // changes whenever the set of signals changes
+  std::vector<SignalInfo> infos;
+  std::unordered_map<std::string, std::size_t> index;
+
+  static std::shared_ptr<const SignalCatalog> of(const SignalTable& table, std::uint64_t generation);
+  const SignalInfo* find(std::string_view name) const;
+};
+
+// The values of every signal after one external step, handed over by value.
+struct Snapshot {
+  std::int64_t step = -1;  // -1: none yet
+  double time_s = 0.0;
+  std::vector<double> values;  // in catalog order
+  std::shared_ptr<const SignalCatalog> catalog;
+};
+
+// Where validated commands go. Each function is called on the console's I/O thread and must be
+// thread-safe and quick (Session::request_set and request_stop are). A missing function makes
+// the command it serves answer "not available in this session".
+struct CommandSink {
+  std::function<void(const std::string& signal, double value)> set;
+  std::function<void()> reset;  // back to the scenario's start
+  std::function<void()> stop;   // end the session
+};
+
+// {"step", "time_s", "signals": {name: value}} (non-finite values as null).
+nlohmann::json state_json(const Snapshot& s);
+// [{"name", "unit", "kind", "writable", "min", "max", "description"}] (infinite bounds as null).
+nlohmann::json signals_json(const SignalCatalog& c);
+
+// Validates one WebSocket text message and, if it is a valid command, passes it to the sink.
+// Returns the reply: {"type": "ack", "cmd", ...} or {"type": "error", "error": "..."}; an "id"
+// given with the command (a string or a number) is echoed. Never throws.
+nlohmann::json handle_command(std::string_view text, const SignalCatalog* catalog, const CommandSink& sink);
+
+// 128 random bits from std::random_device as 32 hex digits (access control, not simulation state).
+std::string make_token();
+// Compares in time independent of where the strings differ.
+bool token_matches(std::string_view given, std::string_view expected);
+
+// Percent-decodes a URL component ('+' is a space only in a query); nullopt on a malformed
+// escape or an encoded NUL.
+std::optional<std::string> percent_decode(std::string_view s, bool plus_is_space = false);
+// The value of `key` in a query string "a=1&b=2", decoded; nullopt when absent or malformed.
+std::optional<std::string> query_param(std::string_view query, std::string_view key);
+
+enum class StaticLookup { found, not_found, forbidden, bad_request };
+struct StaticFile {
+  StaticLookup result = StaticLookup::not_found;
+  std::filesystem::path file;
+};
+// Maps a URL path ("/", "/app.js") to a regular file inside `root` (canonical). Refuses
+// (forbidden) any path with a segment that starts with '.', a backslash, or whose canonical form
+// leaves the root (a symbolic link out of it included).
+StaticFile resolve_static(const std::filesystem::path& root, std::string_view url_path);
+std::string_view mime_type(const std::filesystem::path& file);
+
+}  // namespace cabsim::console

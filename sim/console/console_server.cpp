@@ -1,0 +1,544 @@
+#include "sim/console/console_server.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <deque>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/version.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include "sim/core/error.hpp"
+#include "sim/core/mailbox.hpp"
+#include "sim/core/paths.hpp"
+
+namespace cabsim::console {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr std::size_t kMaxMessageBytes = 64 * 1024;      // refused with an error reply
+constexpr std::size_t kHardMessageBytes = 16 * 1024 * 1024;  // the connection is closed (1009)
+constexpr std::size_t kMaxHeaderBytes = 8 * 1024;
+constexpr std::size_t kMaxStaticBytes = 8 * 1024 * 1024;
+constexpr std::size_t kMaxTrackPoints = 20000;
+constexpr std::size_t kTelemetryBacklog = 4;   // frames waiting before a client skips telemetry
+constexpr std::size_t kReplyBacklog = 64;      // messages waiting before a client is dropped
+constexpr double kCommandsPerSecond = 50.0;
+
+class WsSession;
+
+}  // namespace
+
+struct ConsoleServer::Hub {
+  ConsoleOptions options;
+  CommandSink sink;
+  std::string token;
+  std::filesystem::path root;
+  std::atomic<unsigned short> port{0};
+
+  LatestMailbox<Snapshot> mailbox;  // writer: the simulation thread; reader: the I/O thread
+
+  // I/O thread only.
+  Snapshot latest;
+  Clock::time_point latest_at{};
+  std::vector<std::weak_ptr<WsSession>> sessions;
+  std::vector<std::array<double, 2>> track;
+  std::uint64_t track_generation = ~std::uint64_t{0};
+  std::optional<std::size_t> x_index, y_index;
+
+  std::atomic<std::uint64_t> http_requests{0}, unauthorized{0}, commands{0}, command_errors{0}, telemetry_dropped{0};
+  std::atomic<std::size_t> clients{0};
+
+  // Takes the newest snapshot, if any arrived; updates the track. Returns true if one did.
+  bool refresh() {
+    if (!mailbox.take(latest)) return false;
+    latest_at = Clock::now();
+    if (latest.catalog && latest.catalog->generation != track_generation) {
+      track_generation = latest.catalog->generation;
+      auto find = [&](const char* n) -> std::optional<std::size_t> {
+        const auto it = latest.catalog->index.find(n);
+        return it == latest.catalog->index.end() ? std::nullopt : std::optional<std::size_t>(it->second);
+      };
+      x_index = find("vehicle/x");
+      y_index = find("vehicle/y");
+    }
+    if (x_index && y_index && *x_index < latest.values.size() && *y_index < latest.values.size()) {
+      const double x = latest.values[*x_index], y = latest.values[*y_index];
+      if (std::isfinite(x) && std::isfinite(y) &&
+          (track.empty() || std::hypot(x - track.back()[0], y - track.back()[1]) >= 0.5)) {
+        if (track.size() >= kMaxTrackPoints) {  // keep the whole path at half the resolution
+          std::size_t j = 0;
+          for (std::size_t i = 0; i < track.size(); i += 2) track[j++] = track[i];
+          track.resize(j);
+        }
+        track.push_back({x, y});
+      }
+    }
+    return true;
+  }
+
+  double age_s() const {
+    if (latest.step < 0) return -1.0;
+    return std::chrono::duration<double>(Clock::now() - latest_at).count();
+  }
+
+  json state() {
+    refresh();
+    json j = state_json(latest);
+    j["age_s"] = age_s();
+    return j;
+  }
+
+  bool authorized(const http::request<http::string_body>& req, std::string_view query) const {
+    const auto auth = req.find(http::field::authorization);
+    if (auth != req.end()) {
+      const std::string_view v(auth->value().data(), auth->value().size());
+      constexpr std::string_view bearer = "Bearer ";
+      if (v.substr(0, bearer.size()) == bearer && token_matches(v.substr(bearer.size()), token)) return true;
+    }
+    const auto q = query_param(query, "token");
+    return q && token_matches(*q, token);
+  }
+
+  void broadcast_telemetry();
+};
+
+namespace {
+
+using Hub = ConsoleServer::Hub;
+
+void split_target(std::string_view target, std::string_view& path, std::string_view& query) {
+  const std::size_t q = target.find('?');
+  path = target.substr(0, q);
+  query = q == std::string_view::npos ? std::string_view() : target.substr(q + 1);
+}
+
+http::response<http::string_body> make_response(const http::request<http::string_body>& req, http::status status,
+                                                std::string body, std::string_view type) {
+  http::response<http::string_body> res{status, req.version()};
+  res.set(http::field::server, "cabsim");
+  res.set(http::field::content_type, beast::string_view(type.data(), type.size()));
+  res.set(http::field::cache_control, "no-store");
+  res.set("X-Content-Type-Options", "nosniff");
+  res.keep_alive(req.keep_alive());
+  res.body() = std::move(body);
+  res.prepare_payload();
+  if (req.method() == http::verb::head) res.body().clear();
+  return res;
+}
+
+http::response<http::string_body> json_response(const http::request<http::string_body>& req, http::status status,
+                                                const json& body) {
+  return make_response(req, status, body.dump(), "application/json");
+}
+
+http::response<http::string_body> error_response(const http::request<http::string_body>& req, http::status status,
+                                                 const std::string& what) {
+  return json_response(req, status, json{{"error", what}});
+}
+
+http::response<http::string_body> handle_request(Hub& hub, const http::request<http::string_body>& req) {
+  ++hub.http_requests;
+  std::string_view path, query;
+  split_target(std::string_view(req.target().data(), req.target().size()), path, query);
+  if (!hub.authorized(req, query)) {
+    ++hub.unauthorized;
+    auto res = error_response(req, http::status::unauthorized,
+                              "missing or wrong token: send 'Authorization: Bearer TOKEN' or '?token=TOKEN'");
+    res.set(http::field::www_authenticate, "Bearer realm=\"cabsim console\"");
+    return res;
+  }
+  if (req.method() != http::verb::get && req.method() != http::verb::head) {
+    auto res = error_response(req, http::status::method_not_allowed, "only GET and HEAD are served");
+    res.set(http::field::allow, "GET, HEAD");
+    return res;
+  }
+  if (!req.body().empty()) return error_response(req, http::status::bad_request, "requests take no body");
+  if (path == "/api/state") {
+    hub.refresh();
+    if (hub.latest.step < 0)
+      return error_response(req, http::status::service_unavailable, "no simulation state yet");
+    return json_response(req, http::status::ok, hub.state());
+  }
+  if (path == "/api/signals") {
+    hub.refresh();
+    if (!hub.latest.catalog) return error_response(req, http::status::service_unavailable, "no simulation state yet");
+    return json_response(req, http::status::ok, signals_json(*hub.latest.catalog));
+  }
+  if (path == "/api/map") {
+    if (hub.options.map_json.empty()) return error_response(req, http::status::not_found, "this session has no terrain map");
+    return make_response(req, http::status::ok, hub.options.map_json, "application/json");
+  }
+  if (path == "/api/track") {
+    hub.refresh();
+    return json_response(req, http::status::ok, json{{"points", hub.track}});
+  }
+  if (path == "/ws") return error_response(req, http::status::bad_request, "/ws takes a WebSocket upgrade");
+  if (path.substr(0, 5) == "/api/") return error_response(req, http::status::not_found, "no such endpoint");
+
+  const StaticFile f = resolve_static(hub.root, path);
+  switch (f.result) {
+    case StaticLookup::bad_request: return error_response(req, http::status::bad_request, "malformed path");
+    case StaticLookup::forbidden:
+      return error_response(req, http::status::forbidden, "path outside the console's folder refused");
+    case StaticLookup::not_found: return error_response(req, http::status::not_found, "not found");
+    case StaticLookup::found: break;
+  }
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(f.file, ec);
+  if (ec || size > kMaxStaticBytes) return error_response(req, http::status::not_found, "not found");
+  std::ifstream in(f.file, std::ios::binary);
+  std::string body(static_cast<std::size_t>(size), '\0');
+  if (!in.read(body.data(), static_cast<std::streamsize>(size)))
+    return error_response(req, http::status::internal_server_error, "cannot read file");
+  return make_response(req, http::status::ok, std::move(body), mime_type(f.file));
+}
+
+class WsSession : public std::enable_shared_from_this<WsSession> {
+public:
+  WsSession(tcp::socket&& socket, std::shared_ptr<Hub> hub) : ws_(std::move(socket)), hub_(std::move(hub)) {}
+  ~WsSession() {
+    if (counted_) --hub_->clients;
+  }
+
+  void run(http::request<http::string_body> req) {
+    websocket::stream_base::timeout t = websocket::stream_base::timeout::suggested(beast::role_type::server);
+    t.idle_timeout = std::chrono::seconds(20);  // a dead client: pinged at 10 s, dropped at 20 s
+    t.keep_alive_pings = true;
+    ws_.set_option(t);
+    ws_.set_option(websocket::stream_base::decorator(
+        [](websocket::response_type& res) { res.set(http::field::server, "cabsim"); }));
+    ws_.read_message_max(kHardMessageBytes);
+    ++hub_->clients;
+    counted_ = true;
+    ws_.async_accept(req, beast::bind_front_handler(&WsSession::on_accept, shared_from_this()));
+  }
+
+  // Telemetry frames may be skipped for a client that lags; replies are not.
+  void send(std::shared_ptr<const std::string> msg, bool droppable) {
+    if (!open_) return;
+    if (droppable && queue_.size() >= kTelemetryBacklog) {
+      ++hub_->telemetry_dropped;
+      return;
+    }
+    if (queue_.size() >= kReplyBacklog) {  // not reading at all: let it go
+      open_ = false;
+      beast::get_lowest_layer(ws_).socket().close();
+      return;
+    }
+    queue_.push_back(std::move(msg));
+    if (queue_.size() == 1) do_write();
+  }
+
+private:
+  void on_accept(beast::error_code ec) {
+    if (ec) return;
+    open_ = true;
+    last_refill_ = Clock::now();
+    hub_->sessions.push_back(weak_from_this());
+    json hello = {{"type", "hello"},
+                  {"telemetry_hz", hub_->options.telemetry_hz},
+                  {"max_message_bytes", kMaxMessageBytes},
+                  {"commands", {"pause", "resume", "reset", "estop", "engage", "stop", "set"}},
+                  {"reset_available", static_cast<bool>(hub_->sink.reset)},
+                  {"stop_available", static_cast<bool>(hub_->sink.stop)},
+                  {"map", !hub_->options.map_json.empty()}};
+    send(std::make_shared<const std::string>(hello.dump()), false);
+    do_read();
+  }
+
+  // Reads in pieces so that a message over the limit is counted and thrown away as it comes,
+  // never held: the client gets one error reply and the connection goes on.
+  void do_read() {
+    ws_.async_read_some(buffer_, 16 * 1024, beast::bind_front_handler(&WsSession::on_read, shared_from_this()));
+  }
+
+  void on_read(beast::error_code ec, std::size_t n) {
+    if (ec) {  // closed, timed out, or over the hard limit (Beast has sent close 1009 then)
+      open_ = false;
+      return;
+    }
+    message_bytes_ += n;
+    if (message_bytes_ > kMaxMessageBytes) buffer_.consume(buffer_.size());
+    if (!ws_.is_message_done()) return do_read();
+    json reply;
+    if (message_bytes_ > kMaxMessageBytes) {
+      reply = {{"type", "error"},
+               {"error", "message of " + std::to_string(message_bytes_) + " bytes refused: at most " +
+                             std::to_string(kMaxMessageBytes)}};
+    } else if (!ws_.got_text()) {
+      reply = {{"type", "error"}, {"error", "binary messages are not accepted: send JSON text"}};
+    } else if (!take_token()) {
+      reply = {{"type", "error"}, {"error", "too many commands: at most 50 a second"}};
+    } else {
+      const std::string text = beast::buffers_to_string(buffer_.data());
+      hub_->refresh();
+      reply = handle_command(text, hub_->latest.catalog.get(), hub_->sink);
+    }
+    buffer_.consume(buffer_.size());
+    message_bytes_ = 0;
+    ++hub_->commands;
+    if (reply.value("type", "") == "error") ++hub_->command_errors;
+    send(std::make_shared<const std::string>(reply.dump(-1, ' ', false, json::error_handler_t::replace)), false);
+    do_read();
+  }
+
+  bool take_token() {
+    const auto now = Clock::now();
+    tokens_ = std::min(kCommandsPerSecond, tokens_ + kCommandsPerSecond * std::chrono::duration<double>(now - last_refill_).count());
+    last_refill_ = now;
+    if (tokens_ < 1.0) return false;
+    tokens_ -= 1.0;
+    return true;
+  }
+
+  void do_write() {
+    ws_.text(true);
+    ws_.async_write(net::buffer(*queue_.front()), beast::bind_front_handler(&WsSession::on_write, shared_from_this()));
+  }
+
+  void on_write(beast::error_code ec, std::size_t) {
+    if (ec) {
+      open_ = false;
+      queue_.clear();
+      return;
+    }
+    queue_.pop_front();
+    if (!queue_.empty()) do_write();
+  }
+
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer buffer_;
+  std::shared_ptr<Hub> hub_;
+  std::deque<std::shared_ptr<const std::string>> queue_;
+  bool open_ = false;
+  bool counted_ = false;
+  std::size_t message_bytes_ = 0;
+  double tokens_ = kCommandsPerSecond;
+  Clock::time_point last_refill_{};
+};
+
+class HttpSession : public std::enable_shared_from_this<HttpSession> {
+public:
+  HttpSession(tcp::socket&& socket, std::shared_ptr<Hub> hub) : stream_(std::move(socket)), hub_(std::move(hub)) {}
+
+  void run() { net::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::do_read, shared_from_this())); }
+
+private:
+  void do_read() {
+    parser_.emplace();
+    parser_->header_limit(kMaxHeaderBytes);
+    parser_->body_limit(4096);
+    stream_.expires_after(std::chrono::seconds(30));
+    http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
+  }
+
+  void on_read(beast::error_code ec, std::size_t) {
+    if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == net::error::operation_aborted ||
+        ec == net::error::connection_reset || ec == net::error::eof)
+      return close();
+    if (ec) {  // a malformed or oversized request: one error reply, then close
+      http::status status = http::status::bad_request;
+      if (ec == http::error::header_limit) status = http::status::request_header_fields_too_large;
+      else if (ec == http::error::body_limit) status = http::status::payload_too_large;
+      http::request<http::string_body> dummy{http::verb::get, "/", 11};
+      dummy.keep_alive(false);
+      return write(error_response(dummy, status, "bad request: " + ec.message()));
+    }
+    http::request<http::string_body> req = parser_->release();
+    if (websocket::is_upgrade(req)) {
+      std::string_view path, query;
+      split_target(std::string_view(req.target().data(), req.target().size()), path, query);
+      ++hub_->http_requests;
+      if (!hub_->authorized(req, query)) {
+        ++hub_->unauthorized;
+        req.keep_alive(false);
+        return write(error_response(req, http::status::unauthorized, "missing or wrong token: add '?token=TOKEN'"));
+      }
+      if (path != "/ws") {
+        req.keep_alive(false);
+        return write(error_response(req, http::status::not_found, "WebSocket is served on /ws"));
+      }
+      if (hub_->clients.load() >= hub_->options.max_clients) {
+        req.keep_alive(false);
+        return write(error_response(req, http::status::service_unavailable, "too many console clients"));
+      }
+      beast::get_lowest_layer(stream_).expires_never();
+      std::make_shared<WsSession>(stream_.release_socket(), hub_)->run(std::move(req));
+      return;
+    }
+    write(handle_request(*hub_, req));
+  }
+
+  void write(http::response<http::string_body> res) {
+    auto sp = std::make_shared<http::response<http::string_body>>(std::move(res));
+    response_ = sp;
+    http::async_write(stream_, *sp, beast::bind_front_handler(&HttpSession::on_write, shared_from_this(), sp->need_eof()));
+  }
+
+  void on_write(bool close_after, beast::error_code ec, std::size_t) {
+    if (ec) return;
+    response_.reset();
+    if (close_after) return close();
+    do_read();
+  }
+
+  void close() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+  }
+
+  beast::tcp_stream stream_;
+  beast::flat_buffer buffer_;
+  std::shared_ptr<Hub> hub_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+  std::shared_ptr<void> response_;
+};
+
+}  // namespace
+
+void ConsoleServer::Hub::broadcast_telemetry() {
+  const bool fresh = refresh();
+  // Forget closed sessions.
+  sessions.erase(std::remove_if(sessions.begin(), sessions.end(), [](const auto& w) { return w.expired(); }), sessions.end());
+  if (sessions.empty() || latest.step < 0) return;
+  json j = state_json(latest);
+  j["type"] = "telemetry";
+  j["fresh"] = fresh;
+  j["age_s"] = age_s();
+  j["catalog"] = latest.catalog ? latest.catalog->generation : 0;
+  j["clients"] = clients.load();
+  auto msg = std::make_shared<const std::string>(j.dump(-1, ' ', false, json::error_handler_t::replace));
+  for (const auto& w : sessions)
+    if (auto s = w.lock()) s->send(msg, true);
+}
+
+struct ConsoleServer::Runner {
+  net::io_context ioc{1};
+  tcp::acceptor acceptor{ioc};
+  net::steady_timer timer{ioc};
+  std::thread thread;
+  std::shared_ptr<Hub> hub;
+  std::chrono::nanoseconds period{50'000'000};
+  Clock::time_point next{};
+
+  void do_accept() {
+    acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
+      if (ec == net::error::operation_aborted) return;
+      if (!ec) std::make_shared<HttpSession>(std::move(socket), hub)->run();
+      do_accept();
+    });
+  }
+
+  void do_tick() {
+    next += period;
+    const auto now = Clock::now();
+    if (next < now) next = now + period;  // fell behind: do not try to catch up
+    timer.expires_at(next);
+    timer.async_wait([this](beast::error_code ec) {
+      if (ec) return;
+      hub->broadcast_telemetry();
+      do_tick();
+    });
+  }
+};
+
+ConsoleServer::ConsoleServer(ConsoleOptions options, CommandSink sink) : hub_(std::make_shared<Hub>()) {
+  hub_->options = std::move(options);
+  hub_->sink = std::move(sink);
+  hub_->token = hub_->options.token.empty() ? make_token() : hub_->options.token;
+  if (hub_->options.telemetry_hz < 10.0 || hub_->options.telemetry_hz > 100.0)
+    throw InputError("console telemetry rate must be 10 to 100 Hz");
+}
+
+ConsoleServer::~ConsoleServer() { stop(); }
+
+void ConsoleServer::start() {
+  if (runner_) return;
+  namespace fs = std::filesystem;
+  const fs::path dir = hub_->options.content_dir.empty() ? resolve_content_path("content/console") : hub_->options.content_dir;
+  std::error_code ec;
+  hub_->root = fs::canonical(dir, ec);
+  if (ec || !fs::is_directory(hub_->root)) throw InputError("console page folder " + dir.string() + " not found");
+
+  boost::system::error_code bec;
+  const auto address = net::ip::make_address(hub_->options.bind_address, bec);
+  if (bec) throw InputError("console bind address '" + hub_->options.bind_address + "' is not an IP address");
+
+  auto r = std::make_unique<Runner>();
+  r->hub = hub_;
+  r->period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / hub_->options.telemetry_hz));
+  const tcp::endpoint endpoint(address, hub_->options.port);
+  r->acceptor.open(endpoint.protocol(), bec);
+  if (!bec) r->acceptor.set_option(net::socket_base::reuse_address(true), bec);
+  if (!bec) r->acceptor.bind(endpoint, bec);
+  if (!bec) r->acceptor.listen(net::socket_base::max_listen_connections, bec);
+  if (bec)
+    throw RuntimeFailure("console: cannot listen on " + hub_->options.bind_address + ":" +
+                         std::to_string(hub_->options.port) + ": " + bec.message());
+  hub_->port = r->acceptor.local_endpoint().port();
+  r->do_accept();
+  r->next = Clock::now();
+  r->do_tick();
+  Runner* raw = r.get();
+  r->thread = std::thread([raw] {
+    for (;;) {
+      try {
+        raw->ioc.run();
+        return;
+      } catch (const std::exception& e) {  // a handler that throws must not end the server
+        std::cerr << "cabsim: console: " << e.what() << "\n";
+      }
+    }
+  });
+  runner_ = std::move(r);
+}
+
+void ConsoleServer::stop() {
+  if (!runner_) return;
+  runner_->ioc.stop();
+  if (runner_->thread.joinable()) runner_->thread.join();
+  runner_.reset();  // destroys pending handlers and with them the sessions
+}
+
+unsigned short ConsoleServer::port() const { return hub_->port.load(); }
+const std::string& ConsoleServer::token() const { return hub_->token; }
+
+std::string ConsoleServer::url() const {
+  std::string host = hub_->options.bind_address;
+  if (host.find(':') != std::string::npos) host = "[" + host + "]";
+  return "http://" + host + ":" + std::to_string(port()) + "/?token=" + hub_->token;
+}
+
+void ConsoleServer::publish(const Snapshot& snapshot) { hub_->mailbox.publish(snapshot); }
+
+ConsoleStats ConsoleServer::stats() const {
+  ConsoleStats s;
+  s.http_requests = hub_->http_requests.load();
+  s.unauthorized = hub_->unauthorized.load();
+  s.commands = hub_->commands.load();
+  s.command_errors = hub_->command_errors.load();
+  s.telemetry_dropped = hub_->telemetry_dropped.load();
+  s.clients = hub_->clients.load();
+  return s;
+}
+
+}  // namespace cabsim::console

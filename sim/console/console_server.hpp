@@ -1,0 +1,78 @@
+#pragma once
+// The instructor console's server: HTTP and WebSocket on one port (Boost.Beast), on its own
+// io_context thread. It never touches the signal table: the simulation thread hands it snapshots
+// by value (publish(), a lock-free triple buffer) and it hands validated commands to a
+// CommandSink. Endpoints (every request needs the token, else 401):
+//   GET /               the page (content/console/index.html); other paths: files of that folder
+//   GET /api/state      {"step", "time_s", "age_s", "signals": {name: value}}
+//   GET /api/signals    [{"name", "unit", "kind", "writable", "min", "max", "description"}]
+//   GET /api/map        the terrain map (console_map.hpp); 404 without a terrain
+//   GET /api/track      {"points": [[x, y], ...]} the vehicle's path so far (vehicle/x, vehicle/y)
+//   GET /ws             WebSocket: {"type": "hello"} first, then {"type": "telemetry", ...} at
+//                       telemetry_hz; takes commands (console_protocol.hpp), answers each with
+//                       one {"type": "ack"} or {"type": "error"}.
+// Limits: requests of at most 8 KiB of headers and no body; a WebSocket message over 64 KiB is
+// discarded as it arrives and answered with an error (over 16 MiB the connection is closed with
+// code 1009, too big); at most max_clients WebSockets (else 503);
+// 50 commands a second per client; a client that does not read gets no more telemetry until
+// it does, and is dropped when 64 replies are waiting.
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "sim/console/console_protocol.hpp"
+
+namespace cabsim::console {
+
+struct ConsoleOptions {
+  std::string bind_address = "127.0.0.1";
+  unsigned short port = 0;              // 0: an ephemeral port (port() tells which)
+  std::string token;                    // empty: one is made (make_token)
+  std::filesystem::path content_dir;    // the page; empty: content/console found like other content
+  std::string map_json;                 // serialized terrain_map_json(); empty: no map
+  double telemetry_hz = 20.0;
+  std::size_t max_clients = 32;
+};
+
+struct ConsoleStats {
+  std::uint64_t http_requests = 0;
+  std::uint64_t unauthorized = 0;
+  std::uint64_t commands = 0;
+  std::uint64_t command_errors = 0;
+  std::uint64_t telemetry_dropped = 0;  // frames skipped for clients that lag behind
+  std::size_t clients = 0;              // open WebSockets
+};
+
+class ConsoleServer {
+public:
+  ConsoleServer(ConsoleOptions options, CommandSink sink);
+  ~ConsoleServer();  // stops
+  ConsoleServer(const ConsoleServer&) = delete;
+  ConsoleServer& operator=(const ConsoleServer&) = delete;
+
+  // Binds and starts the I/O thread. Throws InputError for a bad bind address or a missing page
+  // folder, RuntimeFailure when the port cannot be bound.
+  void start();
+  void stop();
+
+  unsigned short port() const;
+  const std::string& token() const;
+  std::string url() const;  // http://ADDRESS:PORT/?token=TOKEN
+
+  // From one producer thread (the simulation thread): never blocks, never allocates once the
+  // buffers have grown to the table's size.
+  void publish(const Snapshot& snapshot);
+
+  ConsoleStats stats() const;
+
+  struct Hub;
+
+private:
+  std::shared_ptr<Hub> hub_;
+  struct Runner;
+  std::unique_ptr<Runner> runner_;
+};
+
+}  // namespace cabsim::console

@@ -1,0 +1,7 @@
+#pragma once
+// sim/vehicle's subcommands: `cabsim maneuver NAME` and `cabsim bench` (CONTRACT).
+#include <CLI/CLI.hpp>
+
+namespace cabsim {
+void register_vehicle_commands(CLI::App& app);
+}

@@ -1,0 +1,514 @@
+#include "sim/vehicle/maneuver.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+
+#include "sim/core/error.hpp"
+#include "sim/core/game_manager.hpp"
+#include "sim/core/paths.hpp"
+#include "sim/terrain/terrain.hpp"
+#include "sim/vehicle/physics_world.hpp"
+#include "sim/vehicle/vehicle.hpp"
+#include "sim/vehicle/vehicle_analysis.hpp"
+#include "sim/vehicle/virtual_driver.hpp"
+
+namespace cabsim::vehicle {
+
+namespace fs = std::filesystem;
+
+namespace {
+constexpr double kGravity = 9.81;
+constexpr double kKmh = 1.0 / 3.6;
+
+// The test ground: a 5 km square plane, z = grade * x. A plane is exact on any grid (both of a
+// cell's triangles lie in it), so coarse 25 m cells lose nothing and keep Bullet's field small.
+constexpr int kGroundSamples = 201;
+constexpr double kGroundCell = 25.0;
+constexpr double kGroundHalf = 0.5 * (kGroundSamples - 1) * kGroundCell;
+
+std::unique_ptr<terrain::Terrain> make_ground(terrain::SurfaceTable surfaces, int surface, double grade) {
+  terrain::HeightmapDef grid;
+  grid.cell_m = kGroundCell;
+  grid.origin_x_m = -kGroundHalf;
+  grid.origin_y_m = -kGroundHalf;
+  std::vector<float> heights(static_cast<std::size_t>(kGroundSamples) * kGroundSamples);
+  for (int row = 0; row < kGroundSamples; ++row)
+    for (int col = 0; col < kGroundSamples; ++col)
+      heights[static_cast<std::size_t>(row) * kGroundSamples + col] =
+          static_cast<float>(grade * (grid.origin_x_m + col * grid.cell_m));
+  terrain::Heightmap map(kGroundSamples, kGroundSamples, std::move(heights), grid);
+  return std::make_unique<terrain::Terrain>(std::move(map), std::move(surfaces), surface);
+}
+
+// The vehicle on its test ground, stepped one external step at a time; records every signal.
+class Rig {
+public:
+  Rig(const VehicleDef& def, terrain::SurfaceTable surfaces, int surface, double grade, const StartPose& start)
+      : terrain_(make_ground(std::move(surfaces), surface, grade)), manager_(std::make_unique<GameManager>(ClockDef{})) {
+    physics_ = &manager_->add_game_actor<PhysicsWorld>(*terrain_);
+    vehicle_ = &manager_->add_game_actor<Vehicle>(def, *physics_, manager_->signals(), start);
+    SignalTable& s = manager_->signals();
+    x_ = s.resolve("vehicle/x");
+    y_ = s.resolve("vehicle/y");
+    z_ = s.resolve("vehicle/z");
+    yaw_ = s.resolve("vehicle/yaw");
+    r_ = s.resolve("vehicle/r");
+    vx_ = s.resolve("vehicle/vx");
+    vy_ = s.resolve("vehicle/vy");
+    rpm_ = s.resolve("engine/rpm");
+    torque_ = s.resolve("engine/torque_nm");
+    trace_.names.push_back("t");
+    for (const std::string& n : s.names()) trace_.names.push_back(n);
+  }
+
+  void step(const DriverInput& in) {
+    vehicle_->set_input(in);
+    const StepContext ctx = manager_->step_external();
+    std::vector<double> row;
+    row.reserve(trace_.names.size());
+    row.push_back(ctx.time_s);
+    const SignalTable& s = manager_->signals();
+    for (SignalId id = 0; id < s.size(); ++id) row.push_back(s.value(id));
+    trace_.rows.push_back(std::move(row));
+    time_ = ctx.time_s;
+  }
+
+  double time() const { return time_; }
+  double dt() const { return manager_->clock().external_step_s(); }
+  double x() const { return value(x_); }
+  double y() const { return value(y_); }
+  double z() const { return value(z_); }
+  double yaw() const { return value(yaw_); }
+  double yaw_rate() const { return value(r_); }
+  double speed() const { return vehicle_->speed_mps(); }
+  // Sideslip of the CG: the lateral over the forward velocity in the ground plane.
+  double sideslip() const {
+    const double vx = value(vx_), vy = value(vy_), c = std::cos(yaw()), s = std::sin(yaw());
+    return std::atan2(-s * vx + c * vy, c * vx + s * vy);
+  }
+  double engine_power_w() const { return value(torque_) * value(rpm_) * 2.0 * M_PI / 60.0; }
+  const SignalTable& signals() const { return manager_->signals(); }
+  Vehicle& vehicle() { return *vehicle_; }
+  ManeuverTrace take_trace() { return std::move(trace_); }
+
+private:
+  double value(SignalId id) const { return manager_->signals().value(id); }
+
+  std::unique_ptr<terrain::Terrain> terrain_;  // outlives the manager and its actors
+  std::unique_ptr<GameManager> manager_;
+  PhysicsWorld* physics_ = nullptr;
+  Vehicle* vehicle_ = nullptr;
+  SignalId x_ = 0, y_ = 0, z_ = 0, yaw_ = 0, r_ = 0, vx_ = 0, vy_ = 0, rpm_ = 0, torque_ = 0;
+  ManeuverTrace trace_;
+  double time_ = 0.0;
+};
+
+VirtualDriverDef straight_driver(const VehicleDef& def, const StartPose& start, double speed) {
+  VirtualDriverDef d;
+  d.path = {{start.x_m, start.y_m},
+            {start.x_m + 4000.0 * std::cos(start.yaw_rad), start.y_m + 4000.0 * std::sin(start.yaw_rad)}};
+  d.closed = false;
+  d.target_speed_mps = speed;
+  d.wheelbase_m = def.axles.front().x_m - def.axles.back().x_m;
+  d.max_road_wheel_angle_rad = std::max(0.05, def.axles.front().max_steer_deg * M_PI / 180.0);
+  d.max_lateral_accel_mps2 = 100.0;
+  return d;
+}
+
+DriverInput base_input() {
+  DriverInput in;
+  in.gear = 1;
+  in.buttons = static_cast<std::uint16_t>(CabButton::ignition);
+  return in;
+}
+
+// Drive inputs of the virtual driver with the maneuver's own gear and buttons.
+DriverInput driven(VirtualDriver& driver, double t) {
+  DriverInput in = driver.sample(t);
+  in.buttons = static_cast<std::uint16_t>(CabButton::ignition);
+  return in;
+}
+
+double front_max_steer_rad(const VehicleDef& def) { return def.axles.front().max_steer_deg * M_PI / 180.0; }
+
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+struct Context {
+  const ManeuverOptions& o;
+  VehicleDef def;
+  terrain::SurfaceTable surfaces;
+  int surface = 0;
+  double mu_scale = 1.0;
+};
+
+nlohmann::json brake(Context& c, ManeuverResult& result) {
+  const double v_set = c.o.speed_kmh.value_or(100.0) * kKmh;
+  if (v_set <= 0.5) throw InputError("brake: --speed must be above 2 km/h");
+  StartPose start{.x_m = -kGroundHalf + 300.0, .y_m = 0.0, .yaw_rad = 0.0, .speed_mps = v_set};
+  Rig rig(c.def, c.surfaces, c.surface, 0.0, start);
+  VirtualDriver driver(straight_driver(c.def, start, v_set), rig.signals());
+  // One second to settle on the springs at speed, then the full brake step.
+  while (rig.time() < 1.0 - 1e-9) rig.step(driven(driver, rig.time()));
+  const double v0 = rig.speed(), t0 = rig.time(), yaw0 = rig.yaw();
+  double px = rig.x(), py = rig.y(), distance = 0.0;
+  const double radius = rig.vehicle().tyre().unloaded_radius_m();
+  std::vector<int> locked_steps(static_cast<std::size_t>(c.def.wheel_count()), 0);
+  bool locked = false, stopped = false, abs_acted = false;
+  while (rig.time() - t0 < 60.0 && !rig.vehicle().failed()) {
+    DriverInput in = driven(driver, rig.time());
+    in.throttle = 0.0;
+    in.brake = 1.0;
+    if (c.o.brake_steer) in.steer = *c.o.brake_steer;
+    rig.step(in);
+    distance += std::hypot(rig.x() - px, rig.y() - py);
+    px = rig.x();
+    py = rig.y();
+    const double v = rig.speed();
+    for (std::size_t i = 0; i < locked_steps.size(); ++i) {
+      const WheelState& w = rig.vehicle().wheels()[i];
+      abs_acted = abs_acted || w.abs_releasing;
+      const bool still = std::fabs(v) > 2.0 && std::fabs(w.omega * radius) < 0.02 * std::fabs(v);
+      locked_steps[i] = still ? locked_steps[i] + 1 : 0;
+      if (locked_steps[i] >= 10) locked = true;  // 0.1 s at rest while the vehicle slides
+    }
+    if (std::fabs(v) < 0.05) {
+      stopped = true;
+      break;
+    }
+  }
+  const double time = rig.time() - t0;
+  const double peak_mu = peak_mu_x_at_static_load(c.def, rig.vehicle().tyre(), c.mu_scale);
+  nlohmann::json j = {{"initial_speed_mps", v0},
+                      {"stopping_distance_m", stopped ? nlohmann::json(distance) : nlohmann::json(nullptr)},
+                      {"stopping_time_s", stopped ? nlohmann::json(time) : nlohmann::json(nullptr)},
+                      {"mean_decel_mps2", stopped ? nlohmann::json(v0 / time) : nlohmann::json(nullptr)},
+                      {"peak_mu", peak_mu},
+                      {"abs", c.def.brakes.abs},
+                      {"wheels_locked", locked},
+                      {"abs_acted", abs_acted},
+                      {"friction_limit_distance_m", v0 * v0 / (2.0 * peak_mu * kGravity)},
+                      {"heading_change_rad", std::remainder(rig.yaw() - yaw0, 2.0 * M_PI)},
+                      {"stopped", stopped}};
+  result.trace = rig.take_trace();
+  return j;
+}
+
+nlohmann::json accelerate(Context& c, ManeuverResult& result) {
+  const double duration = c.o.duration_s.value_or(60.0);
+  StartPose start{.x_m = -kGroundHalf + 100.0, .y_m = 0.0, .yaw_rad = 0.0, .speed_mps = 0.0};
+  Rig rig(c.def, c.surfaces, c.surface, 0.0, start);
+  VirtualDriver driver(straight_driver(c.def, start, 1000.0), rig.signals());
+  DriverInput hold = base_input();
+  hold.brake = 1.0;
+  while (rig.time() < 1.0 - 1e-9) rig.step(hold);  // settle at rest, engine idling, in drive
+  const double t0 = rig.time();
+  double t50 = NAN, t100 = NAN, top = 0.0, max_power = 0.0;
+  while (rig.time() - t0 < duration - 1e-9 && !rig.vehicle().failed()) {
+    DriverInput in = driven(driver, rig.time());
+    in.throttle = 1.0;
+    in.brake = 0.0;
+    in.gear = 1;
+    rig.step(in);
+    const double v = rig.speed(), t = rig.time() - t0;
+    if (std::isnan(t50) && v >= 50.0 * kKmh) t50 = t;
+    if (std::isnan(t100) && v >= 100.0 * kKmh) t100 = t;
+    top = std::max(top, v);
+    max_power = std::max(max_power, rig.engine_power_w());
+  }
+  result.trace = rig.take_trace();
+  return {{"t_0_50_kmh_s", finite_or_null(t50)},
+          {"t_0_100_kmh_s", finite_or_null(t100)},
+          {"top_speed_mps", top},
+          {"max_power_kw", max_power / 1000.0},
+          {"duration_s", duration}};
+}
+
+nlohmann::json circle(Context& c, ManeuverResult& result) {
+  const double radius = c.o.radius_m;
+  if (!(radius >= 5.0 && radius <= 1000.0)) throw InputError("circle: --radius must be 5 to 1000 m");
+  const double ay_start = 0.3, ay_rate = 0.1;  // m/s^2 and m/s^2 per s: quasi-steady (ISO 4138)
+  StartPose start{.x_m = radius, .y_m = 0.0, .yaw_rad = 0.5 * M_PI, .speed_mps = std::sqrt(ay_start * radius)};
+  Rig rig(c.def, c.surfaces, c.surface, 0.0, start);
+  VirtualDriverDef d = straight_driver(c.def, start, start.speed_mps);
+  d.path.clear();
+  for (int k = 0; k < 720; ++k) {
+    const double a = 2.0 * M_PI * k / 720.0;
+    d.path.push_back({radius * std::cos(a), radius * std::sin(a)});
+  }
+  d.closed = true;
+  VirtualDriver driver(d, rig.signals());
+  const SingleTrackModel model = single_track_model(c.def, rig.vehicle().tyre());
+  const double mu_y = peak_mu_y_at_static_load(c.def, rig.vehicle().tyre(), c.mu_scale);
+  const double linear_max = std::max(1.0, 0.3 * mu_y * kGravity);  // load transfer stays small
+  const double front_max = front_max_steer_rad(c.def);
+  // Least squares of (delta - A rho) = K ay + b over the linear range.
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  std::vector<double> window;
+  double max_ay = 0.0;
+  const double settle = 5.0;
+  std::string ended = "time limit";
+  while (rig.time() < 200.0 && !rig.vehicle().failed()) {
+    const double t = rig.time();
+    const double ay_target = ay_start + ay_rate * std::max(0.0, t - settle);
+    driver.set_target_speed(std::sqrt(ay_target * radius));
+    DriverInput in = driven(driver, t);
+    rig.step(in);
+    const double v = rig.speed(), r = rig.yaw_rate();
+    const double ay = v * r;
+    window.push_back(ay);
+    if (window.size() > 100) window.erase(window.begin());  // 1 s running mean
+    double mean = 0.0;
+    for (double a : window) mean += a;
+    mean /= static_cast<double>(window.size());
+    if (t > settle) max_ay = std::max(max_ay, mean);
+    if (t > settle && ay > 0.3 && ay < linear_max && v > 1.0) {
+      const double delta = in.steer * front_max;
+      const double rho = r / v;
+      const double yv = delta - model.curvature_gain_rad_m * rho;
+      n += 1;
+      sx += ay;
+      sy += yv;
+      sxx += ay * ay;
+      sxy += ay * yv;
+    }
+    const double off = std::hypot(rig.x(), rig.y()) / radius;
+    if (t > settle && (off > 1.2 || off < 0.8)) {
+      ended = "left the circle";
+      break;
+    }
+    if (t > settle && std::fabs(rig.sideslip()) > 0.25) {
+      ended = "spun (sideslip above 0.25 rad)";
+      break;
+    }
+    if (t > settle && std::fabs(in.steer) >= 0.999) {
+      ended = "steering at its lock";
+      break;
+    }
+  }
+  const double k = n > 10 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : NAN;
+  result.trace = rig.take_trace();
+  return {{"radius_m", radius},
+          {"max_lateral_accel_mps2", max_ay},
+          {"understeer_gradient_deg_per_g", finite_or_null(k * kGravity * 180.0 / M_PI)},
+          {"linear_model_understeer_gradient_deg_per_g", model.understeer_deg_per_g()},
+          {"peak_mu_lateral", mu_y},
+          {"linear_range_mps2", {0.3, linear_max}},
+          {"samples_in_linear_range", n},
+          {"ended", ended}};
+}
+
+nlohmann::json step_steer(Context& c, ManeuverResult& result) {
+  const double u = c.o.speed_kmh.value_or(80.0) * kKmh;
+  if (u < 2.0) throw InputError("step-steer: --speed must be above 7 km/h");
+  StartPose start{.x_m = -kGroundHalf + 300.0, .y_m = 0.0, .yaw_rad = 0.0, .speed_mps = u};
+  Rig rig(c.def, c.surfaces, c.surface, 0.0, start);
+  VirtualDriver driver(straight_driver(c.def, start, u), rig.signals());
+  double throttle = 0.0;
+  while (rig.time() < 3.0 - 1e-9) {
+    const DriverInput in = driven(driver, rig.time());
+    throttle = in.throttle;
+    rig.step(in);
+  }
+  // ISO 7401: the steering-wheel angle that gives 4 m/s^2 in the steady state (from the linear
+  // model, capped at the lock); throttle held where it was.
+  const SingleTrackModel model = single_track_model(c.def, rig.vehicle().tyre());
+  const double ay_goal = std::min(4.0, 0.5 * peak_mu_y_at_static_load(c.def, rig.vehicle().tyre(), c.mu_scale) * kGravity);
+  const double steer = std::clamp(model.steer_for(u, ay_goal) / front_max_steer_rad(c.def), -1.0, 1.0);
+  const double t_step = rig.time(), ramp = 0.1;
+  std::vector<double> times, rates;
+  while (rig.time() - t_step < 4.0 && !rig.vehicle().failed()) {
+    DriverInput in = base_input();
+    in.throttle = throttle;
+    in.steer = steer * std::clamp((rig.time() - t_step) / ramp, 0.0, 1.0);
+    rig.step(in);
+    times.push_back(rig.time() - t_step);
+    rates.push_back(rig.yaw_rate());
+  }
+  double r_ss = 0.0, count = 0.0, r_max = 0.0, ay_ss = 0.0;
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    r_max = std::max(r_max, rates[i]);
+    if (times[i] >= times.back() - 1.0) {
+      r_ss += rates[i];
+      count += 1;
+    }
+  }
+  r_ss /= std::max(count, 1.0);
+  ay_ss = r_ss * rig.speed();
+  double t90 = NAN;
+  for (std::size_t i = 0; i < times.size(); ++i)
+    if (rates[i] >= 0.9 * r_ss) {
+      t90 = times[i];
+      break;
+    }
+  const double wheel_angle = steer * c.def.steering.steering_wheel_max_deg * M_PI / 180.0;
+  result.trace = rig.take_trace();
+  return {{"yaw_rate_gain", r_ss / wheel_angle},
+          {"yaw_rate_response_time_s", finite_or_null(t90 - 0.5 * ramp)},
+          {"overshoot", r_ss > 0.0 ? (r_max - r_ss) / r_ss : 0.0},
+          {"speed_mps", u},
+          {"steering_wheel_angle_deg", wheel_angle * 180.0 / M_PI},
+          {"steady_yaw_rate_rad_s", r_ss},
+          {"steady_lateral_accel_mps2", ay_ss}};
+}
+
+nlohmann::json slope_hold(Context& c, ManeuverResult& result) {
+  const double grade = c.o.grade_percent / 100.0;
+  if (!(std::fabs(grade) <= 0.6)) throw InputError("slope-hold: --grade must be -60 to 60 percent");
+  const double duration = c.o.duration_s.value_or(30.0);
+  // Facing uphill (+x); ISO pitch is positive nose down, so uphill is negative.
+  StartPose start{.x_m = 0.0, .y_m = 0.0, .yaw_rad = 0.0, .speed_mps = 0.0, .pitch_rad = -std::atan(grade)};
+  Rig rig(c.def, c.surfaces, c.surface, grade, start);
+  DriverInput in = base_input();
+  in.gear = 0;
+  in.buttons = static_cast<std::uint16_t>(CabButton::handbrake);
+  if (c.o.engine_on) in.set(CabButton::ignition, true);
+  in.brake = 1.0;
+  while (rig.time() < 2.0 - 1e-9) rig.step(in);  // settle on the service brake
+  in.brake = 0.0;
+  const double x0 = rig.x(), y0 = rig.y(), z0 = rig.z(), t0 = rig.time();
+  double max_speed = 0.0;
+  while (rig.time() - t0 < duration - 1e-9 && !rig.vehicle().failed()) {
+    rig.step(in);
+    max_speed = std::max(max_speed, std::fabs(rig.speed()));
+  }
+  const double creep = std::sqrt((rig.x() - x0) * (rig.x() - x0) + (rig.y() - y0) * (rig.y() - y0) +
+                                 (rig.z() - z0) * (rig.z() - z0));
+  result.trace = rig.take_trace();
+  return {{"creep_m", creep}, {"grade_percent", c.o.grade_percent}, {"hold_s", duration},
+          {"max_speed_mps", max_speed}, {"engine_on", c.o.engine_on}, {"release_time_s", t0}};
+}
+
+nlohmann::json coastdown(Context& c, ManeuverResult& result) {
+  const double v_set = c.o.speed_kmh.value_or(100.0) * kKmh;
+  if (v_set <= 5.0 * kKmh) throw InputError("coastdown: --speed must be above 5 km/h");
+  StartPose start{.x_m = -kGroundHalf + 100.0, .y_m = 0.0, .yaw_rad = 0.0, .speed_mps = v_set};
+  Rig rig(c.def, c.surfaces, c.surface, 0.0, start);
+  VirtualDriver driver(straight_driver(c.def, start, v_set), rig.signals());
+  while (rig.time() < 1.0 - 1e-9) rig.step(driven(driver, rig.time()));
+  const double t0 = rig.time(), v0 = rig.speed();
+  double px = rig.x(), py = rig.y(), distance = 0.0;
+  bool reached = false;
+  while (rig.time() - t0 < 900.0 && !rig.vehicle().failed() && rig.x() < kGroundHalf - 50.0) {
+    DriverInput in = driven(driver, rig.time());
+    in.throttle = 0.0;
+    in.brake = 0.0;
+    in.gear = 0;
+    rig.step(in);
+    distance += std::hypot(rig.x() - px, rig.y() - py);
+    px = rig.x();
+    py = rig.y();
+    if (rig.speed() < 5.0 * kKmh) {
+      reached = true;
+      break;
+    }
+  }
+  result.trace = rig.take_trace();
+  return {{"coastdown_time_s", reached ? nlohmann::json(rig.time() - t0) : nlohmann::json(nullptr)},
+          {"distance_m", distance},
+          {"initial_speed_mps", v0}};
+}
+
+fs::path resolve_vehicle(const fs::path& file) {
+  const fs::path p = resolve_content_path(file);
+  if (fs::exists(p)) return p;
+  if (!file.has_extension() && !file.has_parent_path()) {
+    const fs::path named = resolve_content_path(fs::path("content/vehicles") / (file.string() + ".toml"));
+    if (fs::exists(named)) return named;
+  }
+  return p;  // read_toml_file reports it missing
+}
+}  // namespace
+
+std::size_t ManeuverTrace::column(const std::string& name) const {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return i;
+  throw std::out_of_range("no signal " + name + " in the maneuver trace");
+}
+
+std::vector<double> ManeuverTrace::series(const std::string& name) const {
+  const std::size_t c = column(name);
+  std::vector<double> out;
+  out.reserve(rows.size());
+  for (const auto& r : rows) out.push_back(r[c]);
+  return out;
+}
+
+void ManeuverTrace::write_csv(const fs::path& file) const {
+  std::FILE* f = std::fopen(file.c_str(), "wb");
+  if (!f) throw InputError(file.string(), 0, 0, "cannot create the log file");
+  std::string line;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i) line += ',';
+    line += names[i];
+  }
+  line += '\n';
+  std::fwrite(line.data(), 1, line.size(), f);
+  char buffer[32];
+  for (const auto& row : rows) {
+    line.clear();
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i) line += ',';
+      const auto r = std::to_chars(buffer, buffer + sizeof buffer, row[i]);
+      line.append(buffer, r.ptr);
+    }
+    line += '\n';
+    std::fwrite(line.data(), 1, line.size(), f);
+  }
+  const bool ok = std::fclose(f) == 0;
+  if (!ok) throw RuntimeFailure("writing " + file.string() + " failed");
+}
+
+const std::vector<std::string>& maneuver_names() {
+  static const std::vector<std::string> names = {"brake", "accelerate", "circle", "step-steer", "slope-hold", "coastdown"};
+  return names;
+}
+
+std::vector<fs::path> shipped_vehicle_files() {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(resolve_content_path("content/vehicles")))
+    if (e.path().extension() == ".toml") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+ManeuverResult run_maneuver(const ManeuverOptions& options) {
+  return run_maneuver(options, load_vehicle_def(read_toml_file(resolve_vehicle(options.vehicle_file))));
+}
+
+ManeuverResult run_maneuver(const ManeuverOptions& options, const VehicleDef& def) {
+  const auto& names = maneuver_names();
+  if (std::find(names.begin(), names.end(), options.name) == names.end()) {
+    const std::string near = nearest_name(options.name, names);
+    throw InputError("unknown maneuver '" + options.name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+                     "; one of brake, accelerate, circle, step-steer, slope-hold, coastdown");
+  }
+  if (options.duration_s && !(*options.duration_s > 0.0 && *options.duration_s <= 3600.0))
+    throw InputError("--duration must be above 0 and at most 3600 s");
+  Context c{options, def, terrain::SurfaceTable::load_file(resolve_content_path(options.surfaces_file))};
+  c.surface = c.surfaces.index_of(options.surface);
+  c.mu_scale = c.surfaces.at(c.surface).mu_scale;
+  if (options.abs) c.def.brakes.abs = *options.abs;
+  ManeuverResult result;
+  nlohmann::json specific;
+  if (options.name == "brake") specific = brake(c, result);
+  else if (options.name == "accelerate") specific = accelerate(c, result);
+  else if (options.name == "circle") specific = circle(c, result);
+  else if (options.name == "step-steer") specific = step_steer(c, result);
+  else if (options.name == "slope-hold") specific = slope_hold(c, result);
+  else specific = coastdown(c, result);
+  nlohmann::json j = {{"maneuver", options.name}, {"vehicle", c.def.name}, {"surface", options.surface}};
+  for (auto it = specific.begin(); it != specific.end(); ++it) j[it.key()] = it.value();
+  const std::size_t physics_ok = result.trace.column("vehicle/physics_ok");
+  const bool ok = result.trace.rows.empty() || result.trace.rows.back()[physics_ok] != 0.0;
+  j["physics_ok"] = ok;
+  j["sim_time_s"] = result.trace.rows.empty() ? 0.0 : result.trace.rows.back()[0];
+  result.summary = std::move(j);
+  result.def = c.def;
+  return result;
+}
+
+}  // namespace cabsim::vehicle

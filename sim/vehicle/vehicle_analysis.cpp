@@ -1,0 +1,91 @@
+#include "sim/vehicle/vehicle_analysis.hpp"
+
+#include <cmath>
+
+namespace cabsim::vehicle {
+
+std::vector<double> static_axle_loads(const VehicleDef& def, double wheel_radius_m, double gravity) {
+  // Rigid tyres, linear springs. At the design attitude (level, CG at cg_height_m) axle i is
+  // compressed by c_i = rest_length - (cg_height + hardpoint_z - R); the body then sinks by d and
+  // pitches nose-down by theta until F_i = 2 k_i (c_i + d + x_i theta) carry the weight with no
+  // pitch moment: sum F_i = m g, sum x_i F_i = 0.
+  double s_k = 0.0, s_kx = 0.0, s_kxx = 0.0, s_kc = 0.0, s_kxc = 0.0;
+  for (const AxleDef& a : def.axles) {
+    const double k = 2.0 * a.suspension.spring_n_per_m;
+    const double c = a.suspension.rest_length_m - (def.chassis.cg_height_m + a.hardpoint_z_m - wheel_radius_m);
+    s_k += k;
+    s_kx += k * a.x_m;
+    s_kxx += k * a.x_m * a.x_m;
+    s_kc += k * c;
+    s_kxc += k * a.x_m * c;
+  }
+  const double weight = def.chassis.mass_kg * gravity;
+  const double det = s_k * s_kxx - s_kx * s_kx;
+  const double d = ((weight - s_kc) * s_kxx - s_kx * (-s_kxc)) / det;
+  const double theta = (s_k * (-s_kxc) - s_kx * (weight - s_kc)) / det;
+  std::vector<double> loads;
+  for (const AxleDef& a : def.axles) {
+    const double c = a.suspension.rest_length_m - (def.chassis.cg_height_m + a.hardpoint_z_m - wheel_radius_m);
+    loads.push_back(2.0 * a.suspension.spring_n_per_m * (c + d + a.x_m * theta));
+  }
+  return loads;
+}
+
+double peak_mu_x_at_static_load(const VehicleDef& def, const TyreModel& tyre, double mu_scale) {
+  const double mean_load = def.chassis.mass_kg * 9.81 / def.wheel_count();
+  return mu_scale * tyre.peak_mu_x(mean_load);
+}
+
+double peak_mu_y_at_static_load(const VehicleDef& def, const TyreModel& tyre, double mu_scale) {
+  const double mean_load = def.chassis.mass_kg * 9.81 / def.wheel_count();
+  return mu_scale * tyre.peak_mu_y(mean_load);
+}
+
+double SingleTrackModel::understeer_deg_per_g(double gravity) const {
+  return understeer_rad_per_mps2 * gravity * 180.0 / M_PI;
+}
+
+double SingleTrackModel::steer_for(double speed_mps, double ay_mps2) const {
+  const double curvature = ay_mps2 / std::max(speed_mps * speed_mps, 1e-6);
+  return curvature_gain_rad_m * curvature + understeer_rad_per_mps2 * ay_mps2;
+}
+
+SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre) {
+  // Axle i: slip angle alpha_i = k_i delta - beta - x_i rho (rho = r / u = curvature), force
+  // C_i alpha_i. Equilibrium: sum C_i alpha_i = m ay, sum x_i C_i alpha_i = 0. Solved for delta
+  // and beta by Cramer's rule; delta is linear in rho and ay.
+  const std::vector<double> loads = static_axle_loads(def, tyre.unloaded_radius_m());
+  const double front_max = def.axles.front().max_steer_deg;
+  double s_c = 0.0, s_x = 0.0, s_xx = 0.0, s_k = 0.0, s_xk = 0.0;
+  for (std::size_t i = 0; i < def.axles.size(); ++i) {
+    const AxleDef& a = def.axles[i];
+    const double c = 2.0 * tyre.cornering_stiffness(0.5 * loads[i]);
+    // The tyre's side force acts a pneumatic trail t behind the wheel centre (the aligning
+    // moment Mz = t Fy): for the yaw balance the axle sits at x_i - t_i.
+    TyreInput probe;
+    probe.fz_n = 0.5 * loads[i];
+    probe.vx_mps = 20.0;
+    probe.slip_angle_rad = 0.01;
+    const TyreOutput plus = tyre.forces(probe);
+    probe.slip_angle_rad = -0.01;
+    const TyreOutput minus = tyre.forces(probe);
+    const double dfy = plus.fy_n - minus.fy_n;
+    const double trail = std::fabs(dfy) > 1e-9 ? -(plus.mz_nm - minus.mz_nm) / dfy : 0.0;
+    const double x = a.x_m - trail;
+    const double k = front_max != 0.0 ? a.max_steer_deg / front_max : 0.0;
+    s_c += c;
+    s_x += c * x;
+    s_xx += c * x * x;
+    s_k += c * k;
+    s_xk += c * x * k;
+  }
+  // [s_k  -s_c] [delta]   [m ay + rho s_x]
+  // [s_xk -s_x] [beta ] = [rho s_xx      ]
+  const double det = -s_k * s_x + s_c * s_xk;
+  SingleTrackModel m;
+  m.understeer_rad_per_mps2 = -def.chassis.mass_kg * s_x / det;
+  m.curvature_gain_rad_m = (-s_x * s_x + s_c * s_xx) / det;
+  return m;
+}
+
+}  // namespace cabsim::vehicle

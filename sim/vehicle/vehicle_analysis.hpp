@@ -1,0 +1,39 @@
+#pragma once
+// What a vehicle's own parameters predict, without running it: the static axle loads on its
+// springs, the tyre's peak friction at those loads, and the linear single-track (bicycle) model
+// generalised to any number of axles. The maneuvers report these beside what the full model
+// does, and the physics tests compare the two.
+#include <vector>
+
+#include "sim/vehicle/tyre.hpp"
+#include "sim/vehicle/vehicle_def.hpp"
+
+namespace cabsim::vehicle {
+
+// Static load of each axle (both wheels together, N) on its linear springs and rigid tyres of
+// radius wheel_radius_m, from the file's geometry: the design attitude (level, CG at cg_height_m)
+// corrected by the heave and pitch that balance weight and moment. Three and four axles are
+// statically indeterminate, so the springs and rest lengths decide the shares.
+std::vector<double> static_axle_loads(const VehicleDef& def, double wheel_radius_m, double gravity = 9.81);
+
+// Peak longitudinal / lateral friction coefficient of the tyre at the mean static wheel load, on a
+// surface with friction scaling mu_scale. The mean load is the bound: for a tyre whose force
+// m(Fz) = mu(Fz) Fz is concave in the load (load sensitivity), sum m(Fz_i) with sum Fz_i fixed is
+// largest when all loads are equal, so no load transfer can brake or corner harder than this.
+double peak_mu_x_at_static_load(const VehicleDef& def, const TyreModel& tyre, double mu_scale);
+double peak_mu_y_at_static_load(const VehicleDef& def, const TyreModel& tyre, double mu_scale);
+
+// The steady-state linear single-track model: every axle a cornering stiffness C_i (both wheels,
+// at its static load) at x_i from the CG, steered by k_i = max_steer_i / max_steer_front times the
+// front road-wheel angle delta, its side force acting a pneumatic trail behind the axle (the
+// tyre's aligning moment at small slip). Steady cornering: delta = A * curvature + K * ay.
+struct SingleTrackModel {
+  double curvature_gain_rad_m = 0.0;   // A: road-wheel angle per curvature (the wheelbase for 2 axles)
+  double understeer_rad_per_mps2 = 0.0;  // K
+  double understeer_deg_per_g(double gravity = 9.81) const;
+  // Front road-wheel angle for steady cornering at speed u with lateral acceleration ay.
+  double steer_for(double speed_mps, double ay_mps2) const;
+};
+SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre);
+
+}  // namespace cabsim::vehicle

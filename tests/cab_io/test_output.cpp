@@ -1,0 +1,185 @@
+// CabOutputComponent over a real UDP link: $CABOUT at 50 Hz with instruments and lamps from the
+// signal table, steering torque limited, rate-limited and cut in the safe state, OutGauge bytes
+// at PROTOCOLS-EXTERNAL's offsets, and the cab/* signals.
+#include <gtest/gtest.h>
+
+#include <utility>  // before Boost 1.74's asio, which uses std::exchange without including it
+#include <boost/asio.hpp>
+
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "cab_io/cab_output_component.hpp"
+#include "cab_io/outgauge.hpp"
+#include "sim/core/driver_input.hpp"
+
+using namespace cabsim;
+using namespace cabsim::cab;
+using namespace std::chrono_literals;
+
+namespace {
+
+bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds limit = 3000ms) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    if (condition()) return true;
+    std::this_thread::sleep_for(1ms);
+  }
+  return condition();
+}
+
+// The cab's end: sends $CABIN so the simulator knows where to answer, collects $CABOUT frames.
+struct Cab {
+  explicit Cab(std::uint16_t port)
+      : transport(parse_link_uri("udp:127.0.0.1:" + std::to_string(port)), TransportDef{UdpRole::connect},
+                  [this](const char* d, std::size_t n) {
+                    std::lock_guard lock(mutex);
+                    assembler.feed(
+                        d, n,
+                        [&](std::string_view line) {
+                          CabOutFrame f;
+                          if (parse_cabout(line, f) == LineError::none) frames.push_back(f);
+                        },
+                        [](LineError) {});
+                  }) {
+    transport.start();
+  }
+  std::vector<CabOutFrame> take() {
+    std::lock_guard lock(mutex);
+    return std::exchange(frames, {});
+  }
+  std::size_t count() {
+    std::lock_guard lock(mutex);
+    return frames.size();
+  }
+  std::mutex mutex;
+  LineAssembler assembler;
+  std::vector<CabOutFrame> frames;
+  LinkTransport transport;
+};
+
+struct Fixture {
+  SignalTable table;
+  CabLink link{parse_link_uri("udp:127.0.0.1:0"), CabLinkDef{5.0, 0.5}};  // long timeout: no sleeping here
+  Cab cab{link.local_port()};
+  Fixture() {
+    cab.transport.send(encode_cabin({1, 0, 0, 0, 0, 1, 0}) + "\r\n");
+    wait_until([&] { return link.latest().link_ok; });
+  }
+  void set(const char* name, double v) { table.add(name, {.kind = table.info(table.resolve(name)).kind}).set(v); }
+};
+
+float f32_at(const std::vector<std::uint8_t>& b, std::size_t at) {
+  std::uint32_t u = 0;
+  for (int i = 3; i >= 0; --i) u = (u << 8) | b[at + static_cast<std::size_t>(i)];
+  return std::bit_cast<float>(u);
+}
+std::uint32_t u32_at(const std::vector<std::uint8_t>& b, std::size_t at) {
+  return static_cast<std::uint32_t>(b[at]) | static_cast<std::uint32_t>(b[at + 1]) << 8 |
+         static_cast<std::uint32_t>(b[at + 2]) << 16 | static_cast<std::uint32_t>(b[at + 3]) << 24;
+}
+
+}  // namespace
+
+TEST(CabOutput, SendsInstrumentsAndLampsAtFiftyHertz) {
+  Fixture fx;
+  CabOutputComponent out(fx.table, fx.link);
+  ASSERT_TRUE(fx.link.latest().link_ok);
+  fx.set("vehicle/speed", -12.5);  // reversing: the speedometer shows 45.0 km/h
+  fx.set("engine/rpm", 2199.6);
+  fx.set("driveline/gear", -1);
+  fx.set("brakes/abs_active", 1);
+  fx.set("motion/state", 2);
+  fx.set("input/buttons", static_cast<double>(static_cast<unsigned>(CabButton::indicator_left) |
+                                              static_cast<unsigned>(CabButton::handbrake)));
+  for (int i = 0; i < 10; ++i) out.on_external_step({i, 0.01 * (i + 1), 0.01});
+  EXPECT_EQ(out.lines_sent(), 5u) << "100 ms of 10 ms steps at 50 Hz";
+  ASSERT_TRUE(wait_until([&] { return fx.cab.count() == 5; }));
+  const auto frames = fx.cab.take();
+  for (std::size_t i = 0; i < frames.size(); ++i) EXPECT_EQ(frames[i].seq, i);
+  const CabOutFrame& f = frames.back();
+  EXPECT_EQ(f.speed_kmh_x10, 450);
+  EXPECT_EQ(f.rpm, 2200);
+  EXPECT_EQ(f.gear, -1);
+  EXPECT_EQ(f.lamps, static_cast<unsigned>(CabLamp::indicator_left) | static_cast<unsigned>(CabLamp::handbrake) |
+                         static_cast<unsigned>(CabLamp::abs_active) | static_cast<unsigned>(CabLamp::motion_engaged));
+  EXPECT_EQ(fx.table.value(fx.table.resolve("cab/link_ok")), 1.0);
+  EXPECT_EQ(fx.table.value(fx.table.resolve("cab/lines_ok")), 1.0);
+  EXPECT_EQ(fx.table.value(fx.table.resolve("cab/lines_bad")), 0.0);
+}
+
+TEST(CabOutput, SteeringTorqueIsLimitedRateLimitedAndCutInTheSafeState) {
+  Fixture fx;
+  CabOutputComponent out(fx.table, fx.link, CabOutputDef{0.02, 8.0, 80.0, std::nullopt});
+  fx.set("steering/wheel_torque_nm", 20.0);
+  std::vector<double> torque;
+  for (int i = 0; i < 12; ++i) {
+    out.on_external_step({i, 0.01 * (i + 1), 0.01});
+    torque.push_back(out.torque_nm());
+  }
+  EXPECT_NEAR(torque[0], 0.8, 1e-12) << "80 N*m/s for 10 ms";
+  EXPECT_NEAR(torque[4], 4.0, 1e-12);
+  EXPECT_NEAR(torque[11], 8.0, 1e-12) << "held at the motor's limit";
+
+  fx.set("session/safe_state", 1);
+  out.on_external_step({12, 0.13, 0.01});
+  EXPECT_EQ(out.torque_nm(), 0.0) << "cut at once, not ramped";
+  fx.set("session/safe_state", 0);
+  fx.set("input/buttons", static_cast<double>(static_cast<unsigned>(CabButton::emergency_stop)));
+  out.on_external_step({13, 0.14, 0.01});
+  EXPECT_EQ(out.torque_nm(), 0.0) << "e-stop";
+  fx.set("input/buttons", 0);
+  fx.set("steering/wheel_torque_nm", std::nan(""));
+  out.on_external_step({14, 0.15, 0.01});
+  EXPECT_EQ(out.torque_nm(), 0.0) << "a NaN torque is no torque";
+  fx.set("steering/wheel_torque_nm", -3.0);
+  out.on_external_step({15, 0.17, 0.01});  // on the 50 Hz grid (0.01, 0.03, ...): this one is sent
+  EXPECT_NEAR(out.torque_nm(), -0.8, 1e-12) << "back from zero at the rate limit";
+
+  ASSERT_TRUE(wait_until([&] { return fx.cab.count() >= 9; }));
+  const auto frames = fx.cab.take();
+  EXPECT_EQ(frames.back().steer_torque_mnm, -800);
+}
+
+TEST(CabOutput, OutGaugeDatagramHasTheDocumentedLayout) {
+  namespace asio = boost::asio;
+  asio::io_context io;
+  asio::ip::udp::socket dash(io, asio::ip::udp::endpoint(asio::ip::make_address("127.0.0.1"), 0));
+  Fixture fx;
+  CabOutputDef def;
+  def.outgauge = parse_link_uri("udp:127.0.0.1:" + std::to_string(dash.local_endpoint().port()));
+  CabOutputComponent out(fx.table, fx.link, def);
+  fx.set("vehicle/speed", 20.0);
+  fx.set("engine/rpm", 3000.0);
+  fx.set("driveline/gear", 3);
+  fx.set("engine/oil_pressure_low", 1);
+  fx.set("input/buttons", static_cast<double>(static_cast<unsigned>(CabButton::indicator_right)));
+  out.on_external_step({0, 1.25, 0.01});
+
+  std::vector<std::uint8_t> b(200);
+  asio::ip::udp::endpoint from;
+  dash.non_blocking(true);
+  std::size_t n = 0;
+  ASSERT_TRUE(wait_until([&] {
+    boost::system::error_code ec;
+    n = dash.receive_from(asio::buffer(b), from, 0, ec);
+    return !ec;
+  }));
+  ASSERT_EQ(n, 92u);
+  EXPECT_EQ(u32_at(b, 0), 1250u);                             // time_ms
+  EXPECT_EQ(std::memcmp(&b[4], "CABS", 4), 0);                // car
+  EXPECT_EQ(b[8] | b[9] << 8, kOutGaugeMetric | kOutGaugeBar); // flags
+  EXPECT_EQ(b[10], 4);                                        // gear 3 -> LFS 4 (0 R, 1 N, 2 first)
+  EXPECT_FLOAT_EQ(f32_at(b, 12), 20.0f);                      // speed m/s
+  EXPECT_FLOAT_EQ(f32_at(b, 16), 3000.0f);                    // rpm
+  const std::uint32_t show = u32_at(b, 44);  // after dash_lights at 40
+  EXPECT_EQ(show, outgauge_light::signal_right | outgauge_light::signal_any | outgauge_light::oil_warning);
+  EXPECT_EQ(u32_at(b, 40) & show, show) << "every light shown is an available one";
+  EXPECT_EQ(b[91], 0);                                        // display2 terminated
+}

@@ -1,0 +1,22 @@
+# tests of sim/console/: the server over a bare signal table (GoogleTest), and a real-browser test
+# of the page against a real session (headless Debian chromium driven by npm's playwright-core).
+add_executable(console_tests test_console_server.cpp test_console_map.cpp)
+target_link_libraries(console_tests PRIVATE cabsim_console GTest::gtest_main)
+target_compile_definitions(console_tests PRIVATE CABSIM_CONSOLE_CONTENT="${PROJECT_SOURCE_DIR}/content/console"
+                                                 CABSIM_SOURCE_TREE="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(console_tests DISCOVERY_TIMEOUT 30)
+
+# A real session (default scenario, paced in real time) with the console on an ephemeral port:
+# the browser test's server. It prints one line "CONSOLE_URL http://127.0.0.1:PORT/?token=T".
+add_executable(console_session_server console_session_server.cpp)
+target_link_libraries(console_session_server PRIVATE cabsim_console cabsim_session)
+
+find_program(CABSIM_NODE node)
+if(CABSIM_NODE)
+  add_test(NAME console_browser
+           COMMAND ${CMAKE_COMMAND} -E env CABSIM_CONSOLE_SERVER=$<TARGET_FILE:console_session_server>
+                   ${CABSIM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.mjs
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  # 77: chromium or node_modules/playwright-core missing; the test says which.
+  set_tests_properties(console_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()

@@ -1,0 +1,162 @@
+// Real-browser test of the instructor console: Debian's chromium, driven by npm's playwright-core,
+// opens the page of a real session (console_session_server: the default scenario, paced in real
+// time), sees the speed change, pauses and sees the simulation time stop, resumes, sets a surface
+// friction scale and sees the signal change, and sees an out-of-range set refused.
+// Exit 0 pass, 1 fail, 77 skipped (no chromium or no node_modules; `npm ci` in tests/console).
+import { spawn } from 'node:child_process';
+import { existsSync, mkdtempSync, rmSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { tmpdir } from 'node:os';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const CHROMIUM = process.env.CABSIM_CHROMIUM || '/usr/bin/chromium';
+const SERVER = process.env.CABSIM_CONSOLE_SERVER || join(here, '../../build/tests/console/console_session_server');
+const SHOT = process.env.CABSIM_CONSOLE_SCREENSHOT || join(tmpdir(), 'cabsim_console.png');
+
+function skip(why) { console.log('SKIP: ' + why); process.exit(77); }
+if (!existsSync(CHROMIUM)) skip(CHROMIUM + ' not found (apt-get install chromium)');
+let chromium;
+try {
+  chromium = createRequire(join(here, 'package.json'))('playwright-core').chromium;
+} catch (e) {
+  skip('playwright-core not installed in tests/console/node_modules (cd tests/console && npm ci)');
+}
+if (!existsSync(SERVER)) { console.error('FAIL: no server executable ' + SERVER); process.exit(1); }
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+const figures = {};
+let server, context, profile;
+let failed = false;
+function check(ok, what) {
+  console.log((ok ? 'ok   ' : 'FAIL ') + what);
+  if (!ok) failed = true;
+}
+
+async function startServer() {
+  server = spawn(SERVER, ['600'], { stdio: ['pipe', 'pipe', 'inherit'] });
+  return new Promise((resolve, reject) => {
+    let out = '';
+    const timer = setTimeout(() => reject(new Error('server did not print its URL in 60 s')), 60000);
+    server.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/CONSOLE_URL (\S+)/);
+      if (m) { clearTimeout(timer); resolve(m[1]); }
+    });
+    server.on('exit', (code) => reject(new Error('server exited with ' + code)));
+  });
+}
+
+async function waitFor(fn, timeoutMs, what) {
+  const end = Date.now() + timeoutMs;
+  for (;;) {
+    const v = await fn();
+    if (v) return v;
+    if (Date.now() > end) throw new Error('timed out waiting for ' + what);
+    await sleep(100);
+  }
+}
+
+try {
+  const url = await startServer();
+  const token = new URL(url).searchParams.get('token');
+  profile = mkdtempSync(join(tmpdir(), 'cabsim-chromium-'));
+  context = await chromium.launchPersistentContext(profile, {
+    executablePath: CHROMIUM, headless: true, viewport: { width: 1400, height: 1100 },
+    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync'],
+  });
+  const page = context.pages()[0] || await context.newPage();
+  const pageErrors = [];
+  page.on('pageerror', (e) => pageErrors.push(e.message));
+  page.on('console', (m) => {  // failed loads are checked by URL below
+    if (m.type() === 'error' && !m.text().startsWith('Failed to load resource')) pageErrors.push(m.text());
+  });
+  let bareUrl = '';
+  page.on('response', (r) => { if (r.status() >= 400 && r.url() !== bareUrl) pageErrors.push(r.status() + ' ' + r.url()); });
+
+  // Without the token: 401.
+  bareUrl = url.replace(/\?token=.*/, '');
+  const bare = await page.goto(bareUrl);
+  check(bare.status() === 401, 'the page without the token is refused (' + bare.status() + ')');
+
+  const t0 = Date.now();
+  await page.goto(url);
+  await waitFor(() => page.textContent('#ws-state').then((t) => t.includes('live')), 15000, 'the WebSocket');
+  figures.connect_ms = Date.now() - t0;
+  check(true, 'page loaded and live in ' + figures.connect_ms + ' ms');
+  const legend = await waitFor(() => page.textContent('#map-legend').then((t) => t.trim() || null), 10000, 'the map');
+  check(legend.includes('asphalt_dry') && legend.includes('mud'), 'the map shows the terrain surfaces: ' + legend);
+
+  // The speed readout follows the session: the virtual driver drives off.
+  const speeds = [];
+  await waitFor(async () => {
+    speeds.push(parseFloat(await page.textContent('#speed-readout')));
+    return speeds.length > 2 && Math.max(...speeds) > 1.0 && new Set(speeds.filter((s) => !Number.isNaN(s))).size > 2;
+  }, 30000, 'the speed to change');
+  figures.speeds_kmh = speeds.slice(-5);
+  check(true, 'speed readout changes: ' + speeds.slice(-5).join(', ') + ' km/h');
+
+  // Telemetry rate seen by the page.
+  const rate = await page.evaluate(() => new Promise((resolve) => {
+    let n = 0;
+    const ws = new WebSocket('ws://' + location.host + '/ws?token=' + encodeURIComponent(window.CABSIM_TOKEN));
+    ws.onmessage = (e) => { if (JSON.parse(e.data).type === 'telemetry') ++n; };
+    setTimeout(() => { ws.close(); resolve(n / 2); }, 2000);
+  }));
+  figures.telemetry_hz = rate;
+  check(rate >= 10, 'telemetry at ' + rate + ' Hz (>= 10)');
+
+  // Pause: the simulation time stops; resume: it moves again.
+  await page.click('#btn-pause');
+  await waitFor(() => page.textContent('#sim-state').then((t) => t.includes('paused')), 5000, 'the paused state');
+  const p1 = parseFloat(await page.textContent('#sim-time'));
+  await sleep(1500);
+  const p2 = parseFloat(await page.textContent('#sim-time'));
+  figures.paused_time_s = [p1, p2];
+  check(p1 === p2, 'paused: simulation time stands at ' + p1 + ' s after 1.5 s (' + p2 + ')');
+  await page.click('#btn-resume');
+  await waitFor(() => page.textContent('#sim-time').then((t) => parseFloat(t) > p2 + 0.5), 5000, 'time to move again');
+  check(true, 'resumed: simulation time moves on');
+
+  // Set a friction scale through the form.
+  const stateOf = (name) => page.evaluate(async (n) => {
+    const r = await fetch('/api/state', { headers: { Authorization: 'Bearer ' + window.CABSIM_TOKEN } });
+    return (await r.json()).signals[n];
+  }, name);
+  const before = await stateOf('surface/mud/mu_scale');
+  const wanted = before === 0.45 ? 0.55 : 0.45;
+  await page.selectOption('#set-signal', 'surface/mud/mu_scale');
+  await page.fill('#set-value', String(wanted));
+  await page.click('#set-apply');
+  const after = await waitFor(async () => { const v = await stateOf('surface/mud/mu_scale'); return v === wanted ? v : null; },
+    5000, 'surface/mud/mu_scale to become ' + wanted);
+  figures.mud_mu_scale = [before, after];
+  check(after === wanted && before !== wanted, 'surface/mud/mu_scale ' + before + ' -> ' + after);
+
+  // An out-of-range value is refused with a message naming the range, and nothing changes.
+  await page.fill('#set-value', '5');
+  await page.evaluate(() => document.getElementById('set-value').removeAttribute('max'));
+  await page.click('#set-apply');
+  const msg = await waitFor(() => page.textContent('#messages li:first-child').then((t) => (t && t.includes('range') ? t : null)),
+    5000, 'the error message');
+  check(msg.includes('[0, 2]'), 'out of range refused: ' + msg.trim());
+  check((await stateOf('surface/mud/mu_scale')) === wanted, 'the refused value was not applied');
+
+  // A last look with the vehicle moving, for the record.
+  await sleep(3000);
+  await page.screenshot({ path: SHOT, fullPage: true });
+  figures.screenshot = SHOT;
+  check(pageErrors.length === 0, 'no script errors on the page' + (pageErrors.length ? ': ' + pageErrors.join('; ') : ''));
+  void token;
+} catch (e) {
+  console.log('FAIL ' + e.message);
+  failed = true;
+} finally {
+  if (context) await context.close().catch(() => {});
+  if (profile) rmSync(profile, { recursive: true, force: true });
+  if (server) { server.stdin.end(); setTimeout(() => server.kill('SIGKILL'), 3000).unref(); }
+}
+console.log(JSON.stringify(figures));
+process.exit(failed ? 1 : 0);

@@ -1,0 +1,80 @@
+// Benchmark (not a test): four channels of the default cab over a real terrain, rendered and
+// read back offscreen through EGL. Prints JSON with render_frame_ms (mean), p50/p99/max.
+// Usage: bench_render [--width 640] [--height 360] [--frames 60] [--grid 257] [--heightmap PNG] [--body 0|1] [--png FILE]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "calibration/cab.hpp"
+#include "render/offscreen_renderer.hpp"
+#include "sim/core/error.hpp"
+
+using namespace cabsim;
+
+int main(int argc, char** argv) {
+  int width = 640, height = 360, frames = 60, grid = 257, body = 1;
+  std::string png;  // --png FILE: the last frame as a mosaic, to look at
+  std::string heightmap = std::string(CABSIM_SHARED_DATA) + "/heightmaps/ps_height_1k.png";
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    if (k == "--width") width = std::atoi(argv[i + 1]);
+    else if (k == "--height") height = std::atoi(argv[i + 1]);
+    else if (k == "--frames") frames = std::atoi(argv[i + 1]);
+    else if (k == "--grid") grid = std::atoi(argv[i + 1]);
+    else if (k == "--heightmap") heightmap = argv[i + 1];
+    else if (k == "--body") body = std::atoi(argv[i + 1]);
+    else if (k == "--png") png = argv[i + 1];
+    else {
+      std::cerr << "bench_render: unknown option " << k << "\n";
+      return 2;
+    }
+  }
+  try {
+    const calibration::CabDef cab = calibration::load_cab(calibration::default_cab_path());
+    terrain::HeightmapDef def;
+    def.cell_m = 2.0;
+    def.height_scale_m = 120.0;
+    const terrain::Heightmap hm = terrain::load_heightmap_png(heightmap, def);
+    render::SceneSettings settings;
+    settings.max_terrain_grid = grid;
+    render::OffscreenRenderer renderer(cab, width, height, settings);
+    renderer.set_terrain(hm);
+    render::VehicleBody vb;
+    vb.visible = body != 0;
+    renderer.set_vehicle_body(vb);
+    std::vector<double> ms;
+    const double cx = hm.size_x_m() / 2, cy = hm.size_y_m() / 2;
+    for (int f = 0; f < frames + 3; ++f) {
+      // Drive a circle over the terrain, 2 m above it.
+      const double a = 0.01 * f;
+      render::Pose p;
+      p.x = cx + 300 * std::cos(a);
+      p.y = cy + 300 * std::sin(a);
+      p.z = hm.height(p.x, p.y) + 0.8;
+      p.yaw = a + 1.5707963;
+      const auto t0 = std::chrono::steady_clock::now();
+      renderer.render_vehicle(p, Eigen::Vector3d(0.5, 0.4, 1.2));
+      const auto t1 = std::chrono::steady_clock::now();
+      if (f >= 3) ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());  // 3 warm-up frames
+    }
+    if (!png.empty()) render::write_png(png, renderer.mosaic());
+    std::vector<double> sorted = ms;
+    std::sort(sorted.begin(), sorted.end());
+    const double mean = std::accumulate(ms.begin(), ms.end(), 0.0) / ms.size();
+    auto pct = [&](double q) { return sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(q * sorted.size()))]; };
+    std::cout << "{\"channels\": " << renderer.images().size() << ", \"width\": " << width << ", \"height\": " << height
+              << ", \"frames\": " << ms.size() << ", \"terrain_triangles\": " << renderer.terrain_triangles()
+              << ", \"render_frame_ms\": " << mean << ", \"p50_ms\": " << pct(0.5) << ", \"p99_ms\": " << pct(0.99)
+              << ", \"max_ms\": " << sorted.back() << ", \"renderer\": \"" << renderer.gl_renderer() << "\"}\n";
+  } catch (const std::exception& e) {
+    std::cerr << "bench_render: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,83 @@
+// Benchmark, not a test: the cost of the sound per external step, on a session that keeps every
+// source busy (engine sweeping, four wheels changing surface and slip, wind, impacts).
+// Prints JSON: sound_update_us (signals -> OpenAL sources: the figure with the 50 us goal),
+// sound_render_us (mixing dt of samples in the loopback device and appending them to the WAV),
+// both the mean over the steps, and the p99 of the update.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <vector>
+
+#include "render/sound_component.hpp"
+#include "sim/core/signals.hpp"
+
+using namespace cabsim;
+using namespace cabsim::sound;
+
+int main(int argc, char** argv) {
+  const int steps = argc > 1 ? std::max(100, std::atoi(argv[1])) : 3000;
+  SignalTable t;
+  Signal rpm = t.add_real("engine/rpm", "rpm"), torque = t.add_real("engine/torque_nm", "N m");
+  Signal running = t.add("engine/running", {.kind = SignalKind::boolean, .initial = 1});
+  Signal throttle = t.add_real("input/throttle", ""), speed = t.add_real("vehicle/speed", "m/s");
+  Signal vx = t.add_real("vehicle/vx", "m/s");
+  t.add_real("vehicle/vy", "m/s");
+  t.add_real("vehicle/vz", "m/s");
+  t.add("session/paused", {.kind = SignalKind::boolean});
+  SoundComponent::declare_signals(t);
+  Signal impulse = t.add("vehicle/impact_impulse_ns", {.unit = "N s", .min = 0.0});
+  struct W { Signal omega, slip, alpha, fz, surface; };
+  std::vector<W> wheels;
+  for (int i = 0; i < 4; ++i) {
+    const std::string w = "wheel/" + std::to_string(i) + "/";
+    wheels.push_back({t.add_real(w + "omega", "rad/s"), t.add_real(w + "slip", ""), t.add_real(w + "slip_angle", "rad"),
+                      t.add_real(w + "fz", "N"), t.add(w + "surface", {.kind = SignalKind::integer})});
+  }
+  const auto wav = std::filesystem::temp_directory_path() / "cabsim_bench_sound.wav";
+  SoundComponent sound(t, load_sound_settings(CABSIM_SOUND_SETTINGS), CABSIM_SOUNDS_DIR, SoundOutput::wav_file(wav));
+  std::vector<double> update_us, render_us;
+  using clock = std::chrono::steady_clock;
+  const double dt = 0.01;
+  for (int k = 1; k <= steps; ++k) {
+    const double time = k * dt;
+    const double phase = std::fmod(time, 10.0) / 10.0;
+    rpm.set(800.0 + 1700.0 * phase);
+    throttle.set(phase);
+    torque.set(300.0 + 400.0 * phase);
+    running.set(1.0);
+    speed.set(30.0 * phase);
+    vx.set(30.0 * phase);
+    impulse.set(k % 150 == 0 ? 2000.0 : 0.0);
+    for (int i = 0; i < 4; ++i) {
+      wheels[i].omega.set(30.0 * phase / 0.47);
+      wheels[i].slip.set(0.3 * std::fabs(std::sin(time + i)));
+      wheels[i].alpha.set(0.1 * std::sin(0.7 * time));
+      wheels[i].fz.set(6000.0 + 1000.0 * std::sin(time * 3.0 + i));
+      wheels[i].surface.set(static_cast<int>(time / 2.0 + i) % 8);
+    }
+    const StepContext ctx{k, time, dt};
+    const auto a = clock::now();
+    sound.update(ctx);
+    const auto b = clock::now();
+    sound.render(ctx);
+    const auto c = clock::now();
+    update_us.push_back(std::chrono::duration<double, std::micro>(b - a).count());
+    render_us.push_back(std::chrono::duration<double, std::micro>(c - b).count());
+  }
+  sound.finish();
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return s / static_cast<double>(v.size());
+  };
+  std::vector<double> sorted = update_us;
+  std::sort(sorted.begin(), sorted.end());
+  const double p99 = sorted[static_cast<std::size_t>(0.99 * static_cast<double>(sorted.size() - 1))];
+  std::cout << "{\"steps\": " << steps << ", \"sound_update_us\": " << mean(update_us)
+            << ", \"sound_update_p99_us\": " << p99 << ", \"sound_render_us\": " << mean(render_us)
+            << ", \"realtime_factor\": " << (dt * 1e6) / (mean(update_us) + mean(render_us)) << "}\n";
+  std::filesystem::remove(wav);
+  return 0;
+}

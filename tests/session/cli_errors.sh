@@ -1,0 +1,26 @@
+#!/bin/bash
+# Bad input gives exit 2 and exactly one line on stderr: cabsim: error: FILE:LINE:COL: what
+set -u
+cabsim="$1"
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+expect_error() {  # expect_error PATTERN ARGS...
+  local pattern="$1"; shift
+  "$cabsim" "$@" >"$dir/out" 2>"$dir/err"
+  local rc=$?
+  [ $rc -eq 2 ] || fail "'$*' exited $rc, expected 2 ($(cat "$dir/err"))"
+  [ "$(wc -l <"$dir/err")" -eq 1 ] || fail "'$*' printed more than one error line: $(cat "$dir/err")"
+  grep -q -- "$pattern" "$dir/err" || fail "'$*' error '$(cat "$dir/err")' lacks '$pattern'"
+}
+
+expect_error "cabsim: error: /no/such.toml: cannot open" run --fast --duration 1 --scenario /no/such.toml
+printf 'title = "x"\nterrain = "t"\nvehicle = "v"\n[start]\nx_m = 0\ny_m = 0\nspeed_mps = 99\n' >"$dir/s.toml"
+expect_error "s.toml:7:13: 'start.speed_mps': value 99 is out of range; allowed range \[0, 60\]" run --fast --scenario "$dir/s.toml"
+printf 't,steer\n' >"$dir/in.csv"
+expect_error "in.csv:1:1: header must be" run --fast --duration 1 --inputs "$dir/in.csv"
+expect_error "cabsim: error:" run --fast --duration -3
+expect_error "cabsim: error:" frobnicate
+expect_error "not a cabsim recording" replay "$dir/in.csv"
+echo "cli errors: all passed"

@@ -1,0 +1,58 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "sim/core/error.hpp"
+#include "sim/session/recording.hpp"
+
+using namespace cabsim;
+using namespace cabsim::session;
+
+TEST(Recording, RoundTripsInputsAndEventsInOrder) {
+  const auto file = std::filesystem::temp_directory_path() / "cabsim_rec_roundtrip.cbrec";
+  {
+    RecordingWriter w(file, {{"version", 1}, {"note", "test"}});
+    for (int i = 0; i < 123; ++i) {
+      InputRecord r;
+      r.step = i;
+      r.input.steer = 0.001 * i;
+      r.input.gear = i % 3 - 1;
+      r.input.buttons = static_cast<std::uint16_t>(i);
+      r.link_ok = i % 5 != 0;
+      w.add_input(r);
+      if (i == 60) w.add_event(ChunkType::set, {{"step", 61}, {"signal", "session/estop"}, {"value", 1}});
+    }
+    w.finish({{"steps", 123}});
+  }
+  const Recording rec = read_recording(file);
+  EXPECT_TRUE(rec.complete);
+  EXPECT_EQ(rec.header["note"], "test");
+  ASSERT_EQ(rec.inputs.size(), 123u);
+  EXPECT_EQ(rec.inputs[77].input.steer, 0.001 * 77);
+  EXPECT_EQ(rec.inputs[77].input.gear, 77 % 3 - 1);
+  EXPECT_EQ(rec.inputs[77].input.buttons, 77);
+  EXPECT_FALSE(rec.inputs[75].link_ok);
+  ASSERT_EQ(rec.events.size(), 1u);
+  EXPECT_EQ(rec.events[0].step, 61);
+}
+
+TEST(Recording, ChunksReachTheFileWithinASecondOfSteps) {
+  // A killed process loses only what has not been flushed: at most kStepsPerChunk steps, which
+  // is under a second at the default 10 ms external step.
+  EXPECT_LE(RecordingWriter::kStepsPerChunk * 0.01, 1.0);
+  const auto file = std::filesystem::temp_directory_path() / "cabsim_rec_flush.cbrec";
+  RecordingWriter w(file, {{"version", 1}});
+  for (std::size_t i = 0; i < RecordingWriter::kStepsPerChunk; ++i) w.add_input({static_cast<std::int64_t>(i), {}, true});
+  // No finish: read while the writer is still open, as after a SIGKILL.
+  const Recording rec = read_recording(file);
+  EXPECT_EQ(rec.inputs.size(), RecordingWriter::kStepsPerChunk);
+  EXPECT_FALSE(rec.complete);
+}
+
+TEST(Recording, NotARecordingIsAnInputError) {
+  const auto file = std::filesystem::temp_directory_path() / "cabsim_rec_not.cbrec";
+  std::ofstream(file) << "hello world, not a recording";
+  EXPECT_THROW(read_recording(file), InputError);
+  EXPECT_THROW(read_recording("/no/such/file.cbrec"), InputError);
+}

@@ -1,0 +1,169 @@
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "sim/session/session.hpp"
+
+using namespace cabsim;
+using namespace cabsim::session;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path temp(const std::string& name) { return fs::temp_directory_path() / ("cabsim_session_test_" + name); }
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+nlohmann::json run_default(double duration, const fs::path& log, const fs::path& record = {}) {
+  SessionOptions o;
+  o.duration_s = duration;
+  o.fast = true;
+  o.quiet = true;
+  o.log_csv = log;
+  o.record_file = record;
+  Session s(o);
+  return s.run();
+}
+}  // namespace
+
+TEST(Session, DefaultScenarioDrivesTheCourse) {
+  const nlohmann::json summary = run_default(20.0, temp("drive.csv"));
+  EXPECT_TRUE(summary["physics_ok"].get<bool>());
+  EXPECT_GT(summary["distance_m"].get<double>(), 150.0) << "the virtual driver should get going";
+  EXPECT_GT(summary["max_speed_mps"].get<double>(), 10.0);
+  EXPECT_LT(summary["max_speed_mps"].get<double>(), 20.0) << "and keep near the target speed (14 m/s)";
+  // Still on the road loop's south straight or its east bend: |y + 80| small or on the bend.
+  const double y = summary["final_pose"]["y"].get<double>();
+  const double x = summary["final_pose"]["x"].get<double>();
+  const double cx = std::clamp(x, -120.0, 120.0);
+  EXPECT_NEAR(std::hypot(x - cx, y), 80.0, 4.0) << "the vehicle left the road at " << x << ", " << y;
+  EXPECT_EQ(summary["steps"].get<int>(), 2000);
+  EXPECT_DOUBLE_EQ(summary["sim_time_s"].get<double>(), 20.0);
+}
+
+TEST(Session, SameScenarioGivesBitIdenticalLogs) {
+  run_default(8.0, temp("det_a.csv"));
+  run_default(8.0, temp("det_b.csv"));
+  const std::string a = slurp(temp("det_a.csv")), b = slurp(temp("det_b.csv"));
+  ASSERT_GT(a.size(), 10000u);
+  EXPECT_TRUE(a == b) << "two runs of the same scenario differ";
+}
+
+TEST(Session, ReplayLogIsByteIdentical) {
+  run_default(8.0, temp("rec.csv"), temp("rec.cbrec"));
+  const Recording rec = read_recording(temp("rec.cbrec"));
+  EXPECT_TRUE(rec.complete) << rec.damage;
+  EXPECT_EQ(rec.inputs.size(), 800u);
+  SessionOptions o;
+  o.fast = true;
+  o.quiet = true;
+  o.log_csv = temp("replay.csv");
+  Session replay(rec, o);
+  replay.run();
+  EXPECT_TRUE(slurp(temp("rec.csv")) == slurp(temp("replay.csv"))) << "replay log differs from the recorded session's";
+}
+
+TEST(Session, TruncatedRecordingReplaysUpToTheBreak) {
+  run_default(6.0, temp("trunc_full.csv"), temp("trunc.cbrec"));
+  std::string bytes = slurp(temp("trunc.cbrec"));
+  bytes.resize(bytes.size() * 6 / 10);  // cut in the middle of a chunk, as a killed process leaves it
+  { std::ofstream(temp("trunc_cut.cbrec"), std::ios::binary) << bytes; }
+  const Recording rec = read_recording(temp("trunc_cut.cbrec"));
+  EXPECT_FALSE(rec.complete);
+  EXPECT_NE(rec.damage.find("truncated"), std::string::npos) << rec.damage;
+  ASSERT_GT(rec.inputs.size(), 200u);
+  ASSERT_LT(rec.inputs.size(), 600u);
+  SessionOptions o;
+  o.fast = true;
+  o.quiet = true;
+  o.log_csv = temp("trunc_replay.csv");
+  Session replay(rec, o);
+  replay.run();
+  const std::string full = slurp(temp("trunc_full.csv")), part = slurp(temp("trunc_replay.csv"));
+  ASSERT_GT(part.size(), 1000u);
+  EXPECT_EQ(full.compare(0, part.size(), part), 0) << "the replayed part must equal the recorded session's beginning";
+}
+
+TEST(Session, CorruptChunkStopsTheReplayThere) {
+  run_default(3.0, temp("crc.csv"), temp("crc.cbrec"));
+  std::string bytes = slurp(temp("crc.cbrec"));
+  bytes[bytes.size() / 2] ^= 0x5A;  // a flipped byte inside an input chunk
+  { std::ofstream(temp("crc_bad.cbrec"), std::ios::binary) << bytes; }
+  const Recording rec = read_recording(temp("crc_bad.cbrec"));
+  EXPECT_NE(rec.damage.find("CRC"), std::string::npos) << rec.damage;
+  EXPECT_LT(rec.inputs.size(), 300u);
+}
+
+TEST(Session, RefusedReloadKeepsThePreviousVehicle) {
+  // A reload of a vehicle file that is now broken must leave the running vehicle in force.
+  const fs::path dir = temp("reload");
+  fs::create_directories(dir);
+  const fs::path src = fs::path(CABSIM_SOURCE_DIR) / "content";
+  fs::copy_file(src / "vehicles/light_utility_4x4.toml", dir / "car.toml", fs::copy_options::overwrite_existing);
+  std::string scenario = slurp(src / "scenarios/default.toml");
+  const auto replace = [&](const std::string& from, const std::string& to) { scenario.replace(scenario.find(from), from.size(), to); };
+  replace("\"../terrains/training_ground.toml\"", "\"" + (src / "terrains/training_ground.toml").string() + "\"");
+  replace("\"../surfaces.toml\"", "\"" + (src / "surfaces.toml").string() + "\"");
+  replace("\"../vehicles/light_utility_4x4.toml\"", "\"car.toml\"");
+  { std::ofstream(dir / "scenario.toml") << scenario; }
+  std::string car = slurp(dir / "car.toml");
+  car.replace(car.find("tir_file = \"../tyres/"), 20, "tir_file = \"" + (src / "tyres").string() + "/");
+  { std::ofstream(dir / "car.toml") << car; }
+
+  SessionOptions o;
+  o.scenario_file = dir / "scenario.toml";
+  o.duration_s = 2.0;
+  o.fast = true;
+  o.quiet = true;
+  Session s(o);
+  const double mass = s.vehicle().def().chassis.mass_kg;
+  { std::ofstream(dir / "car.toml") << car.substr(0, car.size() / 2) << "\nmass_kg = -1\n"; }
+  s.request_reload();
+  const nlohmann::json summary = s.run();
+  EXPECT_EQ(s.vehicle().def().chassis.mass_kg, mass);
+  EXPECT_TRUE(summary["physics_ok"].get<bool>());
+}
+
+TEST(Session, OutsideSetsAreAppliedValidatedAndReplayed) {
+  SessionOptions o;
+  o.duration_s = 4.0;
+  o.fast = true;
+  o.quiet = true;
+  o.log_csv = temp("set.csv");
+  o.record_file = temp("set.cbrec");
+  Session s(o);
+  s.request_set("surface/asphalt_dry/mu_scale", 0.5);
+  s.request_set("surface/asphalt_dry/mu_scale", 7.0);  // out of range: refused, not applied
+  s.request_set("vehicle/speed", 3.0);                 // read-only: refused
+  s.run();
+  const SignalTable& t = s.signals();
+  EXPECT_EQ(t.value(t.resolve("surface/asphalt_dry/mu_scale")), 0.5);
+  const Recording rec = read_recording(temp("set.cbrec"));
+  ASSERT_EQ(rec.events.size(), 1u) << "only the accepted write is recorded";
+  SessionOptions r;
+  r.fast = true;
+  r.quiet = true;
+  r.log_csv = temp("set_replay.csv");
+  Session replay(rec, r);
+  replay.run();
+  EXPECT_TRUE(slurp(temp("set.csv")) == slurp(temp("set_replay.csv")));
+}
+
+TEST(Session, RealTimePacingNeverRunsAheadOfTheClock) {
+  SessionOptions o;
+  o.duration_s = 1.0;
+  o.fast = false;
+  o.quiet = true;
+  Session s(o);
+  const auto start = std::chrono::steady_clock::now();
+  const nlohmann::json summary = s.run();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_GE(wall, 0.99) << "a real-time session must not finish before its simulated time";
+  EXPECT_LT(wall, 2.5) << "and must keep up on this machine";
+  EXPECT_NEAR(summary["realtime_factor"].get<double>(), 1.0, 0.05);
+}
