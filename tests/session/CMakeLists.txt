@@ -8,3 +8,5 @@ add_test(NAME cli.killed_session_replays COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR
 add_test(NAME cli.run_defaults_and_list COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_defaults.sh $<TARGET_FILE:cabsim>)
 set_tests_properties(cli.killed_session_replays cli.run_defaults_and_list PROPERTIES TIMEOUT 120)
 target_compile_definitions(session_tests PRIVATE CABSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME cli.engineer_tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tools.sh $<TARGET_FILE:cabsim>)
+set_tests_properties(cli.engineer_tools PROPERTIES TIMEOUT 120)

@@ -8,5 +8,3 @@ add_executable(terrain_lod_tests test_roam.cpp test_soil.cpp test_deformation.cp
 target_link_libraries(terrain_lod_tests PRIVATE cabsim_terrain GTest::gtest_main)
 target_compile_definitions(terrain_lod_tests PRIVATE CABSIM_SHARED_DATA="${CABSIM_SHARED_DATA}")
 gtest_discover_tests(terrain_lod_tests DISCOVERY_TIMEOUT 60)
-add_executable(terrain_cli terrain_cli_main.cpp)
-target_link_libraries(terrain_cli PRIVATE cabsim_terrain)
