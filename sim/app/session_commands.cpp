@@ -167,6 +167,7 @@ void add_cab(session::Session& s, SessionExtras& extras, const std::string& uri)
   extras.cab_link = std::make_unique<cab::CabLink>(cab::parse_link_uri(uri));
   s.set_input_source(std::make_unique<cab::CabInputSource>(*extras.cab_link, calibration), true);
   s.manager().add_component<cab::CabOutputComponent>(s.signals(), *extras.cab_link);
+  for (const char* name : {"cab/link_ok", "cab/lines_ok", "cab/lines_bad", "cab/seq_gaps"}) s.record_external(name);
 #else
   (void)s;
   (void)extras;

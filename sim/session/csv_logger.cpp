@@ -14,20 +14,34 @@ void append_number(std::string& out, double v) {
 }
 }  // namespace
 
-CsvLogger::CsvLogger(SignalTable& signals, const std::filesystem::path& file) : signals_(signals) {
+namespace {
+SignalId declare_switch(SignalTable& signals) {
   signals.add("log/enabled", {.unit = "bool", .kind = SignalKind::boolean, .access = SignalAccess::writable,
                               .min = 0, .max = 1, .initial = 1, .description = "CSV logging on or off"});
-  enabled_ = signals.resolve("log/enabled");
-  file_ = std::fopen(file.c_str(), "wb");
-  if (!file_) throw InputError(file.string(), 0, 0, "cannot create the log file");
+  return signals.resolve("log/enabled");
+}
+}  // namespace
+
+std::vector<std::string> CsvLogger::default_columns(SignalTable& signals) {
+  const SignalId enabled = declare_switch(signals);
+  std::vector<std::string> names;
+  for (SignalId id = 0; id < signals.size(); ++id)
+    if (id != enabled) names.push_back(signals.info(id).name);
+  return names;
+}
+
+CsvLogger::CsvLogger(SignalTable& signals, const std::filesystem::path& file, const std::vector<std::string>& columns)
+    : signals_(signals), enabled_(declare_switch(signals)) {
   std::string header = "t";
-  for (SignalId id = 0; id < signals.size(); ++id) {
-    if (id == enabled_) continue;
-    columns_.push_back(id);
+  for (const std::string& name : columns) {
+    const auto existing = signals.find(name);
+    columns_.push_back(existing ? *existing : (signals.add(name), signals.resolve(name)));
     header += ',';
-    header += signals.info(id).name;
+    header += name;
   }
   header += '\n';
+  file_ = std::fopen(file.c_str(), "wb");
+  if (!file_) throw InputError(file.string(), 0, 0, "cannot create the log file");
   std::fwrite(header.data(), 1, header.size(), file_);
 }
 

@@ -14,8 +14,12 @@ namespace cabsim::session {
 
 class CsvLogger final : public Component {
 public:
-  // Logs every signal declared so far, in declaration order.
-  CsvLogger(SignalTable& signals, const std::filesystem::path& file);
+  // Logs the named signals in that order (a replay logs the recorded session's columns); any
+  // that does not exist is declared, so it logs as the recorded session did.
+  CsvLogger(SignalTable& signals, const std::filesystem::path& file, const std::vector<std::string>& columns);
+  // The columns a logger made now would have: every signal declared so far, in declaration
+  // order, but the logger's own switch.
+  static std::vector<std::string> default_columns(SignalTable& signals);
   ~CsvLogger() override;
   void on_external_step(const StepContext& ctx) override;
   void flush();

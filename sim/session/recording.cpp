@@ -64,6 +64,7 @@ void RecordingWriter::flush_inputs() {
     put(payload, r.input.buttons);
     put(payload, static_cast<std::uint8_t>(r.link_ok ? 1 : 0));
     put(payload, static_cast<std::uint8_t>(0));
+    for (double v : r.externals) put(payload, v);
   }
   write_chunk(ChunkType::inputs, payload);
   std::fflush(file_);  // in the OS's hands now: a SIGKILL of this process no longer loses it
@@ -122,9 +123,11 @@ Recording read_recording(const std::filesystem::path& file) {
         case ChunkType::inputs: {
           const auto first = static_cast<std::int64_t>(get<std::uint64_t>(payload));
           const std::uint32_t count = get<std::uint32_t>(payload + 8);
-          if (12 + static_cast<std::size_t>(count) * kInputBytes != length) throw std::runtime_error("input chunk size");
+          const std::size_t externals = rec.header.contains("externals") ? rec.header["externals"].size() : 0;
+          const std::size_t record_bytes = kInputBytes + 8 * externals;
+          if (12 + static_cast<std::size_t>(count) * record_bytes != length) throw std::runtime_error("input chunk size");
           for (std::uint32_t i = 0; i < count; ++i) {
-            const char* p = payload + 12 + static_cast<std::size_t>(i) * kInputBytes;
+            const char* p = payload + 12 + static_cast<std::size_t>(i) * record_bytes;
             InputRecord r;
             r.step = first + i;
             r.input.steer = get<double>(p);
@@ -134,6 +137,7 @@ Recording read_recording(const std::filesystem::path& file) {
             r.input.gear = get<std::int32_t>(p + 32);
             r.input.buttons = get<std::uint16_t>(p + 36);
             r.link_ok = get<std::uint8_t>(p + 38) != 0;
+            for (std::size_t k = 0; k < externals; ++k) r.externals.push_back(get<double>(p + kInputBytes + 8 * k));
             if (!rec.inputs.empty() && r.step != rec.inputs.back().step + 1) throw std::runtime_error("step gap");
             rec.inputs.push_back(r);
           }

@@ -9,7 +9,8 @@
 // was loaded, so a replay does not depend on files edited since), inputs (the DriverInput applied
 // at each external step, binary), reload (JSON: a configuration file re-read during the run and
 // the step it was applied at), set (JSON: a signal written from outside, e.g. by the console) and
-// end (JSON: the step count).
+// end (JSON: the step count). An input record is the step's input (40 bytes) followed by one
+// double per name in the header's "externals" list.
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -28,6 +29,9 @@ struct InputRecord {
   std::int64_t step = 0;
   DriverInput input;
   bool link_ok = true;
+  // Values that came from outside the simulation during the step (the cab link's state and
+  // counters), in the order the header's "externals" names them; a replay restores them.
+  std::vector<double> externals;
 };
 
 struct RecordedEvent {  // reload or set, applied before the step it names

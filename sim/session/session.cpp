@@ -134,6 +134,34 @@ void Session::request_set(const std::string& signal, double value) {
 
 void Session::request_reload() { reload_requested_.store(true); }
 
+void Session::record_external(const std::string& signal) {
+  externals_.push_back(manager_->signals().resolve(signal));
+  header_["externals"].push_back(signal);
+}
+
+namespace {
+// In a replay, puts back the recorded outside values before the logger (the last component)
+// reads them.
+class RecordedExternals final : public Component {
+public:
+  RecordedExternals(SignalTable& signals, const Recording& rec) : rec_(rec) {
+    for (const auto& name : rec.header["externals"]) {
+      const std::string n = name.get<std::string>();
+      const auto existing = signals.find(n);
+      ids_.push_back(signals.add(n, {.kind = existing ? signals.info(*existing).kind : SignalKind::real}));
+    }
+  }
+  void on_external_step(const StepContext& ctx) override {
+    const auto& values = rec_.inputs.at(static_cast<std::size_t>(ctx.step)).externals;
+    for (std::size_t k = 0; k < ids_.size() && k < values.size(); ++k) ids_[k].set(values[k]);
+  }
+
+private:
+  const Recording& rec_;
+  std::vector<Signal> ids_;
+};
+}  // namespace
+
 void Session::apply_requests(std::int64_t step) {
   std::vector<std::pair<std::string, double>> sets;
   {
@@ -220,8 +248,14 @@ nlohmann::json Session::make_summary(double wall_s) const {
 nlohmann::json Session::run() {
   SignalTable& signals = manager_->signals();
   if (cab_link_) link_ok_signal_ = signals.add("cab/link_ok", {.unit = "bool", .kind = SignalKind::boolean, .initial = 1});
+  if (replaying_ && replaying_->header.contains("externals"))
+    manager_->add_component<RecordedExternals>(signals, *replaying_);
+  std::vector<std::string> columns = CsvLogger::default_columns(signals);
+  if (replaying_ && replaying_->header.contains("log_columns"))
+    columns = replaying_->header["log_columns"].get<std::vector<std::string>>();
+  header_["log_columns"] = columns;
   CsvLogger* logger = nullptr;
-  if (!options_.log_csv.empty()) logger = &manager_->add_component<CsvLogger>(signals, options_.log_csv);
+  if (!options_.log_csv.empty()) logger = &manager_->add_component<CsvLogger>(signals, options_.log_csv, columns);
   header_["cab_link"] = cab_link_;
   if (!options_.record_file.empty() && !replaying_) recorder_ = std::make_unique<RecordingWriter>(options_.record_file, header_);
 
@@ -252,9 +286,12 @@ nlohmann::json Session::run() {
     if (link_ok_signal_.bound()) link_ok_signal_.set(link_ok ? 1.0 : 0.0);
     in = apply_safe_state(in, link_ok, dt);
     vehicle_->set_input(in);
-    if (recorder_) recorder_->add_input({step, in, link_ok});
-
     const StepContext ctx = manager_->step_external();
+    if (recorder_) {
+      InputRecord record{step, in, link_ok, {}};
+      for (SignalId id : externals_) record.externals.push_back(signals.value(id));
+      recorder_->add_input(record);
+    }
     time_signal_.set(ctx.time_s);
     ++steps_;
     ++step;

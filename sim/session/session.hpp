@@ -63,6 +63,10 @@ public:
   void request_set(const std::string& signal, double value);
   void request_reload();
   void request_stop() { stop_.store(true); }
+  // Marks a signal whose value comes from outside the simulation (a cab link's state and
+  // counters): it is recorded every step and restored in a replay, so the replay's log matches.
+  // Call before run(); the signal must exist.
+  void record_external(const std::string& signal);
 
   // Runs to the duration (or until stopped); returns the summary, also written if asked.
   nlohmann::json run();
@@ -86,6 +90,7 @@ private:
   bool cab_link_ = false;
   std::unique_ptr<RecordingWriter> recorder_;
   const Recording* replaying_ = nullptr;
+  std::vector<SignalId> externals_;
   std::size_t replay_event_ = 0;
 
   Signal safe_state_, link_ok_signal_, time_signal_;

@@ -109,7 +109,7 @@ public:
   // |Kya| = |B*C*D| at zero camber (positive, N/rad; Fy itself falls with alpha).
   double cornering_stiffness(double fz_n) const override;
   // |Kxk| at zero camber (N per unit slip).
-  double longitudinal_slip_stiffness(double fz_n) const;
+  double longitudinal_slip_stiffness(double fz_n) const override;
   // FNOMIN * LFZO, the Fz0' the formulas are normalised by.
   double nominal_load_n() const override { return c_.FNOMIN * c_.LFZO; }
 

@@ -18,6 +18,8 @@ public:
   double peak_mu_x(double fz_n) const override { return mu(fz_n); }
   double peak_mu_y(double fz_n) const override { return mu(fz_n); }
   double cornering_stiffness(double fz_n) const override;
+  // The one saturation curve serves both directions.
+  double longitudinal_slip_stiffness(double fz_n) const override { return cornering_stiffness(fz_n); }
   double nominal_load_n() const override { return def_.nominal_load_n; }
 
 private:

@@ -41,6 +41,9 @@ public:
   virtual double peak_mu_y(double fz_n) const = 0;
   // Cornering stiffness dFy/dalpha at zero slip (N/rad), for the linear single-track model.
   virtual double cornering_stiffness(double fz_n) const = 0;
+  // Longitudinal slip stiffness dFx/dkappa at zero slip (N per unit slip): with the cornering
+  // stiffness it sets the stiffness of the standstill (stick) contact.
+  virtual double longitudinal_slip_stiffness(double fz_n) const = 0;
   virtual double nominal_load_n() const = 0;
 };
 

@@ -175,7 +175,6 @@ void Vehicle::apply_def(const VehicleDef& def) {
     throw InputError("a reloaded vehicle must keep its wheel count (" + std::to_string(def_.wheel_count()) + ")");
   def_ = def;
   tyre_ = make_tyre(def.tyre);
-  find_peak_slips();
   static_axle_load_n_ = static_axle_loads(def_, tyre_->unloaded_radius_m());
   // The engine keeps running (or not) across a reload; its speed restarts at idle.
   const bool running = powertrain_.state().running;
@@ -186,38 +185,6 @@ void Vehicle::apply_def(const VehicleDef& def) {
 double Vehicle::speed_mps() const {
   const btVector3 forward = body_->getWorldTransform().getBasis().getColumn(0);
   return static_cast<double>(body_->getLinearVelocity().dot(forward));
-}
-
-void Vehicle::find_peak_slips() {
-  // The slips where this tyre's pure forces peak at the static wheel load, found once by a scan
-  // (the tyre file does not state them).
-  const double fz = def_.chassis.mass_kg * kGravity / def_.wheel_count();
-  double best = 0.0;
-  peak_slip_ratio_ = 0.1;
-  for (double kappa = 0.005; kappa <= 0.6; kappa += 0.005) {
-    TyreInput in;
-    in.fz_n = fz;
-    in.slip_ratio = kappa;
-    in.vx_mps = 10.0;
-    const double fx = tyre_->forces(in).fx_n;
-    if (fx > best) {
-      best = fx;
-      peak_slip_ratio_ = kappa;
-    }
-  }
-  best = 0.0;
-  peak_slip_angle_rad_ = 0.1;
-  for (double alpha = 0.002; alpha <= 0.5; alpha += 0.002) {
-    TyreInput in;
-    in.fz_n = fz;
-    in.slip_angle_rad = alpha;
-    in.vx_mps = 10.0;
-    const double fy = std::fabs(tyre_->forces(in).fy_n);
-    if (fy > best) {
-      best = fy;
-      peak_slip_angle_rad_ = alpha;
-    }
-  }
 }
 
 double Vehicle::wheel_inertia(int i) const {
@@ -265,8 +232,12 @@ void Vehicle::updateAction(btCollisionWorld*, btScalar dt_scalar) {
   const double drive_total = powertrain_.advance(pin, dt);
 
   const btVector3 up = body_->getWorldTransform().getBasis().getColumn(2);
+  pending_impulse_.setZero();
+  pending_torque_impulse_.setZero();
   for (int i = 0; i < def_.wheel_count(); ++i)
     wheel_forces(i, dt, def_.axles[static_cast<std::size_t>(i / 2)].driven ? drive_total / driven : 0.0, up);
+  body_->applyCentralImpulse(pending_impulse_);
+  body_->applyTorqueImpulse(pending_torque_impulse_);
 
   // Aerodynamic drag at the CG.
   const btVector3 v = body_->getLinearVelocity();
@@ -333,7 +304,14 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
   const btVector3 lateral = n.cross(longitudinal);
   const btVector3 contact = to_bt(hit.point[0], hit.point[1], hit.point[2]);
   const btVector3 rel = contact - body.getOrigin();
-  const btVector3 v = body_->getVelocityInLocalPoint(rel);
+  // The slip velocities are those of the wheel centre (as TyreInput states), not of the body
+  // point at the contact patch: the ray is fixed to the body, so that point sits ~0.9 m below
+  // the CG and every roll, pitch and yaw wobble of a parked vehicle swept it over the ground,
+  // winding the standstill deflection up to its limit (the handbrake then had no longitudinal
+  // grip left). The hub moves with the body but a tyre's radius closer to the roll and pitch
+  // axes; that is what a wheel that stays upright on its suspension feels.
+  const btVector3 hub = hardpoint + down * static_cast<btScalar>(susp.rest_length_m - w.compression_m);
+  const btVector3 v = body_->getVelocityInLocalPoint(hub - body.getOrigin());
   const double vx = static_cast<double>(v.dot(longitudinal));
   const double vy = static_cast<double>(v.dot(lateral));
 
@@ -343,18 +321,52 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
   const double sigma_y = tyre_->lateral_relaxation_m(w.fz_n);
   const double slip_velocity_x = w.omega * radius - vx;
   const double old_u = w.deflection_x_m, old_v = w.deflection_y_m;
-  const double decay_speed = std::fabs(vx) * (1.0 - standstill_hold(std::fabs(vx)));
+  const double hold = standstill_hold(std::fabs(vx));
+  const double decay_speed = std::fabs(vx) * (1.0 - hold);
   w.deflection_x_m = (old_u + dt * slip_velocity_x) / (1.0 + dt * decay_speed / sigma_x);
   w.deflection_y_m = (old_v + dt * vy) / (1.0 + dt * decay_speed / sigma_y);
-  // Near standstill the contact sticks: the deflection may build up to the slip of peak force
-  // and no further, so a parked tyre holds with its peak (static) friction. Without this a
-  // slow creep drives the relaxed slip to the sliding end of the curve, whose lower force lets
-  // the vehicle creep on for ever (a 20 % slope was not held).
-  const double hold = standstill_hold(std::fabs(vx));
-  const double limit_x = sigma_x * (hold * peak_slip_ratio_ + (1.0 - hold));
-  const double limit_y = sigma_y * (hold * std::tan(peak_slip_angle_rad_) + (1.0 - hold) * 1.5);
-  w.deflection_x_m = std::clamp(w.deflection_x_m, -limit_x, limit_x);
-  w.deflection_y_m = std::clamp(w.deflection_y_m, -limit_y, limit_y);
+  w.deflection_x_m = std::clamp(w.deflection_x_m, -sigma_x, sigma_x);
+  w.deflection_y_m = std::clamp(w.deflection_y_m, -1.5 * sigma_y, 1.5 * sigma_y);
+
+  // Near standstill the contact sticks (a brush model with one bristle): the deflection is a
+  // spring tied to the ground, of the tyre's own slip stiffnesses over its relaxation lengths,
+  // k_x = C_kappa / sigma_x and k_y = C_alpha / sigma_y, so its force joins the Magic Formula's
+  // slope at small slip without a step. The two force components are limited together by the
+  // friction ellipse (peak mu_x, mu_y times Fz): past it the patch slides and the deflection is
+  // pulled back onto the ellipse. Rejected: clamping u and v separately at the slip of peak
+  // force and feeding them to the combined-slip formula: a lateral deflection wound up to its
+  // clamp then left no longitudinal capacity at all, and a handbraked vehicle crept downhill.
+  const double mu_scale = signals_->value(sig_->mu_scale[static_cast<std::size_t>(w.surface)]);
+  const double fz_ref = std::max(w.fz_n, 1.0);
+  const double mu_x = mu_scale * tyre_->peak_mu_x(fz_ref), mu_y = mu_scale * tyre_->peak_mu_y(fz_ref);
+  const double k_x = tyre_->longitudinal_slip_stiffness(fz_ref) / sigma_x;
+  const double k_y = tyre_->cornering_stiffness(fz_ref) / sigma_y;
+  double stick_fx = 0.0, stick_fy = 0.0;
+  if (hold > 0.0) {
+    const double ex = k_x * w.deflection_x_m / (mu_x * w.fz_n + 1e-9);
+    const double ey = k_y * w.deflection_y_m / (mu_y * w.fz_n + 1e-9);
+    const double use = std::hypot(ex, ey);
+    if (use > 1.0) {
+      const double back = hold / use + (1.0 - hold);
+      w.deflection_x_m *= back;
+      w.deflection_y_m *= back;
+    }
+    // Damping near critical for the tyre spring carrying the chassis' share, so a parked
+    // vehicle settles in a few oscillations. Both are explicit at the 1 ms tick: c dt / m stays
+    // below 1/2 for the chassis share and, longitudinally, for the wheel's own equivalent mass
+    // I / R^2 (a free wheel is the lightest thing the tyre spring moves).
+    const double mass_share = def_.chassis.mass_kg / def_.wheel_count();
+    const double wheel_mass = wheel_inertia(i) / (radius * radius);
+    const double c_x = std::min({0.5 * wheel_mass / dt, 0.5 * mass_share / dt, 2.0 * std::sqrt(k_x * mass_share)});
+    const double c_y = std::min(0.5 * mass_share / dt, 2.0 * std::sqrt(k_y * mass_share));
+    stick_fx = k_x * w.deflection_x_m + c_x * slip_velocity_x;
+    stick_fy = -(k_y * w.deflection_y_m + c_y * vy);
+    const double total = std::hypot(stick_fx / (mu_x * w.fz_n + 1e-9), stick_fy / (mu_y * w.fz_n + 1e-9));
+    if (total > 1.0) {
+      stick_fx /= total;
+      stick_fy /= total;
+    }
+  }
   w.slip_ratio = w.deflection_x_m / sigma_x;
   w.slip_angle_rad = std::atan(w.deflection_y_m / sigma_y);
 
@@ -363,7 +375,7 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
   tin.slip_ratio = w.slip_ratio;
   tin.slip_angle_rad = w.slip_angle_rad;
   tin.vx_mps = vx;
-  tin.mu_scale = signals_->value(sig_->mu_scale[static_cast<std::size_t>(w.surface)]);
+  tin.mu_scale = mu_scale;
   const TyreOutput f = tyre_->forces(tin);
   // At low speed the deflection spring is damped (Pacejka's low-speed model), so a parked
   // vehicle settles instead of ringing. The damping is a fraction of critical for the chassis
@@ -372,8 +384,6 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
   const double fade = low_speed_fade(std::fabs(vx));
   if (fade > 0.0) {
     const double mass_share = def_.chassis.mass_kg / def_.wheel_count();
-    const double k_x = tyre_->peak_mu_x(std::max(w.fz_n, 1.0)) * 20.0 * w.fz_n / sigma_x;
-    const double k_y = tyre_->cornering_stiffness(std::max(w.fz_n, 1.0)) / sigma_y;
     const double wheel_mass = wheel_inertia(i) / (radius * radius);
     const double c_x = std::min(0.5 * wheel_mass / dt, 0.5 * 2.0 * std::sqrt(k_x * mass_share));
     const double c_y = 0.5 * 2.0 * std::sqrt(k_y * mass_share);
@@ -386,6 +396,8 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
     w.fx_n = f.fx_n;
     w.fy_n = f.fy_n;
   }
+  w.fx_n = hold * stick_fx + (1.0 - hold) * w.fx_n;
+  w.fy_n = hold * stick_fy + (1.0 - hold) * w.fy_n;
   w.mz_nm = f.mz_nm;
   // A locked wheel slides: Coulomb friction acts against the contact patch's sliding velocity,
   // whatever way the wheel points, so steering a locked wheel does not turn the vehicle. The
@@ -401,9 +413,14 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
   const btVector3 force = up * static_cast<btScalar>(w.fz_n) + longitudinal * static_cast<btScalar>(w.fx_n) +
                           lateral * static_cast<btScalar>(w.fy_n);
   // As impulses: Bullet integrates velocities before it calls actions and clears forces after
-  // the step, so a force applied here would never act (btRaycastVehicle does the same).
-  body_->applyImpulse(force * static_cast<btScalar>(dt), rel);
-  body_->applyTorqueImpulse(n * static_cast<btScalar>(w.mz_nm * dt));
+  // the step, so a force applied here would never act (btRaycastVehicle does the same). They are
+  // summed and applied once after all wheels (updateAction): applied wheel by wheel, each
+  // wheel's impulse changed the body velocity the next wheel measured (the left wheel's load
+  // impulse rolled the body before the right wheel looked), a bias of mm/s between the two
+  // sides of an axle every tick that wound the standstill deflections up against each other.
+  const btVector3 impulse = force * static_cast<btScalar>(dt);
+  pending_impulse_ += impulse;
+  pending_torque_impulse_ += rel.cross(impulse) + n * static_cast<btScalar>(w.mz_nm * dt);
 
   // Rolling resistance acts on the wheel like a brake that cannot reverse it.
   const double rolling = signals_->value(sig_->rolling_scale[static_cast<std::size_t>(w.surface)]) * w.fz_n * radius;

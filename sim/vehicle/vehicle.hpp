@@ -88,7 +88,6 @@ private:
   void integrate_wheel(int i, double dt, double drive_torque, double brake_torque);
   double brake_torque(int i) const;
   double wheel_inertia(int i) const;
-  void find_peak_slips();
   void publish(const TickContext& ctx);
   void fail(const std::string& why);
 
@@ -107,11 +106,11 @@ private:
 
   btVector3 velocity_before_{0, 0, 0};
   btVector3 angular_before_{0, 0, 0};
+  btVector3 pending_impulse_{0, 0, 0};         // all wheels' impulses of this tick, about the CG
+  btVector3 pending_torque_impulse_{0, 0, 0};
   double accel_world_[3] = {0, 0, 0};
   double angular_accel_body_[3] = {0, 0, 0};
   std::vector<double> static_axle_load_n_;  // for the load-sensing rear brakes
-  double peak_slip_ratio_ = 0.1;
-  double peak_slip_angle_rad_ = 0.1;
   bool failed_ = false;
   std::string failure_;
   std::unique_ptr<Signals> sig_;

@@ -10,3 +10,6 @@ set_tests_properties(cli.killed_session_replays cli.run_defaults_and_list PROPER
 target_compile_definitions(session_tests PRIVATE CABSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME cli.engineer_tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tools.sh $<TARGET_FILE:cabsim>)
 set_tests_properties(cli.engineer_tools PROPERTIES TIMEOUT 120)
+add_test(NAME cli.cab_session_replays COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cab_session_replay.sh $<TARGET_FILE:cabsim>
+         ${PROJECT_SOURCE_DIR}/tests/cab_io/data/short_drive.csv)
+set_tests_properties(cli.cab_session_replays PROPERTIES TIMEOUT 120)

@@ -43,7 +43,7 @@ TEST(Recording, ChunksReachTheFileWithinASecondOfSteps) {
   EXPECT_LE(RecordingWriter::kStepsPerChunk * 0.01, 1.0);
   const auto file = std::filesystem::temp_directory_path() / "cabsim_rec_flush.cbrec";
   RecordingWriter w(file, {{"version", 1}});
-  for (std::size_t i = 0; i < RecordingWriter::kStepsPerChunk; ++i) w.add_input({static_cast<std::int64_t>(i), {}, true});
+  for (std::size_t i = 0; i < RecordingWriter::kStepsPerChunk; ++i) w.add_input({static_cast<std::int64_t>(i), {}, true, {}});
   // No finish: read while the writer is still open, as after a SIGKILL.
   const Recording rec = read_recording(file);
   EXPECT_EQ(rec.inputs.size(), RecordingWriter::kStepsPerChunk);

@@ -110,7 +110,7 @@ TEST_P(EveryVehicle, AbsBrakingStaysWithinTheFrictionLimit) {
   EXPECT_TRUE(s["physics_ok"].get<bool>());
 }
 
-// Disabled until the model passes it: see issue 3's note (standstill stick, understeer).
+// Disabled until the model passes it: see issue 3's note (understeer gradient, locked-wheel steering).
 TEST_P(EveryVehicle, DISABLED_WithoutAbsWheelsLockAndSteeringNoLongerTurns) {
   ManeuverOptions o = options("brake", GetParam());
   o.brake_steer = 0.3;
@@ -169,7 +169,7 @@ TEST_P(EveryVehicle, KineticEnergyNeverRisesFasterThanEnginePower) {
   EXPECT_GT(worst, 0.2 * p_max);  // and it does accelerate hard
 }
 
-// Disabled until the model passes it: see issue 3's note (standstill stick, understeer).
+// Disabled until the model passes it: see issue 3's note (understeer gradient, locked-wheel steering).
 TEST_P(EveryVehicle, DISABLED_SteadyCorneringWithinFrictionAndLinearUndersteer) {
   const ManeuverResult r = run(options("circle", GetParam()));
   const auto& s = r.summary;
@@ -182,15 +182,13 @@ TEST_P(EveryVehicle, DISABLED_SteadyCorneringWithinFrictionAndLinearUndersteer) 
   EXPECT_NEAR(k, k_model, 0.2 * std::fabs(k_model)) << s.dump();
 }
 
-// Disabled until the model passes it: see issue 3's note (standstill stick, understeer).
-TEST_P(EveryVehicle, DISABLED_HandbrakeHoldsOnTwentyPercent) {
+TEST_P(EveryVehicle, HandbrakeHoldsOnTwentyPercent) {
   const ManeuverResult r = run(options("slope-hold", GetParam()));
   EXPECT_LT(r.summary["creep_m"].get<double>(), 0.01) << r.summary.dump();
   EXPECT_TRUE(r.summary["physics_ok"].get<bool>());
 }
 
-// Disabled until the model passes it: see issue 3's note (standstill stick, understeer).
-TEST_P(EveryVehicle, DISABLED_AtRestOnFlatGroundNothingDriftsOrJitters) {
+TEST_P(EveryVehicle, AtRestOnFlatGroundNothingDriftsOrJitters) {
   ManeuverOptions o = options("slope-hold", GetParam());
   o.grade_percent = 0.0;
   o.engine_on = true;
@@ -250,7 +248,7 @@ TEST(HeavyEightWheeler, IsShippedAndWeighsSixTonnesOrMore) {
   EXPECT_TRUE(found);
 }
 
-// Disabled until the model passes it: see issue 3's note (standstill stick, understeer).
+// Disabled until the model passes it: see issue 3's note (understeer gradient, locked-wheel steering).
 TEST_P(EveryVehicle, DISABLED_StepSteerAndCoastdownGiveSaneFigures) {
   const ManeuverResult s = run(options("step-steer", GetParam()));
   ASSERT_TRUE(s.summary["physics_ok"].get<bool>());
