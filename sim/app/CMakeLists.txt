@@ -1,4 +1,4 @@
-add_executable(cabsim main.cpp session_commands.cpp)
+add_executable(cabsim main.cpp session_commands.cpp bench_command.cpp)
 target_link_libraries(cabsim PRIVATE cabsim_core cabsim_session CLI11::CLI11)
 # Every room library that this build has is linked and announced to the code (CABSIM_WITH_<ROOM>),
 # so a developer build that leaves a room out (-DCABSIM_SKIP_ROOMS) still links.

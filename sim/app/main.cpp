@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "sim/app/bench_command.hpp"
 #include "sim/app/session_commands.hpp"
 #include "sim/core/error.hpp"
 // ROOM COMMAND HEADERS (one line per room)
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   CLI::App app{"cabsim — motion-platform driving simulator"};
   app.require_subcommand(1);
   cabsim::app::register_session_commands(app);
+  cabsim::app::register_bench_command(app);
   // ROOM COMMANDS (one line per room, in this block)
 #ifdef CABSIM_WITH_CAB_IO
   cabsim::register_cab_io_commands(app);

@@ -45,6 +45,7 @@ std::filesystem::path default_output_dir(const std::filesystem::path& scenario_f
 Session::Session(const SessionOptions& options) : options_(options) {
   const TomlDocument scenario_doc = read_toml_file(resolve_content_path(options.scenario_file));
   scenario_ = load_scenario_def(scenario_doc);
+  if (!options.vehicle_file.empty()) scenario_.vehicle_file = resolve_content_path(options.vehicle_file);
   build(scenario_doc, read_toml_file(scenario_.vehicle_file), read_toml_file(scenario_.terrain_file),
         read_toml_file(scenario_.surfaces_file));
   if (!options.inputs_csv.empty()) {

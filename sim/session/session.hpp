@@ -34,6 +34,7 @@ struct SessionOptions {
   std::optional<double> duration_s;  // default: the scenario's
   bool fast = false;                 // as fast as possible; otherwise paced in real time
   std::filesystem::path inputs_csv;  // scripted driver
+  std::filesystem::path vehicle_file;  // instead of the scenario's vehicle
   std::filesystem::path log_csv;
   std::filesystem::path record_file;
   std::filesystem::path summary_json;
