@@ -269,6 +269,7 @@ void run_command(const RunOptions& r) {
   base.record_file = r.record;
   base.summary_json = r.summary;
   if (!r.headless && !has_display()) std::cout << "cabsim: no display: running headless\n";
+  else if (!r.headless) std::cout << "cabsim: the windowed view is not built yet: running headless (use --frames DIR for images)\n";
   default_outputs(base, base.scenario_file, true);
   std::unique_ptr<Console> console;
   for (int run = 0;; ++run) {
