@@ -230,7 +230,13 @@ nlohmann::json accelerate(Context& c, ManeuverResult& result) {
 nlohmann::json circle(Context& c, ManeuverResult& result) {
   const double radius = c.o.radius_m;
   if (!(radius >= 5.0 && radius <= 1000.0)) throw InputError("circle: --radius must be 5 to 1000 m");
-  const double ay_start = 0.3, ay_rate = 0.1;  // m/s^2 and m/s^2 per s: quasi-steady (ISO 4138)
+  // ISO 4138 constant radius, quasi-steady. Through the linear range the speed rises at a small
+  // constant rate ax_ramp: a ramp of ay at constant rate would need dv/dt = R ay' / (2 v), over
+  // 0.6 m/s^2 at walking pace on 50 m, and the load that acceleration moves to the rear axle
+  // changes with ay and fakes understeer (0.6 deg/g on the 4x4). The constant ax_ramp and the
+  // drag are part of the operating point the linear model is computed for. Past the linear range
+  // ay rises at ay_rate up to the friction limit.
+  const double ay_start = 0.3, ay_rate = 0.1, ax_ramp = 0.1;  // m/s^2, m/s^2 per s, m/s^2
   StartPose start{.x_m = radius, .y_m = 0.0, .yaw_rad = 0.5 * M_PI, .speed_mps = std::sqrt(ay_start * radius)};
   Rig rig(c.def, c.surfaces, c.surface, 0.0, start);
   VirtualDriverDef d = straight_driver(c.def, start, start.speed_mps);
@@ -241,9 +247,12 @@ nlohmann::json circle(Context& c, ManeuverResult& result) {
   }
   d.closed = true;
   VirtualDriver driver(d, rig.signals());
-  const SingleTrackModel model = single_track_model(c.def, rig.vehicle().tyre());
   const double mu_y = peak_mu_y_at_static_load(c.def, rig.vehicle().tyre(), c.mu_scale);
   const double linear_max = std::max(1.0, 0.3 * mu_y * kGravity);  // load transfer stays small
+  const double drag_mid = 0.5 * 1.225 * c.def.chassis.drag_area_m2 * radius * 0.5 * (ay_start + linear_max);
+  const SingleTrackModel model =
+      single_track_model(c.def, rig.vehicle().tyre(), c.def.chassis.mass_kg * ax_ramp + drag_mid);
+  const double t_linear = (std::sqrt(linear_max * radius) - start.speed_mps) / ax_ramp;
   const double front_max = front_max_steer_rad(c.def);
   // Least squares of (delta - A rho) = K ay + b over the linear range.
   double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
@@ -251,10 +260,11 @@ nlohmann::json circle(Context& c, ManeuverResult& result) {
   double max_ay = 0.0;
   const double settle = 5.0;
   std::string ended = "time limit";
-  while (rig.time() < 200.0 && !rig.vehicle().failed()) {
+  while (rig.time() < settle + t_linear + 120.0 && !rig.vehicle().failed()) {
     const double t = rig.time();
-    const double ay_target = ay_start + ay_rate * std::max(0.0, t - settle);
-    driver.set_target_speed(std::sqrt(ay_target * radius));
+    const double ramp = std::max(0.0, t - settle);
+    driver.set_target_speed(ramp < t_linear ? start.speed_mps + ax_ramp * ramp
+                                            : std::sqrt((linear_max + ay_rate * (ramp - t_linear)) * radius));
     DriverInput in = driven(driver, t);
     rig.step(in);
     const double v = rig.speed(), r = rig.yaw_rate();
@@ -315,7 +325,9 @@ nlohmann::json step_steer(Context& c, ManeuverResult& result) {
   }
   // ISO 7401: the steering-wheel angle that gives 4 m/s^2 in the steady state (from the linear
   // model, capped at the lock); throttle held where it was.
-  const SingleTrackModel model = single_track_model(c.def, rig.vehicle().tyre());
+  // The linear model at this operating point: throttle held against the drag at u.
+  const SingleTrackModel model =
+      single_track_model(c.def, rig.vehicle().tyre(), 0.5 * 1.225 * c.def.chassis.drag_area_m2 * u * u);
   const double ay_goal = std::min(4.0, 0.5 * peak_mu_y_at_static_load(c.def, rig.vehicle().tyre(), c.mu_scale) * kGravity);
   const double steer = std::clamp(model.steer_for(u, ay_goal) / front_max_steer_rad(c.def), -1.0, 1.0);
   const double t_step = rig.time(), ramp = 0.1;

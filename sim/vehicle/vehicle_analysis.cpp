@@ -4,11 +4,13 @@
 
 namespace cabsim::vehicle {
 
-std::vector<double> static_axle_loads(const VehicleDef& def, double wheel_radius_m, double gravity) {
+std::vector<double> static_axle_loads(const VehicleDef& def, double wheel_radius_m, double gravity,
+                                      double drive_force_n) {
   // Rigid tyres, linear springs. At the design attitude (level, CG at cg_height_m) axle i is
   // compressed by c_i = rest_length - (cg_height + hardpoint_z - R); the body then sinks by d and
   // pitches nose-down by theta until F_i = 2 k_i (c_i + d + x_i theta) carry the weight with no
-  // pitch moment: sum F_i = m g, sum x_i F_i = 0.
+  // pitch moment: sum F_i = m g, sum x_i F_i = 0. A drive force F at the ground (holding speed
+  // against drag, or accelerating) pitches the body nose-up by F h: sum x_i F_i = -F h.
   double s_k = 0.0, s_kx = 0.0, s_kxx = 0.0, s_kc = 0.0, s_kxc = 0.0;
   for (const AxleDef& a : def.axles) {
     const double k = 2.0 * a.suspension.spring_n_per_m;
@@ -20,9 +22,10 @@ std::vector<double> static_axle_loads(const VehicleDef& def, double wheel_radius
     s_kxc += k * a.x_m * c;
   }
   const double weight = def.chassis.mass_kg * gravity;
+  const double moment = -drive_force_n * def.chassis.cg_height_m - s_kxc;
   const double det = s_k * s_kxx - s_kx * s_kx;
-  const double d = ((weight - s_kc) * s_kxx - s_kx * (-s_kxc)) / det;
-  const double theta = (s_k * (-s_kxc) - s_kx * (weight - s_kc)) / det;
+  const double d = ((weight - s_kc) * s_kxx - s_kx * moment) / det;
+  const double theta = (s_k * moment - s_kx * (weight - s_kc)) / det;
   std::vector<double> loads;
   for (const AxleDef& a : def.axles) {
     const double c = a.suspension.rest_length_m - (def.chassis.cg_height_m + a.hardpoint_z_m - wheel_radius_m);
@@ -50,13 +53,21 @@ double SingleTrackModel::steer_for(double speed_mps, double ay_mps2) const {
   return curvature_gain_rad_m * curvature + understeer_rad_per_mps2 * ay_mps2;
 }
 
-SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre) {
+SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre, double drive_force_n) {
   // Axle i: slip angle alpha_i = k_i delta - beta - x_i rho (rho = r / u = curvature), force
-  // C_i alpha_i. Equilibrium: sum C_i alpha_i = m ay, sum x_i C_i alpha_i = 0. Solved for delta
+  // C_i alpha_i. Equilibrium: sum C_i alpha_i = m ay, sum e_i C_i alpha_i = 0, with the force's
+  // lever e_i = x_i - t_i (it acts a pneumatic trail t_i behind the axle). The slip angles are
+  // kinematics of the axle itself (x_i); only the yaw balance sees the trail. Solved for delta
   // and beta by Cramer's rule; delta is linear in rho and ay.
-  const std::vector<double> loads = static_axle_loads(def, tyre.unloaded_radius_m());
+  //
+  // The axle loads are those of the operating point: the static loads shifted by the drive force
+  // that holds the maneuver's speed (drag, and the maneuver's own acceleration). The understeer
+  // gradient is a small difference of two large slip angles, and with load-sensitive tyres
+  // (C roughly proportional to Fz well below the nominal load) a 3 % shift of load between the
+  // axles moves it by 0.6 deg/g on the 4x4.
+  const std::vector<double> loads = static_axle_loads(def, tyre.unloaded_radius_m(), 9.81, drive_force_n);
   const double front_max = def.axles.front().max_steer_deg;
-  double s_c = 0.0, s_x = 0.0, s_xx = 0.0, s_k = 0.0, s_xk = 0.0;
+  double s_c = 0.0, s_x = 0.0, s_k = 0.0, p_c = 0.0, p_x = 0.0, p_k = 0.0;
   for (std::size_t i = 0; i < def.axles.size(); ++i) {
     const AxleDef& a = def.axles[i];
     const double c = 2.0 * tyre.cornering_stiffness(0.5 * loads[i]);
@@ -71,20 +82,21 @@ SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre
     const TyreOutput minus = tyre.forces(probe);
     const double dfy = plus.fy_n - minus.fy_n;
     const double trail = std::fabs(dfy) > 1e-9 ? -(plus.mz_nm - minus.mz_nm) / dfy : 0.0;
-    const double x = a.x_m - trail;
+    const double x = a.x_m, e = a.x_m - trail;
     const double k = front_max != 0.0 ? a.max_steer_deg / front_max : 0.0;
     s_c += c;
     s_x += c * x;
-    s_xx += c * x * x;
     s_k += c * k;
-    s_xk += c * x * k;
+    p_c += c * e;
+    p_x += c * x * e;
+    p_k += c * k * e;
   }
   // [s_k  -s_c] [delta]   [m ay + rho s_x]
-  // [s_xk -s_x] [beta ] = [rho s_xx      ]
-  const double det = -s_k * s_x + s_c * s_xk;
+  // [p_k  -p_c] [beta ] = [rho p_x       ]
+  const double det = -s_k * p_c + s_c * p_k;
   SingleTrackModel m;
-  m.understeer_rad_per_mps2 = -def.chassis.mass_kg * s_x / det;
-  m.curvature_gain_rad_m = (-s_x * s_x + s_c * s_xx) / det;
+  m.understeer_rad_per_mps2 = -def.chassis.mass_kg * p_c / det;
+  m.curvature_gain_rad_m = (-s_x * p_c + s_c * p_x) / det;
   return m;
 }
 

@@ -14,7 +14,10 @@ namespace cabsim::vehicle {
 // radius wheel_radius_m, from the file's geometry: the design attitude (level, CG at cg_height_m)
 // corrected by the heave and pitch that balance weight and moment. Three and four axles are
 // statically indeterminate, so the springs and rest lengths decide the shares.
-std::vector<double> static_axle_loads(const VehicleDef& def, double wheel_radius_m, double gravity = 9.81);
+// drive_force_n: a forward force at the ground (drag or acceleration it balances) and the nose-up
+// pitch moment F h it brings, which moves load to the rear axles.
+std::vector<double> static_axle_loads(const VehicleDef& def, double wheel_radius_m, double gravity = 9.81,
+                                      double drive_force_n = 0.0);
 
 // Peak longitudinal / lateral friction coefficient of the tyre at the mean static wheel load, on a
 // surface with friction scaling mu_scale. The mean load is the bound: for a tyre whose force
@@ -24,7 +27,7 @@ double peak_mu_x_at_static_load(const VehicleDef& def, const TyreModel& tyre, do
 double peak_mu_y_at_static_load(const VehicleDef& def, const TyreModel& tyre, double mu_scale);
 
 // The steady-state linear single-track model: every axle a cornering stiffness C_i (both wheels,
-// at its static load) at x_i from the CG, steered by k_i = max_steer_i / max_steer_front times the
+// at its load at the operating point) at x_i from the CG, steered by k_i = max_steer_i / max_steer_front times the
 // front road-wheel angle delta, its side force acting a pneumatic trail behind the axle (the
 // tyre's aligning moment at small slip). Steady cornering: delta = A * curvature + K * ay.
 struct SingleTrackModel {
@@ -34,6 +37,8 @@ struct SingleTrackModel {
   // Front road-wheel angle for steady cornering at speed u with lateral acceleration ay.
   double steer_for(double speed_mps, double ay_mps2) const;
 };
-SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre);
+// drive_force_n: the forward ground force at the operating point (drag at the speed plus mass
+// times the longitudinal acceleration); its load transfer changes each axle's C_i.
+SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre, double drive_force_n = 0.0);
 
 }  // namespace cabsim::vehicle

@@ -110,8 +110,7 @@ TEST_P(EveryVehicle, AbsBrakingStaysWithinTheFrictionLimit) {
   EXPECT_TRUE(s["physics_ok"].get<bool>());
 }
 
-// Disabled until the model passes it: see issue 3's note (understeer gradient, locked-wheel steering).
-TEST_P(EveryVehicle, DISABLED_WithoutAbsWheelsLockAndSteeringNoLongerTurns) {
+TEST_P(EveryVehicle, WithoutAbsWheelsLockAndSteeringNoLongerTurns) {
   ManeuverOptions o = options("brake", GetParam());
   o.brake_steer = 0.3;
   o.abs = false;
@@ -169,7 +168,7 @@ TEST_P(EveryVehicle, KineticEnergyNeverRisesFasterThanEnginePower) {
   EXPECT_GT(worst, 0.2 * p_max);  // and it does accelerate hard
 }
 
-// Disabled until the model passes it: see issue 3's note (understeer gradient, locked-wheel steering).
+// Disabled until the linear model includes lateral load transfer: see issue 3's note.
 TEST_P(EveryVehicle, DISABLED_SteadyCorneringWithinFrictionAndLinearUndersteer) {
   const ManeuverResult r = run(options("circle", GetParam()));
   const auto& s = r.summary;
@@ -248,8 +247,7 @@ TEST(HeavyEightWheeler, IsShippedAndWeighsSixTonnesOrMore) {
   EXPECT_TRUE(found);
 }
 
-// Disabled until the model passes it: see issue 3's note (understeer gradient, locked-wheel steering).
-TEST_P(EveryVehicle, DISABLED_StepSteerAndCoastdownGiveSaneFigures) {
+TEST_P(EveryVehicle, StepSteerAndCoastdownGiveSaneFigures) {
   const ManeuverResult s = run(options("step-steer", GetParam()));
   ASSERT_TRUE(s.summary["physics_ok"].get<bool>());
   EXPECT_GT(s.summary["yaw_rate_gain"].get<double>(), 0.0) << s.summary.dump();

@@ -1,0 +1,604 @@
+#include "sim/session/exercise.hpp"
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ostream>
+
+#include "sim/core/error.hpp"
+
+namespace cabsim::session {
+
+namespace {
+
+using Kind = ConditionNode::Kind;
+
+bool name_start(char c) { return (c >= 'a' && c <= 'z') || c == '_'; }
+bool name_char(char c) { return name_start(c) || (c >= '0' && c <= '9') || c == '/'; }
+
+class Parser {
+public:
+  Parser(std::string_view text, Condition& out, const std::vector<std::string>& zones)
+      : s_(text), c_(out), zones_(zones) {}
+
+  int parse() {
+    skip();
+    if (i_ >= s_.size()) fail(i_, "empty condition");
+    const int root = parse_or();
+    skip();
+    if (i_ < s_.size()) fail(i_, "unexpected '" + std::string(s_.substr(i_, 1)) + "' (expected 'and', 'or' or the end)");
+    return root;
+  }
+
+private:
+  [[noreturn]] void fail(std::size_t at, const std::string& what) const {
+    throw InputError(c_.file, c_.pos.line, c_.pos.column + static_cast<int>(at),
+                     "condition \"" + std::string(s_) + "\": " + what);
+  }
+  void skip() {
+    while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_;
+  }
+  bool word_at(std::string_view w) {
+    skip();
+    if (s_.substr(i_, w.size()) != w) return false;
+    const std::size_t end = i_ + w.size();
+    return end >= s_.size() || !name_char(s_[end]);
+  }
+  int add(ConditionNode n, std::size_t at) {
+    n.offset = static_cast<int>(at);
+    c_.nodes.push_back(std::move(n));
+    return static_cast<int>(c_.nodes.size()) - 1;
+  }
+  int binary(Kind k, int a, int b, std::size_t at) {
+    ConditionNode n;
+    n.kind = k;
+    n.a = a;
+    n.b = b;
+    return add(std::move(n), at);
+  }
+  int parse_or() {
+    int a = parse_and();
+    while (word_at("or")) {
+      const std::size_t at = i_;
+      i_ += 2;
+      a = binary(Kind::or_, a, parse_and(), at);
+    }
+    return a;
+  }
+  int parse_and() {
+    int a = parse_not();
+    while (word_at("and")) {
+      const std::size_t at = i_;
+      i_ += 3;
+      a = binary(Kind::and_, a, parse_not(), at);
+    }
+    return a;
+  }
+  int parse_not() {
+    if (word_at("not")) {
+      const std::size_t at = i_;
+      i_ += 3;
+      return binary(Kind::not_, parse_not(), -1, at);
+    }
+    return parse_cmp();
+  }
+  bool cmp_op(Kind& k, std::size_t& len) {
+    skip();
+    const std::string_view r = s_.substr(i_, 2);
+    if (r == "<=") k = Kind::le, len = 2;
+    else if (r == ">=") k = Kind::ge, len = 2;
+    else if (r == "==") k = Kind::eq, len = 2;
+    else if (r == "!=") k = Kind::ne, len = 2;
+    else if (!r.empty() && r[0] == '<') k = Kind::lt, len = 1;
+    else if (!r.empty() && r[0] == '>') k = Kind::gt, len = 1;
+    else if (!r.empty() && r[0] == '=') fail(i_, "'=' is not a comparison (use '==')");
+    else return false;
+    return true;
+  }
+  int parse_cmp() {
+    const int a = parse_unary();
+    Kind k;
+    std::size_t len = 0;
+    if (!cmp_op(k, len)) return a;
+    const std::size_t at = i_;
+    i_ += len;
+    const int b = parse_unary();
+    Kind k2;
+    std::size_t len2 = 0;
+    if (cmp_op(k2, len2)) fail(i_, "comparisons do not chain (use 'and')");
+    return binary(k, a, b, at);
+  }
+  int parse_unary() {
+    skip();
+    if (i_ < s_.size() && s_[i_] == '-') {
+      const std::size_t at = i_++;
+      return binary(Kind::neg, parse_unary(), -1, at);
+    }
+    return parse_primary();
+  }
+  int parse_primary() {
+    skip();
+    if (i_ >= s_.size()) fail(i_, "expected a value at the end");
+    const std::size_t at = i_;
+    const char ch = s_[i_];
+    if (ch == '(') {
+      ++i_;
+      const int inner = parse_or();
+      skip();
+      if (i_ >= s_.size() || s_[i_] != ')') fail(i_, "expected ')' to close the '(' at column " +
+                                                         std::to_string(c_.pos.column + static_cast<int>(at)));
+      ++i_;
+      return inner;
+    }
+    if (std::isdigit(static_cast<unsigned char>(ch)) || ch == '.') {
+      std::size_t end = i_;
+      while (end < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[end])) || s_[end] == '.' ||
+                                 ((s_[end] == '-' || s_[end] == '+') && (s_[end - 1] == 'e' || s_[end - 1] == 'E'))))
+        ++end;
+      const std::string literal(s_.substr(i_, end - i_));
+      char* stop = nullptr;
+      const double v = std::strtod(literal.c_str(), &stop);
+      if (stop != literal.c_str() + literal.size() || !std::isfinite(v)) fail(at, "malformed number '" + literal + "'");
+      i_ = end;
+      ConditionNode n;
+      n.kind = Kind::number;
+      n.number = v;
+      return add(std::move(n), at);
+    }
+    if (std::isalpha(static_cast<unsigned char>(ch)) || ch == '_') {
+      std::size_t end = i_;
+      while (end < s_.size() && (name_char(s_[end]) || std::isalnum(static_cast<unsigned char>(s_[end])))) ++end;
+      const std::string word(s_.substr(i_, end - i_));
+      i_ = end;
+      ConditionNode n;
+      if (word == "and" || word == "or" || word == "not") fail(at, "expected a value, found '" + word + "'");
+      if (word == "t") {
+        n.kind = Kind::time;
+        return add(std::move(n), at);
+      }
+      if (word == "true" || word == "false") {
+        n.kind = Kind::number;
+        n.number = word == "true" ? 1.0 : 0.0;
+        return add(std::move(n), at);
+      }
+      if (word == "in_zone") return parse_zone(at);
+      if (!SignalTable::valid_name(word) || !name_start(word[0]))
+        fail(at, "malformed signal name '" + word + "' (lower snake case with '/')");
+      for (char w : word)
+        if (std::isupper(static_cast<unsigned char>(w))) fail(at, "malformed signal name '" + word + "' (lower snake case with '/')");
+      n.kind = Kind::signal;
+      n.name = word;
+      return add(std::move(n), at);
+    }
+    fail(at, "unexpected '" + std::string(1, ch) + "'");
+  }
+  int parse_zone(std::size_t at) {
+    skip();
+    if (i_ >= s_.size() || s_[i_] != '(') fail(i_, "expected '(' after in_zone");
+    ++i_;
+    skip();
+    const char q = i_ < s_.size() ? s_[i_] : '\0';
+    if (q != '"' && q != '\'') fail(i_, "expected a quoted zone name: in_zone(\"name\")");
+    const std::size_t name_at = i_;
+    const std::size_t close = s_.find(q, i_ + 1);
+    if (close == std::string_view::npos) fail(i_, "unterminated zone name");
+    const std::string name(s_.substr(i_ + 1, close - i_ - 1));
+    i_ = close + 1;
+    skip();
+    if (i_ >= s_.size() || s_[i_] != ')') fail(i_, "expected ')' after the zone name");
+    ++i_;
+    int index = -1;
+    for (std::size_t z = 0; z < zones_.size(); ++z)
+      if (zones_[z] == name) index = static_cast<int>(z);
+    if (index < 0) {
+      const std::string near = nearest_name(name, zones_);
+      fail(name_at, "unknown zone '" + name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+    }
+    ConditionNode n;
+    n.kind = Kind::in_zone;
+    n.zone = index;
+    n.name = name;
+    return add(std::move(n), at);
+  }
+
+  std::string_view s_;
+  std::size_t i_ = 0;
+  Condition& c_;
+  const std::vector<std::string>& zones_;
+};
+
+double eval_node(const Condition& c, int i, const EvalEnv& env) {
+  const ConditionNode& n = c.nodes[static_cast<std::size_t>(i)];
+  switch (n.kind) {
+    case Kind::number: return n.number;
+    case Kind::signal: return env.signals->value(n.id);
+    case Kind::time: return env.t;
+    case Kind::in_zone: return (*env.in_zone)[static_cast<std::size_t>(n.zone)] ? 1.0 : 0.0;
+    case Kind::neg: return -eval_node(c, n.a, env);
+    case Kind::not_: return eval_node(c, n.a, env) != 0.0 ? 0.0 : 1.0;
+    case Kind::and_: return eval_node(c, n.a, env) != 0.0 && eval_node(c, n.b, env) != 0.0 ? 1.0 : 0.0;
+    case Kind::or_: return eval_node(c, n.a, env) != 0.0 || eval_node(c, n.b, env) != 0.0 ? 1.0 : 0.0;
+    default: break;
+  }
+  const double a = eval_node(c, n.a, env), b = eval_node(c, n.b, env);
+  switch (n.kind) {
+    case Kind::lt: return a < b ? 1.0 : 0.0;
+    case Kind::le: return a <= b ? 1.0 : 0.0;
+    case Kind::gt: return a > b ? 1.0 : 0.0;
+    case Kind::ge: return a >= b ? 1.0 : 0.0;
+    case Kind::eq: return a == b ? 1.0 : 0.0;
+    case Kind::ne: return a != b ? 1.0 : 0.0;
+    default: return 0.0;
+  }
+}
+
+SourcePos pos_of(const toml::node& node) {
+  const auto& b = node.source().begin;
+  return {static_cast<int>(b.line), static_cast<int>(b.column)};
+}
+
+// A condition held in `key` of `t`: its position is the string's first character (after the quote).
+Condition condition_at(const ConfigTable& t, const std::string& key, const std::vector<std::string>& zones) {
+  const std::string text = t.string(key);
+  const toml::node* node = t.raw().get(key);
+  SourcePos p = pos_of(*node);
+  p.column += 1;
+  return parse_condition(text, t.file(), p, zones);
+}
+
+// A condition the loader writes for a criterion: errors point at the criterion's table.
+Condition generated(const ConfigTable& t, const std::string& text, const std::vector<std::string>& zones) {
+  const toml::node* kind = t.raw().get("kind");
+  return parse_condition(text, t.file(), kind ? pos_of(*kind) : pos_of(t.raw()), zones);
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string zone_key(const ConfigTable& t, const std::vector<std::string>& zones, bool required) {
+  if (!required && !t.has("zone")) return "";
+  const std::string z = t.string("zone");
+  for (const auto& name : zones)
+    if (name == z) return z;
+  const std::string near = nearest_name(z, zones);
+  t.fail("zone", "unknown zone '" + z + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+}
+
+}  // namespace
+
+Condition parse_condition(std::string_view text, const std::string& file, SourcePos pos,
+                          const std::vector<std::string>& zone_names) {
+  Condition c;
+  c.text = std::string(text);
+  c.file = file;
+  c.pos = pos;
+  Parser p(text, c, zone_names);
+  c.root = p.parse();
+  return c;
+}
+
+void bind_condition(Condition& c, const SignalTable& signals) {
+  for (ConditionNode& n : c.nodes) {
+    if (n.kind != Kind::signal) continue;
+    if (auto id = signals.find(n.name)) {
+      n.id = *id;
+      continue;
+    }
+    const std::string near = nearest_name(n.name, signals.names());
+    throw InputError(c.file, c.pos.line, c.pos.column + n.offset,
+                     "condition \"" + c.text + "\": unknown signal '" + n.name + "'" +
+                         (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+  }
+  c.bound = true;
+}
+
+double eval_condition(const Condition& c, const EvalEnv& env) { return eval_node(c, c.root, env); }
+
+bool point_in_polygon(const std::vector<std::array<double, 2>>& poly, double x, double y) {
+  bool inside = false;
+  const std::size_t n = poly.size();
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const double xi = poly[i][0], yi = poly[i][1], xj = poly[j][0], yj = poly[j][1];
+    if ((yi > y) != (yj > y) && x < (xj - xi) * (y - yi) / (yj - yi) + xi) inside = !inside;
+  }
+  return inside;
+}
+
+const char* criterion_name(CriterionKind k) {
+  switch (k) {
+    case CriterionKind::speed_limit: return "speed_limit";
+    case CriterionKind::time_limit: return "time_limit";
+    case CriterionKind::harsh_braking: return "harsh_braking";
+    case CriterionKind::harsh_acceleration: return "harsh_acceleration";
+    case CriterionKind::stall: return "stall";
+    case CriterionKind::rollback: return "rollback";
+    case CriterionKind::stuck: return "stuck";
+    case CriterionKind::condition: return "condition";
+  }
+  return "?";
+}
+
+ExerciseDef load_exercise_def(const TomlDocument& doc, bool standalone) {
+  const ConfigTable root = ConfigTable::root(doc);
+  ExerciseDef d;
+  d.file = doc.file;
+  if (standalone) d.scenario_file = root.path("scenario");
+  if (auto ex = root.table_if("exercise")) {
+    d.title = ex->string("title", "");
+    d.start_score = ex->real("start_score", Range::positive(), d.start_score);
+    d.pass_mark = ex->real("pass_mark", Range::between(0.0, d.start_score), d.pass_mark);
+    ex->finish();
+  } else if (standalone) {
+    root.fail("exercise", "an exercise file needs an [exercise] table (title, pass_mark)");
+  }
+
+  std::vector<std::string> zone_names;
+  for (const ConfigTable& z : root.tables("zone")) {
+    ZoneDef zone;
+    zone.name = z.string("name");
+    if (zone.name.empty() || zone.name.find_first_of("\"'") != std::string::npos)
+      z.fail("name", "a zone name must be non-empty, without quotes");
+    for (const auto& n : zone_names)
+      if (n == zone.name) z.fail("name", "zone '" + zone.name + "' is defined twice");
+    z.has("points");
+    const toml::node* points = z.raw().get("points");
+    const toml::array* array = points ? points->as_array() : nullptr;
+    if (!array || array->size() < 3) z.fail("points", "expected an array of at least three [x, y] points");
+    for (std::size_t i = 0; i < array->size(); ++i) {
+      const toml::array* p = (*array)[i].as_array();
+      if (!p || p->size() != 2 || !(*p)[0].is_number() || !(*p)[1].is_number())
+        z.fail("points", "point " + std::to_string(i) + " is not [x, y] in metres");
+      zone.points.push_back({(*p)[0].value<double>().value(), (*p)[1].value<double>().value()});
+    }
+    z.finish();
+    zone_names.push_back(zone.name);
+    d.zones.push_back(std::move(zone));
+  }
+
+  for (const ConfigTable& e : root.tables("event")) {
+    EventDef ev;
+    ev.name = e.string("name", "");
+    ev.when = condition_at(e, "when", zone_names);
+    ev.repeat = e.boolean("repeat", false);
+    ev.hold_s = e.real("hold_s", Range::non_negative(), 0.0);
+    ev.message = e.string("message", "");
+    ev.stop = e.boolean("stop", false);
+    if (e.has("set")) {
+      const toml::table* sets = e.raw().get("set")->as_table();
+      if (!sets) e.fail("set", "expected a table of signal = value, e.g. set = { \"input/brake\" = 1.0 }");
+      for (const auto& [k, v] : *sets) {
+        SetAction a;
+        a.signal = std::string(k.str());
+        const auto& b = k.source().begin;
+        a.pos = {static_cast<int>(b.line), static_cast<int>(b.column)};
+        if (auto f = v.value_exact<double>()) a.value = *f;
+        else if (auto i = v.value_exact<std::int64_t>()) a.value = static_cast<double>(*i);
+        else if (auto bo = v.value_exact<bool>()) a.value = *bo ? 1.0 : 0.0;
+        else e.fail("set", "the value for '" + a.signal + "' is not a number");
+        ev.sets.push_back(std::move(a));
+      }
+    }
+    e.finish();
+    if (ev.message.empty() && ev.sets.empty() && !ev.stop) e.fail("when", "the event does nothing (no message, set or stop)");
+    d.events.push_back(std::move(ev));
+  }
+
+  const std::vector<std::string> kinds = {"speed_limit", "time_limit", "harsh_braking", "harsh_acceleration",
+                                          "stall",       "rollback",   "stuck",         "condition"};
+  for (const ConfigTable& s : root.tables("score")) {
+    CriterionDef c;
+    const std::string kind = s.choice("kind", kinds);
+    c.penalty = s.real("penalty", Range::non_negative());
+    c.once = s.boolean("once", false);
+    std::string what;
+    if (kind == "speed_limit") {
+      c.kind = CriterionKind::speed_limit;
+      const std::string zone = zone_key(s, zone_names, false);
+      const double limit = s.real("limit_mps", Range::positive());
+      c.hold_s = s.real("hold_s", Range::non_negative(), 0.5);
+      c.when = generated(s, (zone.empty() ? "" : "in_zone(\"" + zone + "\") and ") + "vehicle/speed > " +
+                                number_text(limit), zone_names);
+      what = "speed over " + number_text(limit) + " m/s" + (zone.empty() ? "" : " in zone '" + zone + "'");
+    } else if (kind == "time_limit") {
+      c.kind = CriterionKind::time_limit;
+      c.limit_s = s.real("limit_s", Range::positive());
+      c.goal = condition_at(s, "goal", zone_names);
+      c.once = true;
+      what = "goal not reached within " + number_text(c.limit_s) + " s";
+    } else if (kind == "harsh_braking" || kind == "harsh_acceleration") {
+      const bool braking = kind == "harsh_braking";
+      c.kind = braking ? CriterionKind::harsh_braking : CriterionKind::harsh_acceleration;
+      const double threshold = s.real("threshold_mps2", Range::positive());
+      c.hold_s = s.real("hold_s", Range::non_negative(), 0.2);
+      c.when = generated(s, braking ? "vehicle/fx < -" + number_text(threshold) : "vehicle/fx > " + number_text(threshold),
+                         zone_names);
+      what = std::string(braking ? "harsh braking" : "harsh acceleration") + " (specific force over " +
+             number_text(threshold) + " m/s^2)";
+    } else if (kind == "stall") {
+      c.kind = CriterionKind::stall;
+      c.latch_initial = true;  // an engine off at the start has not stalled
+      c.when = generated(s, "engine/running == 0", zone_names);
+      what = "engine stalled";
+    } else if (kind == "rollback") {
+      c.kind = CriterionKind::rollback;
+      const std::string zone = zone_key(s, zone_names, true);
+      const double threshold = s.real("threshold_mps", Range::positive(), 0.1);
+      c.hold_s = s.real("hold_s", Range::non_negative(), 0.0);
+      c.when = generated(s, "in_zone(\"" + zone + "\") and vehicle/speed < -" + number_text(threshold), zone_names);
+      what = "rolled back in zone '" + zone + "'";
+    } else if (kind == "stuck") {
+      c.kind = CriterionKind::stuck;
+      const double speed = s.real("speed_mps", Range::positive(), 0.2);
+      const double throttle = s.real("throttle", Range::unit(), 0.5);
+      c.hold_s = s.real("hold_s", Range::positive(), 5.0);
+      c.when = generated(s, "vehicle/speed < " + number_text(speed) + " and input/throttle > " + number_text(throttle),
+                         zone_names);
+      what = "stuck (speed under " + number_text(speed) + " m/s for " + number_text(c.hold_s) + " s with throttle)";
+    } else {
+      c.kind = CriterionKind::condition;
+      c.when = condition_at(s, "when", zone_names);
+      c.hold_s = s.real("hold_s", Range::non_negative(), 0.0);
+      what = c.when.text;
+    }
+    c.what = s.string("what", what);
+    s.finish();
+    d.criteria.push_back(std::move(c));
+  }
+  if (standalone) root.finish();
+  return d;
+}
+
+ExerciseDef load_exercise_file(const std::filesystem::path& path) { return load_exercise_def(read_toml_file(path), true); }
+
+nlohmann::json exercise_document_json(const TomlDocument& doc) { return {{"file", doc.file}, {"text", doc.text}}; }
+
+ExerciseDef load_exercise_from_json(const nlohmann::json& j) {
+  return load_exercise_def(parse_toml_text(j.at("text").get<std::string>(), j.at("file").get<std::string>()), true);
+}
+
+bool ExerciseComponent::Trigger::update(bool cond, double t, double hold_s, bool latch_initial) {
+  const bool was_first = first;
+  first = false;
+  if (!cond) {
+    latched = false;
+    since = -1.0;
+    return false;
+  }
+  if (was_first && latch_initial) latched = true;
+  if (latched) return false;
+  if (since < 0.0) since = t;
+  if (t - since + 1e-9 >= hold_s) {
+    latched = true;
+    return true;
+  }
+  return false;
+}
+
+ExerciseComponent::ExerciseComponent(ExerciseDef def, const SignalTable& signals, SetSignalFn set,
+                                     std::function<void()> stop, std::ostream* out)
+    : def_(std::move(def)), signals_(signals), set_(std::move(set)), stop_(std::move(stop)), out_(out) {
+  x_id_ = signals_.resolve("vehicle/x");
+  y_id_ = signals_.resolve("vehicle/y");
+  for (EventDef& e : def_.events) {
+    bind_condition(e.when, signals_);
+    for (const SetAction& a : e.sets) {
+      const auto id = signals_.find(a.signal);
+      if (!id) {
+        const std::string near = nearest_name(a.signal, signals_.names());
+        throw InputError(def_.file, a.pos.line, a.pos.column,
+                         "set: unknown signal '" + a.signal + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+      }
+      const SignalInfo& info = signals_.info(*id);
+      if (info.access != SignalAccess::writable)
+        throw InputError(def_.file, a.pos.line, a.pos.column, "set: signal '" + a.signal + "' is read-only");
+      if (a.value < info.min || a.value > info.max)
+        throw InputError(def_.file, a.pos.line, a.pos.column,
+                         "set: value " + number_text(a.value) + " for '" + a.signal + "' is out of range [" +
+                             number_text(info.min) + ", " + number_text(info.max) + "]");
+    }
+  }
+  for (CriterionDef& c : def_.criteria) {
+    if (c.kind == CriterionKind::time_limit) bind_condition(c.goal, signals_);
+    else bind_condition(c.when, signals_);
+  }
+  in_zone_.assign(def_.zones.size(), 0);
+  env_ = EvalEnv{&signals_, 0.0, &in_zone_};
+  event_triggers_.resize(def_.events.size());
+  event_done_.assign(def_.events.size(), 0);
+  criterion_triggers_.resize(def_.criteria.size());
+  goal_reached_.assign(def_.criteria.size(), 0);
+  criterion_done_.assign(def_.criteria.size(), 0);
+}
+
+void ExerciseComponent::say(double t, const std::string& text) {
+  if (!out_) return;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", t);
+  *out_ << "cabsim: exercise: t=" << buf << ": " << text << "\n";
+}
+
+void ExerciseComponent::penalise(const CriterionDef& c, double t) {
+  ScoringEvent e;
+  e.t = t;
+  e.x = signals_.value(x_id_);
+  e.y = signals_.value(y_id_);
+  e.criterion = criterion_name(c.kind);
+  e.what = c.what;
+  e.penalty = c.penalty;
+  scoring_.push_back(e);
+  say(t, "penalty " + number_text(c.penalty) + ": " + c.what);
+}
+
+void ExerciseComponent::on_external_step(const StepContext& ctx) {
+  const double t = ctx.time_s;
+  env_.t = t;
+  const double x = signals_.value(x_id_), y = signals_.value(y_id_);
+  for (std::size_t z = 0; z < def_.zones.size(); ++z) in_zone_[z] = point_in_polygon(def_.zones[z].points, x, y) ? 1 : 0;
+
+  for (std::size_t i = 0; i < def_.events.size(); ++i) {
+    const EventDef& e = def_.events[i];
+    if (event_done_[i]) continue;
+    if (!event_triggers_[i].update(truth(e.when), t, e.hold_s, false)) continue;
+    if (!e.repeat) event_done_[i] = 1;
+    if (!e.message.empty()) {
+      messages_.push_back({t, e.message});
+      say(t, e.message);
+    }
+    if (set_)
+      for (const SetAction& a : e.sets) set_(a.signal, a.value);
+    if (e.stop && stop_) stop_();
+  }
+
+  for (std::size_t i = 0; i < def_.criteria.size(); ++i) {
+    const CriterionDef& c = def_.criteria[i];
+    if (criterion_done_[i]) continue;
+    if (c.kind == CriterionKind::time_limit) {
+      if (goal_reached_[i]) continue;
+      if (truth(c.goal)) {
+        goal_reached_[i] = 1;
+        continue;
+      }
+      if (t + 1e-9 >= c.limit_s) {
+        criterion_done_[i] = 1;
+        penalise(c, t);
+      }
+      continue;
+    }
+    if (criterion_triggers_[i].update(truth(c.when), t, c.hold_s, c.latch_initial)) {
+      penalise(c, t);
+      if (c.once) criterion_done_[i] = 1;
+    }
+  }
+}
+
+double ExerciseComponent::score() const {
+  double s = def_.start_score;
+  for (const ScoringEvent& e : scoring_) s -= e.penalty;
+  return s < 0.0 ? 0.0 : s;
+}
+
+bool ExerciseComponent::completed() const {
+  for (std::size_t i = 0; i < def_.criteria.size(); ++i)
+    if (def_.criteria[i].kind == CriterionKind::time_limit && !goal_reached_[i]) return false;
+  return true;
+}
+
+nlohmann::json ExerciseComponent::result_json() const {
+  nlohmann::json events = nlohmann::json::array();
+  for (const ScoringEvent& e : scoring_)
+    events.push_back({{"t", e.t}, {"x", e.x}, {"y", e.y}, {"criterion", e.criterion}, {"what", e.what}, {"penalty", e.penalty}});
+  nlohmann::json messages = nlohmann::json::array();
+  for (const TraineeMessage& m : messages_) messages.push_back({{"t", m.t}, {"text", m.text}});
+  nlohmann::json zones = nlohmann::json::array();
+  for (const ZoneDef& z : def_.zones) zones.push_back({{"name", z.name}, {"points", z.points}});
+  return {{"title", def_.title},         {"file", def_.file},           {"score", score()},
+          {"start_score", def_.start_score}, {"pass_mark", def_.pass_mark}, {"passed", passed()},
+          {"completed", completed()},    {"events", events},            {"messages", messages},
+          {"zones", zones}};
+}
+
+}  // namespace cabsim::session
