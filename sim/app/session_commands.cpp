@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <fstream>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -14,6 +16,8 @@
 
 #include "sim/core/error.hpp"
 #include "sim/core/paths.hpp"
+#include "sim/session/exercise.hpp"
+#include "sim/session/exercise_report.hpp"
 #include "sim/session/recording.hpp"
 #include "sim/session/scenario.hpp"
 #include "sim/session/session.hpp"
@@ -62,6 +66,7 @@ struct RunOptions {
   bool headless = false;
   std::string inputs, log, record, summary, frames, audio_out, motion, cab_input, console_token;
   std::string console_bind = "127.0.0.1";
+  std::string exercise;
   int frame_every = 1;
   int console_port = 0;
 };
@@ -268,6 +273,11 @@ void run_command(const RunOptions& r) {
   base.log_csv = r.log;
   base.record_file = r.record;
   base.summary_json = r.summary;
+  std::optional<TomlDocument> exercise_doc;
+  if (!r.exercise.empty()) {
+    exercise_doc = read_toml_file(resolve_content_path(r.exercise));
+    base.scenario_file = session::load_exercise_def(*exercise_doc).scenario_file;
+  }
   if (!r.headless && !has_display()) std::cout << "cabsim: no display: running headless\n";
   else if (!r.headless) std::cout << "cabsim: the windowed view is not built yet: running headless (use --frames DIR for images)\n";
   default_outputs(base, base.scenario_file, true);
@@ -283,9 +293,21 @@ void run_command(const RunOptions& r) {
     add_motion(s, r.motion, !r.motion.empty());
     add_frames(s, r.frames, r.frame_every);
     add_sound(s, r.audio_out);
+    session::ExerciseComponent* exercise = nullptr;
+    if (exercise_doc) {
+      exercise = &s.manager().add_component<session::ExerciseComponent>(
+          session::load_exercise_def(*exercise_doc), s.signals(),
+          [&s](const std::string& name, double v) { s.request_set(name, v); }, [&s] { s.request_stop(); }, &std::cout);
+      s.annotate_recording("exercise", session::exercise_document_json(*exercise_doc));
+    }
     if (r.console_port != 0 && !console) console = std::make_unique<Console>(r, s.terrain());
     if (console) console->attach(s);
-    const nlohmann::json summary = run_with_signals(s);
+    nlohmann::json summary = run_with_signals(s);
+    if (exercise) {
+      summary["exercise"] = exercise->result_json();
+      if (!o.summary_json.empty()) std::ofstream(o.summary_json) << summary.dump(2) << "\n";
+      std::cout << "cabsim: exercise: score " << exercise->score() << (exercise->passed() ? ", passed" : ", not passed") << "\n";
+    }
     if (console) console->detach();
     print_outputs(summary, o);
     if (!console || !console->take_reset()) break;
@@ -306,12 +328,39 @@ void replay_command(const std::string& file, const std::string& log, const std::
   add_motion(s, "", rec.header.value("motion", false));
   add_frames(s, frames, frame_every);
   add_sound(s, audio_out);
-  const nlohmann::json summary = run_with_signals(s);
+  session::ExerciseComponent* exercise = nullptr;
+  if (rec.header.contains("exercise"))  // re-scored from the recorded exercise file
+    exercise = &s.manager().add_component<session::ExerciseComponent>(
+        session::load_exercise_from_json(rec.header["exercise"]), s.signals(),
+        [&s](const std::string& n, double v) { s.request_set(n, v); }, std::function<void()>{}, &std::cout);
+  nlohmann::json summary = run_with_signals(s);
+  if (exercise) {
+    summary["exercise"] = exercise->result_json();
+    if (!o.summary_json.empty()) std::ofstream(o.summary_json) << summary.dump(2) << "\n";
+  }
   print_outputs(summary, o);
   if (!rec.complete) {
     std::cerr << "cabsim: recording " << file << " is incomplete (" << rec.damage << "); replayed up to t = "
               << summary["sim_time_s"].get<double>() << " s\n";
   }
+}
+
+void report_command(const std::string& file, const std::string& out_html) {
+  const session::Recording rec = session::read_recording(file);
+  if (!rec.header.contains("exercise"))
+    throw InputError(file + ": this recording has no exercise (record it with cabsim run --exercise FILE)");
+  session::SessionOptions o;
+  o.fast = true;
+  o.quiet = true;
+  session::Session s(rec, o);
+  auto& ex = s.manager().add_component<session::ExerciseComponent>(session::load_exercise_from_json(rec.header["exercise"]),
+                                                                    s.signals(), session::SetSignalFn{});
+  auto& track = s.manager().add_component<session::TrackRecorder>(s.signals(), 10);
+  s.run();
+  std::ofstream out(out_html);
+  if (!out) throw RuntimeFailure("cannot write " + out_html);
+  out << session::exercise_report_html(ex.result_json(), track.samples(), s.scenario().title);
+  std::cout << "cabsim: report " << out_html << "\n";
 }
 
 nlohmann::json list_vehicles() {
@@ -373,6 +422,7 @@ void register_session_commands(CLI::App& app) {
   run->add_option("--cab-input", r->cab_input, "Cab link: udp:HOST:PORT or serial:DEVICE[@BAUD]");
   run->add_option("--console", r->console_port, "Serve the instructor console on this port")->check(CLI::Range(1, 65535));
   run->add_option("--console-token", r->console_token, "Console access token (default: made and printed)");
+  run->add_option("--exercise", r->exercise, "Exercise file (content/exercises/*.toml): its scenario, events and scoring");
   run->add_option("--console-bind", r->console_bind, "Address the console listens on (default 127.0.0.1)")->capture_default_str();
   run->callback([r] { run_command(*r); });
 
@@ -395,6 +445,13 @@ void register_session_commands(CLI::App& app) {
     replay_command(*replay_file, *replay_log, *replay_summary, *replay_frames, *replay_frame_every, *replay_audio,
                    *replay_realtime);
   });
+
+  auto report_file = std::make_shared<std::string>();
+  auto report_out = std::make_shared<std::string>("report.html");
+  CLI::App* report = app.add_subcommand("report", "Write the trainee's report (self-contained HTML) of a recorded exercise");
+  report->add_option("RECORDING", *report_file, "Recording of a session run with --exercise")->required();
+  report->add_option("--out", *report_out, "HTML file")->capture_default_str();
+  report->callback([=] { report_command(*report_file, *report_out); });
 
   auto what = std::make_shared<std::string>();
   CLI::App* list = app.add_subcommand("list", "List shipped vehicles, scenarios or surfaces as JSON");

@@ -13,3 +13,6 @@ set_tests_properties(cli.engineer_tools PROPERTIES TIMEOUT 120)
 add_test(NAME cli.cab_session_replays COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cab_session_replay.sh $<TARGET_FILE:cabsim>
          ${PROJECT_SOURCE_DIR}/tests/cab_io/data/short_drive.csv)
 set_tests_properties(cli.cab_session_replays PROPERTIES TIMEOUT 120)
+add_test(NAME cli.exercise_and_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_exercise.sh $<TARGET_FILE:cabsim>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.exercise_and_report PROPERTIES TIMEOUT 120)
