@@ -41,7 +41,7 @@ std::unique_ptr<TyreModel> make_tyre(const TyreDef& def) {
 struct Vehicle::Signals {
   Signal x, y, z, roll, pitch, yaw, speed, vx_world, vy_world, vz_world;
   Signal fx, fy, fz, p, q, r, head_fx, head_fy, head_fz;
-  Signal rpm, engine_torque, engine_running, gear, wheel_torque, steer_torque, abs_active, physics_ok;
+  Signal rpm, engine_torque, engine_running, gear, wheel_torque, steer_torque, abs_active, physics_ok, impact;
   Signal in_steer, in_throttle, in_brake, in_clutch, in_gear, in_buttons;
   struct Wheel {
     Signal omega, slip, slip_angle, fz, fx, fy, sinkage, surface, steer, compression;
@@ -88,6 +88,8 @@ Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& sign
   s.steer_torque = signals.add_real("steering/wheel_torque_nm", "N m", "feel torque at the steering wheel, + left");
   s.abs_active = signals.add("brakes/abs_active", {.unit = "bool", .kind = SignalKind::boolean});
   s.physics_ok = signals.add("vehicle/physics_ok", {.unit = "bool", .kind = SignalKind::boolean, .initial = 1});
+  s.impact = signals.add_real("vehicle/impact_impulse_ns", "N s",
+                              "contact impulse on the body (objects, bottoming out) over the last 10 ms");
   s.in_steer = signals.add_real("input/steer", "", "-1..1, + left");
   s.in_throttle = signals.add_real("input/throttle", "");
   s.in_brake = signals.add_real("input/brake", "");
@@ -482,7 +484,28 @@ void Vehicle::advance(const TickContext& ctx) {
   const btVector3 w_body = w * t.getBasis();  // transpose(R) * w
   const btVector3 w_body_before = angular_before_ * t.getBasis();
   for (int k = 0; k < 3; ++k) angular_accel_body_[k] = static_cast<double>(w_body[k] - w_body_before[k]) / ctx.dt_s;
+  sum_contact_impulse(ctx.dt_s);
   publish(ctx);
+}
+
+void Vehicle::sum_contact_impulse(double dt_s) {
+  // The body's contacts from this tick's solver, summed over a 10 ms window: a reader sampling
+  // once per external step (sound, scoring) sees a knock that lasted a single tick. The wheels
+  // are rays and never appear here, so this is what the body itself hit.
+  double impulse = 0.0;
+  btDispatcher* dispatcher = physics_.world().getDispatcher();
+  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+    if (manifold->getBody0() != body_.get() && manifold->getBody1() != body_.get()) continue;
+    for (int c = 0; c < manifold->getNumContacts(); ++c) impulse += manifold->getContactPoint(c).getAppliedImpulse();
+  }
+  const std::size_t window = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(0.01 / dt_s)));
+  if (impulse_window_.size() != window) impulse_window_.assign(window, 0.0);
+  impulse_window_[impulse_slot_ % window] = impulse;
+  ++impulse_slot_;
+  double sum = 0.0;
+  for (double v : impulse_window_) sum += v;
+  sig_->impact.set(sum);
 }
 
 void Vehicle::publish(const TickContext&) {

@@ -89,6 +89,7 @@ private:
   double brake_torque(int i) const;
   double wheel_inertia(int i) const;
   void publish(const TickContext& ctx);
+  void sum_contact_impulse(double dt_s);
   void fail(const std::string& why);
 
   VehicleDef def_;
@@ -111,6 +112,8 @@ private:
   double accel_world_[3] = {0, 0, 0};
   double angular_accel_body_[3] = {0, 0, 0};
   std::vector<double> static_axle_load_n_;  // for the load-sensing rear brakes
+  std::vector<double> impulse_window_;
+  std::size_t impulse_slot_ = 0;
   bool failed_ = false;
   std::string failure_;
   std::unique_ptr<Signals> sig_;

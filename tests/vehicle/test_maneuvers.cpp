@@ -168,8 +168,7 @@ TEST_P(EveryVehicle, KineticEnergyNeverRisesFasterThanEnginePower) {
   EXPECT_GT(worst, 0.2 * p_max);  // and it does accelerate hard
 }
 
-// Disabled until the linear model includes lateral load transfer: see issue 3's note.
-TEST_P(EveryVehicle, DISABLED_SteadyCorneringWithinFrictionAndLinearUndersteer) {
+TEST_P(EveryVehicle, SteadyCorneringWithinFrictionAndLinearUndersteer) {
   const ManeuverResult r = run(options("circle", GetParam()));
   const auto& s = r.summary;
   ASSERT_TRUE(s["physics_ok"].get<bool>()) << s.dump();
