@@ -90,7 +90,10 @@ PlatformGeometry default_geometry() {
 }
 
 PlatformGeometry load_platform_geometry(const std::filesystem::path& path, SafetyDef* safety) {
-  const TomlDocument doc = read_toml_file(path);
+  return read_platform_geometry(read_toml_file(path), safety);
+}
+
+PlatformGeometry read_platform_geometry(const TomlDocument& doc, SafetyDef* safety) {
   const ConfigTable root = ConfigTable::root(doc);
   const ConfigTable t = root.table("platform");
   PlatformGeometry g;
@@ -149,8 +152,9 @@ PlatformGeometry load_platform_geometry(const std::filesystem::path& path, Safet
   return g;
 }
 
-WashoutParams load_washout_params(const std::filesystem::path& path) {
-  const TomlDocument doc = read_toml_file(path);
+WashoutParams load_washout_params(const std::filesystem::path& path) { return read_washout_params(read_toml_file(path)); }
+
+WashoutParams read_washout_params(const TomlDocument& doc) {
   const ConfigTable root = ConfigTable::root(doc);
   WashoutParams p = make_default_washout();
   read_translational(root, "surge", p.translation[0]);
@@ -173,9 +177,13 @@ WashoutParams load_washout_params(const std::filesystem::path& path) {
 
 MotionSettings load_motion_settings(const std::filesystem::path& platform_path,
                                     const std::filesystem::path& washout_path) {
+  return read_motion_settings(read_toml_file(platform_path), read_toml_file(washout_path));
+}
+
+MotionSettings read_motion_settings(const TomlDocument& platform, const TomlDocument& washout) {
   MotionSettings s;
-  s.geometry = load_platform_geometry(platform_path, &s.safety);
-  s.washout = load_washout_params(washout_path);
+  s.geometry = read_platform_geometry(platform, &s.safety);
+  s.washout = read_washout_params(washout);
   return s;
 }
 

@@ -5,6 +5,8 @@
 #include <array>
 #include <filesystem>
 
+#include "sim/core/config.hpp"
+
 #include <Eigen/Core>
 
 namespace cabsim::motion {
@@ -96,5 +98,10 @@ PlatformGeometry load_platform_geometry(const std::filesystem::path& path, Safet
 WashoutParams load_washout_params(const std::filesystem::path& path);
 MotionSettings load_motion_settings(const std::filesystem::path& platform_path,
                                     const std::filesystem::path& washout_path);
+// The same from texts already read (a recording holds them, so a replay uses the tuning the
+// session used, not the files as they are now).
+PlatformGeometry read_platform_geometry(const TomlDocument& doc, SafetyDef* safety = nullptr);
+WashoutParams read_washout_params(const TomlDocument& doc);
+MotionSettings read_motion_settings(const TomlDocument& platform, const TomlDocument& washout);
 
 }  // namespace cabsim::motion

@@ -150,17 +150,40 @@ struct SessionExtras {
 #endif
 };
 
-void add_motion(session::Session& s, const std::string& uri, bool enabled) {
+nlohmann::json document_json(const TomlDocument& doc) { return {{"file", doc.file}, {"text", doc.text}}; }
+TomlDocument document_from(const nlohmann::json& j) {
+  return parse_toml_text(j.at("text").get<std::string>(), j.at("file").get<std::string>());
+}
+
+// Motion: the platform geometry and washout tuning are read once here, recorded in the header
+// and re-read on SIGHUP (applied smoothly by the component, recorded with the step), so a replay
+// cues with the tuning the session used at each moment. `recorded` is a replay's header entry.
+void add_motion(session::Session& s, const std::string& uri, bool enabled, const nlohmann::json* recorded = nullptr) {
   if (!enabled) return;
 #ifdef CABSIM_WITH_MOTION
-  const MotionSettings settings = load_motion_settings(resolve_content_path("calibration/platform.toml"),
-                                                       resolve_content_path("calibration/washout.toml"));
-  s.manager().add_component<MotionComponent>(s.signals(), settings, uri.empty() ? nullptr : uri.c_str(),
-                                             s.manager().clock().external_step_s());
-  s.annotate_recording("motion", true);
+  const auto read_files = [] {
+    return nlohmann::json{{"platform", document_json(read_toml_file(resolve_content_path("calibration/platform.toml")))},
+                          {"washout", document_json(read_toml_file(resolve_content_path("calibration/washout.toml")))}};
+  };
+  const auto settings_of = [](const nlohmann::json& files) {
+    return motion::read_motion_settings(document_from(files.at("platform")), document_from(files.at("washout")));
+  };
+  const nlohmann::json files = recorded && recorded->is_object() ? *recorded : read_files();
+  auto& motion = s.manager().add_component<MotionComponent>(s.signals(), settings_of(files), uri.empty() ? nullptr : uri.c_str(),
+                                                            s.manager().clock().external_step_s());
+  s.annotate_recording("motion", files);
+  s.add_reloadable(
+      "motion tuning",
+      [&motion, read_files, settings_of] {
+        const nlohmann::json now = read_files();
+        motion.reload(settings_of(now));
+        return now;
+      },
+      [&motion, settings_of](const nlohmann::json& body) { motion.reload(settings_of(body)); });
 #else
   (void)s;
   (void)uri;
+  (void)recorded;
   not_in_this_build("--motion");
 #endif
 }
@@ -325,7 +348,7 @@ void replay_command(const std::string& file, const std::string& log, const std::
   session::Session s(rec, o);
   // The same components as the recorded session (without its links), so the log has the same
   // columns and values.
-  add_motion(s, "", rec.header.value("motion", false));
+  if (rec.header.contains("motion")) add_motion(s, "", true, &rec.header["motion"]);
   add_frames(s, frames, frame_every);
   add_sound(s, audio_out);
   session::ExerciseComponent* exercise = nullptr;

@@ -135,6 +135,11 @@ void Session::request_set(const std::string& signal, double value) {
 
 void Session::request_reload() { reload_requested_.store(true); }
 
+void Session::add_reloadable(const std::string& name, std::function<nlohmann::json()> reload,
+                             std::function<void(const nlohmann::json&)> apply) {
+  reloadables_.push_back({name, std::move(reload), std::move(apply)});
+}
+
 void Session::record_external(const std::string& signal) {
   externals_.push_back(manager_->signals().resolve(signal));
   header_["externals"].push_back(signal);
@@ -189,6 +194,15 @@ void Session::apply_requests(std::int64_t step) {
     } catch (const InputError& e) {
       std::cerr << "cabsim: error: " << e.what() << " (reload refused; the previous vehicle stays in force)\n";
     }
+    for (const Reloadable& r : reloadables_) {
+      try {
+        const nlohmann::json applied = r.reload();
+        if (recorder_) recorder_->add_event(ChunkType::reload, {{"step", step}, {"name", r.name}, {"body", applied}});
+        if (!options_.quiet) std::cerr << "cabsim: reloaded " << r.name << " at t = " << manager_->clock().time_s() << " s\n";
+      } catch (const InputError& e) {
+        std::cerr << "cabsim: error: " << e.what() << " (reload refused; the previous " << r.name << " stays in force)\n";
+      }
+    }
   }
 }
 
@@ -200,6 +214,9 @@ void Session::apply_recorded_events(std::int64_t step) {
     if (e.type == ChunkType::set) {
       const auto id = signals.find(e.body.at("signal").get<std::string>());
       if (id) signals.try_set(*id, e.body.at("value").get<double>());
+    } else if (e.type == ChunkType::reload && e.body.contains("name")) {
+      for (const Reloadable& r : reloadables_)
+        if (r.name == e.body["name"].get<std::string>()) r.apply(e.body.at("body"));
     } else if (e.type == ChunkType::reload) {
       vehicle_->apply_def(vehicle::load_vehicle_def(document_from(e.body.at("vehicle"))));
     }

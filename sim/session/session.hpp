@@ -9,6 +9,7 @@
 //      console) in the order added, then the CSV logger last, so it logs their outputs too.
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -63,6 +64,12 @@ public:
   // Thread-safe requests, applied at the start of the next external step.
   void request_set(const std::string& signal, double value);
   void request_reload();
+  // Another configuration the application keeps (the washout tuning, say), re-read with the
+  // vehicle on a reload request. `reload` re-reads and applies it and returns what it applied
+  // (recorded with the step; an InputError leaves the old one in force); `apply` applies such a
+  // record again in a replay.
+  void add_reloadable(const std::string& name, std::function<nlohmann::json()> reload,
+                      std::function<void(const nlohmann::json&)> apply);
   void request_stop() { stop_.store(true); }
   // Marks a signal whose value comes from outside the simulation (a cab link's state and
   // counters): it is recorded every step and restored in a replay, so the replay's log matches.
@@ -92,6 +99,12 @@ private:
   std::unique_ptr<RecordingWriter> recorder_;
   const Recording* replaying_ = nullptr;
   std::vector<SignalId> externals_;
+  struct Reloadable {
+    std::string name;
+    std::function<nlohmann::json()> reload;
+    std::function<void(const nlohmann::json&)> apply;
+  };
+  std::vector<Reloadable> reloadables_;
   std::size_t replay_event_ = 0;
 
   Signal safe_state_, link_ok_signal_, time_signal_;

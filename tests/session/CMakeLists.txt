@@ -16,3 +16,5 @@ set_tests_properties(cli.cab_session_replays PROPERTIES TIMEOUT 120)
 add_test(NAME cli.exercise_and_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_exercise.sh $<TARGET_FILE:cabsim>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.exercise_and_report PROPERTIES TIMEOUT 120)
+add_test(NAME cli.reload_then_replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reload_replay.sh $<TARGET_FILE:cabsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.reload_then_replay PROPERTIES TIMEOUT 120)
