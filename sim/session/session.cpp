@@ -39,7 +39,7 @@ std::filesystem::path default_output_dir(const std::filesystem::path& scenario_f
   const std::time_t now = std::time(nullptr);
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-  return std::filesystem::path("cabsim-out") / (scenario_file.stem().string() + "-" + stamp);
+  return std::filesystem::absolute(std::filesystem::path("cabsim-out") / (scenario_file.stem().string() + "-" + stamp));
 }
 
 Session::Session(const SessionOptions& options) : options_(options) {
