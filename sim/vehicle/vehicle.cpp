@@ -10,6 +10,7 @@
 #include "sim/vehicle/physics_world.hpp"
 #include "sim/vehicle/magic_formula.hpp"
 #include "sim/vehicle/simple_tyre.hpp"
+#include "sim/terrain/soil.hpp"
 #include "sim/vehicle/vehicle_analysis.hpp"
 
 namespace cabsim::vehicle {
@@ -115,6 +116,22 @@ Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& sign
     s.rolling_scale.push_back(signals.resolve(base + "rolling_resistance"));
   }
   signals_ = &signals;
+  // Soil of each deformable surface, in the soil model's units (Bekker-Wong, Mohr-Coulomb,
+  // Janosi-Hanamoto as the surface table gives them).
+  for (const auto& surface : terrain_.surfaces().all()) {
+    if (!surface.deformable || !surface.soil) {
+      soil_by_surface_.push_back(nullptr);
+      continue;
+    }
+    auto p = std::make_unique<terrain::SoilParams>();
+    p->k_c = surface.soil->k_c_n_per_m_n1;
+    p->k_phi = surface.soil->k_phi_n_per_m_n2;
+    p->n = surface.soil->n_exponent;
+    p->cohesion_pa = surface.soil->cohesion_pa;
+    p->friction_rad = surface.soil->friction_angle_deg * M_PI / 180.0;
+    p->janosi_k_m = surface.soil->janosi_shear_m;
+    soil_by_surface_.push_back(std::move(p));
+  }
   static_axle_load_n_ = static_axle_loads(def_, tyre_->unloaded_radius_m());
   build_body(start);
   physics_.world().addAction(this);
@@ -287,7 +304,11 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
     return;
   }
   w.surface = hit.surface;
-  w.compression_m = std::max(0.0, susp.rest_length_m - (hit.fraction * ray_length - radius));
+  // On soft soil the tyre sits its sinkage below the surface the ray found (last tick's sinkage:
+  // it depends on the load this tick computes, and a 1 ms lag keeps the loop explicit).
+  const terrain::SoilParams* soil = soil_by_surface_[static_cast<std::size_t>(w.surface)].get();
+  if (!soil) w.sinkage_m = 0.0;
+  w.compression_m = std::max(0.0, susp.rest_length_m - (hit.fraction * ray_length - radius) - w.sinkage_m);
   const double rate = (w.compression_m - previous_compression) / dt;
   double spring = susp.spring_n_per_m * w.compression_m +
                   (rate > 0 ? susp.damper_bump_n_s_per_m : susp.damper_rebound_n_s_per_m) * rate;
@@ -424,8 +445,22 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
   pending_impulse_ += impulse;
   pending_torque_impulse_ += rel.cross(impulse) + n * static_cast<btScalar>(w.mz_nm * dt);
 
-  // Rolling resistance acts on the wheel like a brake that cannot reverse it.
-  const double rolling = signals_->value(sig_->rolling_scale[static_cast<std::size_t>(w.surface)]) * w.fz_n * radius;
+  // Rolling resistance acts on the wheel like a brake that cannot reverse it; on soft soil the
+  // work of pressing the rut (Bekker's compaction resistance) adds to it.
+  double rolling = signals_->value(sig_->rolling_scale[static_cast<std::size_t>(w.surface)]) * w.fz_n * radius;
+  if (soil && w.fz_n > 0.0) {
+    terrain::WheelOnSoil on;
+    on.radius_m = radius;
+    on.width_m = def_.tyre.simple.width_m;
+    on.load_n = w.fz_n;
+    on.slip = std::clamp(std::fabs(w.slip_ratio), 0.0, 1.0);
+    const terrain::SoilContact contact = terrain::wheel_on_soil(*soil, terrain::SoilState{}, on);
+    // Sinkage follows the soil's answer with a 50 ms lag, as the tyre ploughs in or climbs out:
+    // no launch off a step, and no tick-to-tick ringing between load and sinkage (a rate clamp
+    // was tried and rang: the damper saw the sinkage's steps as suspension speed).
+    w.sinkage_m += (contact.sinkage_m - w.sinkage_m) * std::min(1.0, dt / 0.05);
+    rolling += contact.compaction_resistance_n * radius;
+  }
   integrate_wheel(i, dt, drive_torque, brake_torque(i) + rolling);
 }
 

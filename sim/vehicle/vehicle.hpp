@@ -14,6 +14,7 @@
 
 #include "sim/core/driver_input.hpp"
 #include "sim/core/game_manager.hpp"
+#include "sim/terrain/soil.hpp"
 #include "sim/terrain/terrain.hpp"
 #include "sim/vehicle/powertrain.hpp"
 #include "sim/vehicle/tyre.hpp"
@@ -113,6 +114,7 @@ private:
   double angular_accel_body_[3] = {0, 0, 0};
   std::vector<double> static_axle_load_n_;  // for the load-sensing rear brakes
   std::vector<double> impulse_window_;
+  std::vector<std::unique_ptr<terrain::SoilParams>> soil_by_surface_;  // null: not deformable
   std::size_t impulse_slot_ = 0;
   bool failed_ = false;
   std::string failure_;
