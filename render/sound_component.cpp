@@ -417,16 +417,16 @@ struct SoundComponent::Impl {
       started = true;
     }
     const auto target = static_cast<std::int64_t>(std::llround((ctx.time_s - t0) * settings.sample_rate));
-    std::int64_t todo = target - static_cast<std::int64_t>(frames_done);
+    std::int64_t frames_left = target - static_cast<std::int64_t>(frames_done);
     make_current();
     constexpr std::int64_t kChunk = 4096;
-    while (todo > 0) {
-      const std::int64_t frames = std::min(todo, kChunk);
+    while (frames_left > 0) {
+      const std::int64_t frames = std::min(frames_left, kChunk);
       block.resize(static_cast<std::size_t>(frames * channels));
       render_samples(device, block.data(), static_cast<ALCsizei>(frames));
       writer.append(block);
       frames_done += static_cast<std::uint64_t>(frames);
-      todo -= frames;
+      frames_left -= frames;
     }
   }
 

@@ -359,9 +359,9 @@ private:
       http::status status = http::status::bad_request;
       if (ec == http::error::header_limit) status = http::status::request_header_fields_too_large;
       else if (ec == http::error::body_limit) status = http::status::payload_too_large;
-      http::request<http::string_body> dummy{http::verb::get, "/", 11};
-      dummy.keep_alive(false);
-      return write(error_response(dummy, status, "bad request: " + ec.message()));
+      http::request<http::string_body> bare_request{http::verb::get, "/", 11};
+      bare_request.keep_alive(false);
+      return write(error_response(bare_request, status, "bad request: " + ec.message()));
     }
     http::request<http::string_body> req = parser_->release();
     if (websocket::is_upgrade(req)) {
