@@ -150,11 +150,6 @@ struct SessionExtras {
 #endif
 };
 
-nlohmann::json document_json(const TomlDocument& doc) { return {{"file", doc.file}, {"text", doc.text}}; }
-TomlDocument document_from(const nlohmann::json& j) {
-  return parse_toml_text(j.at("text").get<std::string>(), j.at("file").get<std::string>());
-}
-
 // Motion: the platform geometry and washout tuning are read once here, recorded in the header
 // and re-read on SIGHUP (applied smoothly by the component, recorded with the step), so a replay
 // cues with the tuning the session used at each moment. `recorded` is a replay's header entry.
@@ -162,11 +157,11 @@ void add_motion(session::Session& s, const std::string& uri, bool enabled, const
   if (!enabled) return;
 #ifdef CABSIM_WITH_MOTION
   const auto read_files = [] {
-    return nlohmann::json{{"platform", document_json(read_toml_file(resolve_content_path("calibration/platform.toml")))},
-                          {"washout", document_json(read_toml_file(resolve_content_path("calibration/washout.toml")))}};
+    return nlohmann::json{{"platform", session::document_json(read_toml_file(resolve_content_path("calibration/platform.toml")))},
+                          {"washout", session::document_json(read_toml_file(resolve_content_path("calibration/washout.toml")))}};
   };
   const auto settings_of = [](const nlohmann::json& files) {
-    return motion::read_motion_settings(document_from(files.at("platform")), document_from(files.at("washout")));
+    return motion::read_motion_settings(session::document_from(files.at("platform")), session::document_from(files.at("washout")));
   };
   const nlohmann::json files = recorded && recorded->is_object() ? *recorded : read_files();
   auto& motion = s.manager().add_component<MotionComponent>(s.signals(), settings_of(files), uri.empty() ? nullptr : uri.c_str(),
@@ -321,7 +316,7 @@ void run_command(const RunOptions& r) {
       exercise = &s.manager().add_component<session::ExerciseComponent>(
           session::load_exercise_def(*exercise_doc), s.signals(),
           [&s](const std::string& name, double v) { s.request_set(name, v); }, [&s] { s.request_stop(); }, &std::cout);
-      s.annotate_recording("exercise", session::exercise_document_json(*exercise_doc));
+      s.annotate_recording("exercise", session::document_json(*exercise_doc));
     }
     if (r.console_port != 0 && !console) console = std::make_unique<Console>(r, s.terrain());
     if (console) console->attach(s);

@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "sim/core/error.hpp"
+#include "sim/session/recording.hpp"
 
 namespace cabsim::session {
 
@@ -454,11 +455,7 @@ ExerciseDef load_exercise_def(const TomlDocument& doc, bool standalone) {
 
 ExerciseDef load_exercise_file(const std::filesystem::path& path) { return load_exercise_def(read_toml_file(path), true); }
 
-nlohmann::json exercise_document_json(const TomlDocument& doc) { return {{"file", doc.file}, {"text", doc.text}}; }
-
-ExerciseDef load_exercise_from_json(const nlohmann::json& j) {
-  return load_exercise_def(parse_toml_text(j.at("text").get<std::string>(), j.at("file").get<std::string>()), true);
-}
+ExerciseDef load_exercise_from_json(const nlohmann::json& j) { return load_exercise_def(document_from(j), true); }
 
 bool ExerciseComponent::Trigger::update(bool cond, double t, double hold_s, bool latch_initial) {
   const bool was_first = first;

@@ -132,9 +132,8 @@ struct ExerciseDef {
 // file whose own loader checks the rest.
 ExerciseDef load_exercise_def(const TomlDocument& doc, bool standalone = true);
 ExerciseDef load_exercise_file(const std::filesystem::path& path);
-// The exercise file as the recording header keeps it ({"file", "text"}), and back: a replay
-// scores the recorded session from the same text.
-nlohmann::json exercise_document_json(const TomlDocument& doc);
+// The exercise from the text a recording header keeps (session::document_json of the file): a
+// replay scores the recorded session from the same text.
 ExerciseDef load_exercise_from_json(const nlohmann::json& j);
 
 struct ScoringEvent {

@@ -88,6 +88,12 @@ void RecordingWriter::finish(const nlohmann::json& end) {
   std::fflush(file_);
 }
 
+nlohmann::json document_json(const TomlDocument& doc) { return {{"file", doc.file}, {"text", doc.text}}; }
+
+TomlDocument document_from(const nlohmann::json& j) {
+  return parse_toml_text(j.at("text").get<std::string>(), j.at("file").get<std::string>());
+}
+
 Recording read_recording(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(file.string(), 0, 0, "cannot open recording (missing or unreadable)");

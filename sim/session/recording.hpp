@@ -19,9 +19,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/core/config.hpp"
 #include "sim/core/driver_input.hpp"
 
 namespace cabsim::session {
+
+// A configuration file's text as a recording holds it ({"file", "text"}), and back: a replay
+// parses the text as it was, under the file's name (for messages and relative paths).
+nlohmann::json document_json(const TomlDocument& doc);
+TomlDocument document_from(const nlohmann::json& j);
 
 enum class ChunkType : std::uint32_t { header = 1, inputs = 2, reload = 3, set = 4, end = 5 };
 

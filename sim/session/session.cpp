@@ -26,11 +26,6 @@ std::uint32_t file_crc(const std::filesystem::path& file) {
   return crc32_ieee(data.data(), data.size());
 }
 
-nlohmann::json document_json(const TomlDocument& doc) { return {{"file", doc.file}, {"text", doc.text}}; }
-TomlDocument document_from(const nlohmann::json& j) {
-  return parse_toml_text(j.at("text").get<std::string>(), j.at("file").get<std::string>());
-}
-
 // Brake ramp of the safe state: full brake in one second, gently, not a step.
 constexpr double kSafeBrakeRatePerS = 1.0;
 }  // namespace

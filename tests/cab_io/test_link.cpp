@@ -19,21 +19,15 @@
 #include "cab_io/cab_input_source.hpp"
 #include "cab_io/cab_link.hpp"
 #include "sim/core/error.hpp"
+#include "tests/support/test_support.hpp"
+
+using cabsim::test::wait_until;
 
 using namespace cabsim;
 using namespace cabsim::cab;
 using namespace std::chrono_literals;
 
 namespace {
-
-bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds limit = 3000ms) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < end) {
-    if (condition()) return true;
-    std::this_thread::sleep_for(1ms);
-  }
-  return condition();
-}
 
 // A pty pair: the test holds the master (the cab's end of the cable) and keeps the slave open so
 // the master never reads EIO while the link re-opens the slave.

@@ -18,21 +18,15 @@
 #include "cab_io/cab_output_component.hpp"
 #include "cab_io/outgauge.hpp"
 #include "sim/core/driver_input.hpp"
+#include "tests/support/test_support.hpp"
+
+using cabsim::test::wait_until;
 
 using namespace cabsim;
 using namespace cabsim::cab;
 using namespace std::chrono_literals;
 
 namespace {
-
-bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds limit = 3000ms) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < end) {
-    if (condition()) return true;
-    std::this_thread::sleep_for(1ms);
-  }
-  return condition();
-}
 
 // The cab's end: sends $CABIN so the simulator knows where to answer, collects $CABOUT frames.
 struct Cab {

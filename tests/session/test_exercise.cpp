@@ -481,7 +481,7 @@ TEST(ExerciseSession, AReplayOfTheRecordingScoresTheSame) {
     Session s(o);
     auto& ex = s.manager().add_component<ExerciseComponent>(
         def, s.signals(), [&s](const std::string& n, double v) { s.request_set(n, v); }, [&s] { s.request_stop(); });
-    s.annotate_recording("exercise", exercise_document_json(doc));
+    s.annotate_recording("exercise", document_json(doc));
     s.run();
     recorded = ex.result_json();
   }

@@ -11,6 +11,9 @@
 
 #include "sim/core/error.hpp"
 #include "sim/vehicle/magic_formula.hpp"
+#include "tests/support/test_support.hpp"
+
+using cabsim::test::error_of;
 
 using cabsim::InputError;
 using cabsim::vehicle::MagicFormulaTyre;
@@ -95,17 +98,6 @@ class RealTyre : public ::testing::TestWithParam<Fixture> {
 protected:
   MagicFormulaTyre tyre() const { return MagicFormulaTyre::from_file(kTyres + GetParam().file); }
 };
-
-template <class F>
-InputError error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return InputError("none");
-}
 
 // The real file with the value of `key` replaced (the first line that starts with it).
 std::string with_value(const std::string& file, const std::string& key, const std::string& value) {

@@ -7,6 +7,9 @@
 
 #include "sim/core/error.hpp"
 #include "sim/vehicle/powertrain_data.hpp"
+#include "tests/support/test_support.hpp"
+
+using cabsim::test::error_of;
 
 using cabsim::InputError;
 using namespace cabsim::vehicle;
@@ -36,17 +39,6 @@ int line_of(const std::string& file, const std::string& what) {
   int line = 1;
   for (std::size_t i = 0; i < at; ++i) line += text[i] == '\n';
   return line;
-}
-
-template <class F>
-InputError error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return InputError("none");
 }
 
 }  // namespace

@@ -5,6 +5,9 @@
 
 #include "sim/core/error.hpp"
 #include "sim/vehicle/tir_file.hpp"
+#include "tests/support/test_support.hpp"
+
+using cabsim::test::error_of;
 
 using cabsim::InputError;
 using cabsim::Range;
@@ -13,18 +16,6 @@ using cabsim::vehicle::TirFile;
 namespace {
 
 const std::string kTyres = std::string(CABSIM_SHARED_DATA) + "/tyres/";
-
-// The InputError a callable throws (fails the test when it throws nothing).
-template <class F>
-InputError error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return InputError("none");
-}
 
 }  // namespace
 
