@@ -15,6 +15,8 @@
 #include "sim/core/error.hpp"
 #include "sim/core/paths.hpp"
 #include "sim/terrain/heightmap.hpp"
+#include "sim/terrain/import_rdf.hpp"
+#include "sim/terrain/road_tool.hpp"
 #include "sim/terrain/roam.hpp"
 
 namespace cabsim {
@@ -277,9 +279,69 @@ void run_bench(const BenchOptions& o) {
   std::cout << j.dump(2) << "\n";
 }
 
+struct RoadOptions {
+  std::string axis;
+  std::string rdf;
+  std::string patch;
+  double cell_m = 0.25;
+  double margin_m = 2.0;
+  int lateral = 3;
+  std::string surface = "asphalt_dry";
+};
+
+void run_road(const RoadOptions& o) {
+  if (o.rdf.empty() && o.patch.empty()) throw InputError("cabsim road: give --rdf, --patch or both");
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto axis = terrain::load_road_axis_csv(o.axis);
+  terrain::RoadMeshOptions mo;
+  mo.lateral_points = o.lateral;
+  mo.surface = o.surface;
+  terrain::SurfaceMesh mesh = terrain::road_mesh(axis, mo, o.axis);
+  double length = 0.0;
+  for (std::size_t i = 1; i < axis.size(); ++i) length += std::hypot(axis[i].x_m - axis[i - 1].x_m, axis[i].y_m - axis[i - 1].y_m);
+  nlohmann::json j;
+  j["axis_points"] = axis.size();
+  j["length_m"] = length;
+  j["nodes"] = mesh.vertices.size();
+  j["elements"] = mesh.triangles.size();
+  if (!o.rdf.empty()) {
+    terrain::write_rdf_3d(o.rdf, mesh, "cabsim road from " + std::filesystem::path(o.axis).filename().string());
+    j["rdf"] = o.rdf;
+  }
+  if (!o.patch.empty()) {
+    const terrain::StaticSurface surface(std::move(mesh));
+    terrain::RoadPatchOptions po;
+    po.cell_m = o.cell_m;
+    po.margin_m = o.margin_m;
+    const terrain::RoadPatchFiles f = terrain::write_road_patch(surface, o.patch, po, o.surface);
+    j["patch"] = {{"toml", f.toml.string()},        {"height_png", f.height_png.string()},
+                  {"mask_png", f.mask_png.string()}, {"columns", f.columns},
+                  {"rows", f.rows},                  {"cell_m", o.cell_m},
+                  {"origin_m", {f.origin_x_m, f.origin_y_m}}, {"height_offset_m", f.height_offset_m},
+                  {"height_scale_m", f.height_scale_m}};
+  }
+  j["ms"] = ms_since(t0);
+  std::cout << j.dump(2) << "\n";
+}
+
 }  // namespace
 
 void register_terrain_commands(CLI::App& app) {
+  auto road = std::make_shared<RoadOptions>();
+  CLI::App* rc = app.add_subcommand(
+      "road",
+      "road-survey converter: measured axis CSV (x_m,y_m,z_m,cross_slope_pct,width_m[,mu] or s_m,z_m,cross_slope_pct,"
+      "width_m[,mu]; '#' comments; cross_slope_pct > 0 lifts the left edge) -> Adams RDF 3D road and/or terrain patch "
+      "(PREFIX.toml + PREFIX_height.png 16-bit + PREFIX_mask.png); prints JSON");
+  rc->add_option("--axis", road->axis, "road axis CSV (see above)")->required();
+  rc->add_option("--rdf", road->rdf, "Adams road file to write ([UNITS] metre, [MODEL] METHOD '3D', [NODES], [ELEMENTS] with mu)");
+  rc->add_option("--patch", road->patch, "terrain patch to write: PREFIX.toml, PREFIX_height.png, PREFIX_mask.png");
+  rc->add_option("--cell", road->cell_m, "patch grid spacing, m (default 0.25)");
+  rc->add_option("--margin", road->margin_m, "ground around the road in the patch, m (default 2)");
+  rc->add_option("--lateral", road->lateral, "mesh points across the road, edges included (default 3: edges and axis)");
+  rc->add_option("--surface", road->surface, "surface name of the road in the patch's mask table (default asphalt_dry)");
+  rc->callback([road] { run_road(*road); });
+
   CLI::App* terrain = app.add_subcommand("terrain", "terrain tools: ROAM mesh and benchmark");
   terrain->require_subcommand(1);
 

@@ -1,5 +1,5 @@
 #pragma once
-// sim/terrain's subcommands: `cabsim terrain mesh` and `cabsim terrain bench` (CONTRACT).
+// sim/terrain's subcommands: `cabsim terrain mesh`, `cabsim terrain bench` and `cabsim road` (CONTRACT).
 #include <CLI/CLI.hpp>
 
 namespace cabsim {

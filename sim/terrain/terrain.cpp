@@ -74,7 +74,58 @@ Terrain::Terrain(Heightmap heights, SurfaceTable surfaces, int surface)
   surface_grid_.assign(static_cast<std::size_t>(heights_.columns()) * heights_.rows(), static_cast<std::uint8_t>(surface));
 }
 
+void Terrain::add_static_surface(std::shared_ptr<const StaticSurface> surface) {
+  if (!surface) throw InputError("no static surface to add");
+  PlacedStaticSurface placed{surface, {}};
+  for (const std::string& name : surface->mesh().surface_names) {
+    if (!surfaces_.find(name))
+      throw InputError(surface->mesh().source, 0, 0, "surface '" + name + "' is not in the surface table");
+    placed.surface_index.push_back(surfaces_.index_of(name));
+  }
+  statics_.push_back(std::move(placed));
+}
+
+const PlacedStaticSurface* Terrain::top_static(double x, double y, SurfaceHit& hit) const {
+  const PlacedStaticSurface* top = nullptr;
+  double z = heights_.height(x, y);
+  for (const PlacedStaticSurface& s : statics_) {
+    SurfaceHit h;
+    if (s.surface->height_at(x, y, h) && h.z > z) {
+      z = h.z;
+      hit = h;
+      top = &s;
+    }
+  }
+  return top;
+}
+
+double Terrain::height_with_statics(double x, double y) const {
+  SurfaceHit hit;
+  return top_static(x, y, hit) ? hit.z : heights_.height(x, y);
+}
+
+void Terrain::normal(double x, double y, double n[3]) const {
+  SurfaceHit hit;
+  if (statics_.empty() || !top_static(x, y, hit)) return heights_.normal(x, y, n);
+  for (int k = 0; k < 3; ++k) n[k] = hit.normal[k];
+}
+
 int Terrain::surface(double x, double y) const {
+  SurfaceHit hit;
+  if (!statics_.empty())
+    if (const PlacedStaticSurface* s = top_static(x, y, hit))
+      return s->surface_index[s->surface->mesh().triangle_surface[hit.triangle]];
+  return height_map_surface(x, y);
+}
+
+double Terrain::friction_factor(double x, double y) const {
+  SurfaceHit hit;
+  if (!statics_.empty())
+    if (const PlacedStaticSurface* s = top_static(x, y, hit)) return s->surface->mesh().triangle_friction[hit.triangle];
+  return 1.0;
+}
+
+int Terrain::height_map_surface(double x, double y) const {
   const auto& g = heights_.def();
   const int col = std::clamp(static_cast<int>(std::lround((x - g.origin_x_m) / g.cell_m)), 0, heights_.columns() - 1);
   const int row = std::clamp(static_cast<int>(std::lround((y - g.origin_y_m) / g.cell_m)), 0, heights_.rows() - 1);
@@ -82,11 +133,31 @@ int Terrain::surface(double x, double y) const {
 }
 
 bool Terrain::raycast(const double from[3], const double to[3], RayHit& hit) const {
+  const bool ground = raycast_height_map(from, to, hit);
+  if (ground) hit.friction_factor = 1.0;
+  // Imported surfaces: the nearest crossing wins, so a road above the ground is hit first.
+  bool any = ground;
+  for (const PlacedStaticSurface& s : statics_) {
+    SurfaceRayHit h;
+    if (!s.surface->raycast(from, to, h) || (any && h.fraction >= hit.fraction)) continue;
+    any = true;
+    hit.fraction = h.fraction;
+    for (int k = 0; k < 3; ++k) {
+      hit.point[k] = h.point[k];
+      hit.normal[k] = h.normal[k];
+    }
+    hit.surface = s.surface_index[s.surface->mesh().triangle_surface[h.triangle]];
+    hit.friction_factor = s.surface->mesh().triangle_friction[h.triangle];
+  }
+  return any;
+}
+
+bool Terrain::raycast_height_map(const double from[3], const double to[3], RayHit& hit) const {
   // March in steps of a quarter cell to bracket the first crossing, then bisect. Wheel rays are
   // short (about a metre), so this is a handful of height queries.
   auto above = [&](double t) {
     const double x = from[0] + (to[0] - from[0]) * t, y = from[1] + (to[1] - from[1]) * t;
-    return from[2] + (to[2] - from[2]) * t - height(x, y);
+    return from[2] + (to[2] - from[2]) * t - heights_.height(x, y);
   };
   const double length = std::sqrt((to[0] - from[0]) * (to[0] - from[0]) + (to[1] - from[1]) * (to[1] - from[1]) +
                                   (to[2] - from[2]) * (to[2] - from[2]));
@@ -103,9 +174,9 @@ bool Terrain::raycast(const double from[3], const double to[3], RayHit& hit) con
       }
       hit.fraction = hi;
       for (int k = 0; k < 3; ++k) hit.point[k] = from[k] + (to[k] - from[k]) * hi;
-      hit.point[2] = height(hit.point[0], hit.point[1]);
-      normal(hit.point[0], hit.point[1], hit.normal);
-      hit.surface = surface(hit.point[0], hit.point[1]);
+      hit.point[2] = heights_.height(hit.point[0], hit.point[1]);
+      heights_.normal(hit.point[0], hit.point[1], hit.normal);
+      hit.surface = height_map_surface(hit.point[0], hit.point[1]);
       return true;
     }
     t0 = t1;

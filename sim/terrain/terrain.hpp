@@ -11,6 +11,7 @@
 
 #include "sim/core/config.hpp"
 #include "sim/terrain/heightmap.hpp"
+#include "sim/terrain/static_surface.hpp"
 #include "sim/terrain/surfaces.hpp"
 
 namespace cabsim::terrain {
@@ -37,6 +38,15 @@ struct RayHit {
   double normal[3];
   double fraction;  // 0 at `from`, 1 at `to`
   int surface;
+  // Per-triangle friction of an imported surface (Adams MU), multiplying the surface's
+  // mu_scale; 1 on the height map.
+  double friction_factor = 1.0;
+};
+
+// An imported static surface added to the terrain, its surface names resolved in the table.
+struct PlacedStaticSurface {
+  std::shared_ptr<const StaticSurface> surface;
+  std::vector<int> surface_index;  // per entry of surface->mesh().surface_names
 };
 
 class Terrain {
@@ -46,9 +56,11 @@ public:
   // heights, one surface everywhere.
   Terrain(Heightmap heights, SurfaceTable surfaces, int surface);
 
-  double height(double x, double y) const { return heights_.height(x, y); }
-  void normal(double x, double y, double n[3]) const { heights_.normal(x, y, n); }
+  // With imported static surfaces, the highest of the height map and the surfaces over (x, y).
+  double height(double x, double y) const { return statics_.empty() ? heights_.height(x, y) : height_with_statics(x, y); }
+  void normal(double x, double y, double n[3]) const;
   int surface(double x, double y) const;
+  double friction_factor(double x, double y) const;
   // First crossing of the segment from -> to with the ground; false if it stays above.
   bool raycast(const double from[3], const double to[3], RayHit& hit) const;
 
@@ -58,11 +70,23 @@ public:
   const std::vector<std::uint8_t>& surface_grid() const { return surface_grid_; }
   const TerrainDef& def() const { return def_; }
 
+  // Adds an imported surface (load_static_surface): collidable for height, normal, surface and
+  // raycast from now on. Its surface names must be in the surface table (InputError if not).
+  void add_static_surface(std::shared_ptr<const StaticSurface> surface);
+  const std::vector<PlacedStaticSurface>& static_surfaces() const { return statics_; }
+
 private:
   TerrainDef def_;
   Heightmap heights_;
   SurfaceTable surfaces_;
   std::vector<std::uint8_t> surface_grid_;  // one surface index per height-map sample
+  std::vector<PlacedStaticSurface> statics_;
+
+  double height_with_statics(double x, double y) const;
+  // The static surface above the height map at (x, y), if any: which one and where.
+  const PlacedStaticSurface* top_static(double x, double y, SurfaceHit& hit) const;
+  int height_map_surface(double x, double y) const;
+  bool raycast_height_map(const double from[3], const double to[3], RayHit& hit) const;
 };
 
 }  // namespace cabsim::terrain

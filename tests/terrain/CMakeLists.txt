@@ -8,3 +8,12 @@ add_executable(terrain_lod_tests test_roam.cpp test_soil.cpp test_deformation.cp
 target_link_libraries(terrain_lod_tests PRIVATE cabsim_terrain GTest::gtest_main)
 target_compile_definitions(terrain_lod_tests PRIVATE CABSIM_SHARED_DATA="${CABSIM_SHARED_DATA}")
 gtest_discover_tests(terrain_lod_tests DISCOVERY_TIMEOUT 60)
+
+# Real terrain formats (issue 4): VRML, Adams RDF, OpenCRG, `cabsim road`.
+find_package(ZLIB REQUIRED)
+add_executable(terrain_import_tests test_import_vrml.cpp test_import_rdf.cpp test_import_crg.cpp test_road_tool.cpp)
+target_link_libraries(terrain_import_tests PRIVATE cabsim_terrain ZLIB::ZLIB GTest::gtest_main)
+target_compile_definitions(terrain_import_tests PRIVATE CABSIM_SHARED_DATA="${CABSIM_SHARED_DATA}"
+                           CABSIM_SOURCE_DIR="${CABSIM_SOURCE_DIR}")
+gtest_discover_tests(terrain_import_tests DISCOVERY_TIMEOUT 60)
+add_test(NAME cli.road_converter COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/road_cli.sh $<TARGET_FILE:cabsim>)
