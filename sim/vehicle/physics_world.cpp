@@ -32,9 +32,35 @@ PhysicsWorld::PhysicsWorld(terrain::Terrain& terrain)
   info.m_friction = 0.8f;
   ground_ = std::make_unique<btRigidBody>(info);
   world_->addRigidBody(ground_.get());
+  add_static_surface_bodies();
 }
 
-PhysicsWorld::~PhysicsWorld() { world_->removeRigidBody(ground_.get()); }
+void PhysicsWorld::add_static_surface_bodies() {
+  // Bullet's BVH over the same triangles the terrain query answers from: the query stays
+  // Bullet-free for the wheel rays, Bullet needs its own shape for body contacts.
+  for (const terrain::PlacedStaticSurface& placed : terrain_.static_surfaces()) {
+    const terrain::SurfaceMesh& mesh = placed.surface->mesh();
+    if (mesh.triangles.empty()) continue;
+    StaticBody sb;
+    sb.triangles = std::make_unique<btTriangleMesh>(true, false);
+    auto vertex = [&](std::uint32_t k) {
+      const auto& v = mesh.vertices[k];
+      return btVector3(static_cast<btScalar>(v[0]), static_cast<btScalar>(v[1]), static_cast<btScalar>(v[2]));
+    };
+    for (const auto& t : mesh.triangles) sb.triangles->addTriangle(vertex(t[0]), vertex(t[1]), vertex(t[2]), false);
+    sb.shape = std::make_unique<btBvhTriangleMeshShape>(sb.triangles.get(), true);
+    btRigidBody::btRigidBodyConstructionInfo info(0.0f, nullptr, sb.shape.get());
+    info.m_friction = 0.8f;
+    sb.body = std::make_unique<btRigidBody>(info);
+    world_->addRigidBody(sb.body.get());
+    statics_.push_back(std::move(sb));
+  }
+}
+
+PhysicsWorld::~PhysicsWorld() {
+  for (StaticBody& sb : statics_) world_->removeRigidBody(sb.body.get());
+  world_->removeRigidBody(ground_.get());
+}
 
 void PhysicsWorld::advance(const TickContext& ctx) {
   // maxSubSteps = 0: one step of exactly dt, no interpolation, no accumulated remainder.

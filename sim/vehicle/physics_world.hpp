@@ -3,8 +3,11 @@
 // objects; the wheels ask the terrain query instead), and the fixed-step integration. A game
 // actor whose advance() is one Bullet step of exactly one tick: Bullet calls the vehicles'
 // btActionInterface::updateAction inside it, so tyre forces are computed on the state at the
-// start of the tick and integrated by Bullet in the same step.
+// start of the tick and integrated by Bullet in the same step. Imported static surfaces (roads,
+// VRML terrain) that the terrain holds when the world is made become static triangle-mesh bodies,
+// so the chassis and objects collide with them as with the height map.
 #include <memory>
+#include <vector>
 
 #include "sim/core/game_manager.hpp"
 #include "sim/terrain/terrain.hpp"
@@ -16,6 +19,8 @@ class btSequentialImpulseConstraintSolver;
 class btDiscreteDynamicsWorld;
 class btHeightfieldTerrainShape;
 class btRigidBody;
+class btTriangleMesh;
+class btBvhTriangleMeshShape;
 class btDefaultMotionState;
 
 namespace cabsim::vehicle {
@@ -39,6 +44,14 @@ private:
   std::unique_ptr<btHeightfieldTerrainShape> ground_shape_;
   std::unique_ptr<btDefaultMotionState> ground_motion_;
   std::unique_ptr<btRigidBody> ground_;
+
+  struct StaticBody {
+    std::unique_ptr<btTriangleMesh> triangles;
+    std::unique_ptr<btBvhTriangleMeshShape> shape;
+    std::unique_ptr<btRigidBody> body;
+  };
+  std::vector<StaticBody> statics_;
+  void add_static_surface_bodies();
 };
 
 }  // namespace cabsim::vehicle
