@@ -41,6 +41,7 @@ Terrain::Terrain(const TerrainDef& def, SurfaceTable surfaces)
     palette.push_back(mc);
   }
   surface_grid_.assign(static_cast<std::size_t>(heights_.columns()) * heights_.rows(), static_cast<std::uint8_t>(fallback));
+  make_deformation_layer();
   if (def.mask_png.empty()) return;
   const RgbImage mask = load_rgb_png(def.mask_png);
   if (mask.width != heights_.columns() || mask.height != heights_.rows())
@@ -72,6 +73,33 @@ Terrain::Terrain(Heightmap heights, SurfaceTable surfaces, int surface)
   def_.grid = heights_.def();
   def_.default_surface = surfaces_.at(surface).name;
   surface_grid_.assign(static_cast<std::size_t>(heights_.columns()) * heights_.rows(), static_cast<std::uint8_t>(surface));
+  make_deformation_layer();
+}
+
+void Terrain::make_deformation_layer() {
+  bool any = false;
+  for (const auto& s : surfaces_.all()) any = any || s.deformable;
+  if (!any) return;
+  // Asked per cell when a wheel presses: the material of the height map there, and not under an
+  // imported road (a static surface above the ground is what the wheel stands on).
+  deformation_ = std::make_unique<DeformationLayer>(DeformationSettings{}, [this](double x, double y) {
+    if (!surfaces_.at(height_map_surface(x, y)).deformable) return false;
+    SurfaceHit hit;
+    return statics_.empty() || top_static(x, y, hit) == nullptr;
+  });
+}
+
+void Terrain::ground_normal(double x, double y, double n[3]) const {
+  heights_.normal(x, y, n);
+  if (!deformation_ || deformation_->tiles() == 0) return;
+  // The rut's slope over one fine cell, added to the height map's: n ~ (-dz/dx, -dz/dy, 1).
+  const double h = deformation_->settings().cell_m;
+  const double gx = (deformation_->delta(x + h, y) - deformation_->delta(x - h, y)) / (2 * h);
+  const double gy = (deformation_->delta(x, y + h) - deformation_->delta(x, y - h)) / (2 * h);
+  if (gx == 0.0 && gy == 0.0) return;
+  double m[3] = {n[0] / n[2] - gx, n[1] / n[2] - gy, 1.0};
+  const double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + 1.0);
+  for (int k = 0; k < 3; ++k) n[k] = m[k] / len;
 }
 
 void Terrain::add_static_surface(std::shared_ptr<const StaticSurface> surface) {
@@ -87,7 +115,7 @@ void Terrain::add_static_surface(std::shared_ptr<const StaticSurface> surface) {
 
 const PlacedStaticSurface* Terrain::top_static(double x, double y, SurfaceHit& hit) const {
   const PlacedStaticSurface* top = nullptr;
-  double z = heights_.height(x, y);
+  double z = ground_height(x, y);
   for (const PlacedStaticSurface& s : statics_) {
     SurfaceHit h;
     if (s.surface->height_at(x, y, h) && h.z > z) {
@@ -101,12 +129,12 @@ const PlacedStaticSurface* Terrain::top_static(double x, double y, SurfaceHit& h
 
 double Terrain::height_with_statics(double x, double y) const {
   SurfaceHit hit;
-  return top_static(x, y, hit) ? hit.z : heights_.height(x, y);
+  return top_static(x, y, hit) ? hit.z : ground_height(x, y);
 }
 
 void Terrain::normal(double x, double y, double n[3]) const {
   SurfaceHit hit;
-  if (statics_.empty() || !top_static(x, y, hit)) return heights_.normal(x, y, n);
+  if (statics_.empty() || !top_static(x, y, hit)) return ground_normal(x, y, n);
   for (int k = 0; k < 3; ++k) n[k] = hit.normal[k];
 }
 
@@ -157,7 +185,7 @@ bool Terrain::raycast_height_map(const double from[3], const double to[3], RayHi
   // short (about a metre), so this is a handful of height queries.
   auto above = [&](double t) {
     const double x = from[0] + (to[0] - from[0]) * t, y = from[1] + (to[1] - from[1]) * t;
-    return from[2] + (to[2] - from[2]) * t - heights_.height(x, y);
+    return from[2] + (to[2] - from[2]) * t - ground_height(x, y);
   };
   const double length = std::sqrt((to[0] - from[0]) * (to[0] - from[0]) + (to[1] - from[1]) * (to[1] - from[1]) +
                                   (to[2] - from[2]) * (to[2] - from[2]));
@@ -174,8 +202,8 @@ bool Terrain::raycast_height_map(const double from[3], const double to[3], RayHi
       }
       hit.fraction = hi;
       for (int k = 0; k < 3; ++k) hit.point[k] = from[k] + (to[k] - from[k]) * hi;
-      hit.point[2] = heights_.height(hit.point[0], hit.point[1]);
-      heights_.normal(hit.point[0], hit.point[1], hit.normal);
+      hit.point[2] = ground_height(hit.point[0], hit.point[1]);
+      ground_normal(hit.point[0], hit.point[1], hit.normal);
       hit.surface = height_map_surface(hit.point[0], hit.point[1]);
       return true;
     }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sim/core/config.hpp"
+#include "sim/terrain/deformation.hpp"
 #include "sim/terrain/heightmap.hpp"
 #include "sim/terrain/static_surface.hpp"
 #include "sim/terrain/surfaces.hpp"
@@ -56,8 +57,12 @@ public:
   // heights, one surface everywhere.
   Terrain(Heightmap heights, SurfaceTable surfaces, int surface);
 
-  // With imported static surfaces, the highest of the height map and the surfaces over (x, y).
-  double height(double x, double y) const { return statics_.empty() ? heights_.height(x, y) : height_with_statics(x, y); }
+  Terrain(const Terrain&) = delete;  // the deformation layer's deformable() test points back here
+  Terrain& operator=(const Terrain&) = delete;
+
+  // The height map with its ruts; with imported static surfaces, the highest of that and the
+  // surfaces over (x, y).
+  double height(double x, double y) const { return statics_.empty() ? ground_height(x, y) : height_with_statics(x, y); }
   void normal(double x, double y, double n[3]) const;
   int surface(double x, double y) const;
   double friction_factor(double x, double y) const;
@@ -75,12 +80,26 @@ public:
   void add_static_surface(std::shared_ptr<const StaticSurface> surface);
   const std::vector<PlacedStaticSurface>& static_surfaces() const { return statics_; }
 
+  // The fine rut layer (DEXTER): present when some surface of the table is deformable. Wheels
+  // press it; height, normal and raycast see it. Ruts only form on the height map's deformable
+  // material, never under an imported surface.
+  DeformationLayer* deformation() { return deformation_.get(); }
+  const DeformationLayer* deformation() const { return deformation_.get(); }
+
 private:
   TerrainDef def_;
   Heightmap heights_;
   SurfaceTable surfaces_;
   std::vector<std::uint8_t> surface_grid_;  // one surface index per height-map sample
   std::vector<PlacedStaticSurface> statics_;
+  std::unique_ptr<DeformationLayer> deformation_;
+
+  void make_deformation_layer();
+  double ground_height(double x, double y) const {
+    const double h = heights_.height(x, y);
+    return deformation_ && deformation_->tiles() > 0 ? h + deformation_->delta(x, y) : h;
+  }
+  void ground_normal(double x, double y, double n[3]) const;
 
   double height_with_statics(double x, double y) const;
   // The static surface above the height map at (x, y), if any: which one and where.
