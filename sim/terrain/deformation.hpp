@@ -8,6 +8,7 @@
 // Edits are gradual: a cell moves at most max_rate_mps * dt per call, so the collision surface under
 // a resting or slow wheel never jumps. Memory is bounded by max_tiles; an edit that would need a tile
 // beyond it is refused (counted), never silently reallocated over existing ruts.
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -44,6 +45,30 @@ struct EditResult {
 struct Region {
   double x0 = 0, y0 = 0, x1 = -1, y1 = -1;  // empty when x1 < x0
   bool empty() const { return x1 < x0; }
+};
+
+// When a moving wheel should press again. The layer's cells are 5 cm: re-pressing a patch that has
+// moved by a millimetre changes nothing a cell can show, so a wheel presses once it has moved a
+// quarter cell or 10 ms have passed, with the elapsed time (the rate limit scales with it, so the
+// rut deepens as fast as with a press every tick). Pressing every 1 kHz tick was measured at about
+// 4x the cost for the same ruts (tests/terrain/bench_deformation).
+class RutSchedule {
+public:
+  // Adds dt; true (and the time to press with in `press_dt_s`) when a press is due at (x, y).
+  bool due(double x, double y, double dt_s, double cell_m, double& press_dt_s) {
+    pending_s_ += dt_s;
+    const double moved = std::hypot(x - last_x_, y - last_y_);
+    if (moved < 0.25 * cell_m && pending_s_ < 0.01) return false;
+    press_dt_s = pending_s_;
+    pending_s_ = 0.0;
+    last_x_ = x;
+    last_y_ = y;
+    return true;
+  }
+
+private:
+  double pending_s_ = 0.0;
+  double last_x_ = 1e300, last_y_ = 1e300;
 };
 
 class DeformationLayer {

@@ -17,3 +17,8 @@ target_compile_definitions(terrain_import_tests PRIVATE CABSIM_SHARED_DATA="${CA
                            CABSIM_SOURCE_DIR="${CABSIM_SOURCE_DIR}")
 gtest_discover_tests(terrain_import_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli.road_converter COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/road_cli.sh $<TARGET_FILE:cabsim>)
+
+# Prints the rut layer's cost per 8-wheel tick and its memory after 10 km in mud (JSON); not a test.
+add_executable(bench_deformation bench_deformation.cpp)
+target_link_libraries(bench_deformation PRIVATE cabsim_terrain)
+target_compile_definitions(bench_deformation PRIVATE CABSIM_SHARED_DATA="${CABSIM_SHARED_DATA}")
