@@ -61,12 +61,15 @@ public:
     vy_ = s.resolve("vehicle/vy");
     rpm_ = s.resolve("engine/rpm");
     torque_ = s.resolve("engine/torque_nm");
+    if (def.transmission.manual())
+      shifter_.emplace(def, vehicle_->tyre().unloaded_radius_m(), vehicle_->powertrain().state().gear);
     trace_.names.push_back("t");
     for (const std::string& n : s.names()) trace_.names.push_back(n);
   }
 
+  // A manual vehicle's clutch and gear come from the shifter: the maneuvers ask for "drive".
   void step(const DriverInput& in) {
-    vehicle_->set_input(in);
+    vehicle_->set_input(shifter_ ? shifter_->apply(in, speed(), value(rpm_), dt()) : in);
     const StepContext ctx = manager_->step_external();
     std::vector<double> row;
     row.reserve(trace_.names.size());
@@ -105,6 +108,7 @@ private:
   SignalId x_ = 0, y_ = 0, z_ = 0, yaw_ = 0, r_ = 0, vx_ = 0, vy_ = 0, rpm_ = 0, torque_ = 0;
   ManeuverTrace trace_;
   double time_ = 0.0;
+  std::optional<ManualShifter> shifter_;
 };
 
 VirtualDriverDef straight_driver(const VehicleDef& def, const StartPose& start, double speed) {
@@ -162,7 +166,7 @@ nlohmann::json brake(Context& c, ManeuverResult& result) {
     DriverInput in = driven(driver, rig.time());
     in.throttle = 0.0;
     in.brake = 1.0;
-    if (c.o.brake_steer) in.steer = *c.o.brake_steer;
+    if (c.o.brake_steer && rig.time() - t0 >= c.o.brake_steer_after_s - 1e-9) in.steer = *c.o.brake_steer;
     rig.step(in);
     distance += std::hypot(rig.x() - px, rig.y() - py);
     px = rig.x();
@@ -227,17 +231,64 @@ nlohmann::json accelerate(Context& c, ManeuverResult& result) {
           {"duration_s", duration}};
 }
 
+// Least squares of y = sum_k p_k x^powers[k] (normal equations, Gaussian elimination; a few
+// coefficients over well-spread x, so conditioning is no concern).
+std::vector<double> polyfit(const std::vector<double>& x, const std::vector<double>& y, const std::vector<int>& powers) {
+  const std::size_t n = powers.size();
+  std::vector<std::vector<double>> a(n, std::vector<double>(n + 1, 0.0));
+  for (std::size_t s = 0; s < x.size(); ++s)
+    for (std::size_t i = 0; i < n; ++i) {
+      const double xi = std::pow(x[s], powers[i]);
+      for (std::size_t j = 0; j < n; ++j) a[i][j] += xi * std::pow(x[s], powers[j]);
+      a[i][n] += xi * y[s];
+    }
+  for (std::size_t i = 0; i < n; ++i) {
+    std::size_t pivot = i;
+    for (std::size_t r = i + 1; r < n; ++r)
+      if (std::fabs(a[r][i]) > std::fabs(a[pivot][i])) pivot = r;
+    std::swap(a[i], a[pivot]);
+    if (std::fabs(a[i][i]) < 1e-300) return std::vector<double>(n, NAN);
+    for (std::size_t r = 0; r < n; ++r) {
+      if (r == i) continue;
+      const double f = a[r][i] / a[i][i];
+      for (std::size_t k = i; k <= n; ++k) a[r][k] -= f * a[i][k];
+    }
+  }
+  std::vector<double> p(n);
+  for (std::size_t i = 0; i < n; ++i) p[i] = a[i][n] / a[i][i];
+  return p;
+}
+
 nlohmann::json circle(Context& c, ManeuverResult& result) {
   const double radius = c.o.radius_m;
   if (!(radius >= 5.0 && radius <= 1000.0)) throw InputError("circle: --radius must be 5 to 1000 m");
-  // ISO 4138 constant radius, quasi-steady. Through the linear range the speed rises at a small
-  // constant rate ax_ramp: a ramp of ay at constant rate would need dv/dt = R ay' / (2 v), over
-  // 0.6 m/s^2 at walking pace on 50 m, and the load that acceleration moves to the rear axle
-  // changes with ay and fakes understeer (0.6 deg/g on the 4x4). The constant ax_ramp and the
-  // drag are part of the operating point the linear model is computed for. Past the linear range
-  // ay rises at ay_rate up to the friction limit.
-  const double ay_start = 0.3, ay_rate = 0.1, ax_ramp = 0.1;  // m/s^2, m/s^2 per s, m/s^2
-  StartPose start{.x_m = radius, .y_m = 0.0, .yaw_rad = 0.5 * M_PI, .speed_mps = std::sqrt(ay_start * radius)};
+  // ISO 4138 constant radius, quasi-steady, in three phases:
+  //  1. settle on the circle at the top of the linear range (ay = 0.3 mu g);
+  //  2. coast down through the linear range in neutral, measuring the understeer gradient;
+  //  3. drive ay up at ay_rate to the friction limit for the peak lateral acceleration.
+  // The gradient is measured coasting because the linear single-track model has no driveline:
+  // at a constant radius v^2 = ay R, so the drive force (drag, cornering drag, a speed ramp)
+  // grows with ay, and whatever it does to the yaw balance (a limited-slip differential's torque
+  // bias to the inner wheel, the gear shifts of a manual box, combined slip) shows as a gradient.
+  // Driven at 0.1 m/s^2 up the radius, the Torsen 4x4 measured 1.23 deg/g against 0.68 with open
+  // differentials. Coasting, no differential passes torque, and the deceleration is small
+  // (0.1-0.3 m/s^2; its load transfer is part of the operating point of the model).
+  //
+  // The gradient is the slope at ay -> 0 of delta - A rho = b + K ay + c ay^3, fitted to 0.5 s
+  // means: at 0.2 g the slip angles are 0.03-0.05 rad, where the tyres have lost a few per cent
+  // of their cornering stiffness, the front and rear differently, and the lateral load transfer
+  // of the load-sensitive truck tyres takes some more: both odd in ay, so a cubic term. A
+  // straight line through the range read that curvature as gradient (0.68 against 0.44 at the
+  // origin on the 4x4). The 0.5 s means remove the path follower's steering ripple, which in
+  // the regressor would flatten the slope.
+  const double ay_start = 0.3, ay_rate = 0.15;  // m/s^2, m/s^2 per s
+  const std::unique_ptr<TyreModel> tyre = make_tyre(c.def.tyre);
+  const double mu_y = peak_mu_y_at_static_load(c.def, *tyre, c.mu_scale);
+  const double linear_max = std::max(1.0, 0.3 * mu_y * kGravity);  // load transfer stays small
+  // The coast starts a little above the linear range: its first seconds are a transient (the
+  // drive torque and what it did to the yaw balance fade) and are not measured.
+  const double coast_settle_s = 3.0;
+  StartPose start{.x_m = radius, .y_m = 0.0, .yaw_rad = 0.5 * M_PI, .speed_mps = std::sqrt(1.2 * linear_max * radius)};
   Rig rig(c.def, c.surfaces, c.surface, 0.0, start);
   VirtualDriverDef d = straight_driver(c.def, start, start.speed_mps);
   d.path.clear();
@@ -247,44 +298,64 @@ nlohmann::json circle(Context& c, ManeuverResult& result) {
   }
   d.closed = true;
   VirtualDriver driver(d, rig.signals());
-  const double mu_y = peak_mu_y_at_static_load(c.def, rig.vehicle().tyre(), c.mu_scale);
-  const double linear_max = std::max(1.0, 0.3 * mu_y * kGravity);  // load transfer stays small
-  const double drag_mid = 0.5 * 1.225 * c.def.chassis.drag_area_m2 * radius * 0.5 * (ay_start + linear_max);
-  const SingleTrackModel model =
-      single_track_model(c.def, rig.vehicle().tyre(), c.def.chassis.mass_kg * ax_ramp + drag_mid);
-  const double t_linear = (std::sqrt(linear_max * radius) - start.speed_mps) / ax_ramp;
   const double front_max = front_max_steer_rad(c.def);
-  // Least squares of (delta - A rho) = K ay + b over the linear range.
-  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
-  std::vector<double> window;
-  double max_ay = 0.0;
+  const double mass = c.def.chassis.mass_kg, drag_area = c.def.chassis.drag_area_m2;
+
+  struct Window {
+    double n = 0, delta = 0, rho = 0, ay = 0, ground_force = 0;
+  };
+  std::vector<Window> windows;
+  Window open;
+  std::vector<double> running;
+  double max_ay = 0.0, mean_ay = linear_max, previous_speed = rig.speed();
   const double settle = 5.0;
+  int phase = 1;
+  double t_drive = 0.0, ay_drive = ay_start, t_coast = 0.0, lagging_s = 0.0, target = start.speed_mps;
   std::string ended = "time limit";
-  while (rig.time() < settle + t_linear + 120.0 && !rig.vehicle().failed()) {
+  while (rig.time() < settle + 300.0 && !rig.vehicle().failed()) {
     const double t = rig.time();
-    const double ramp = std::max(0.0, t - settle);
-    driver.set_target_speed(ramp < t_linear ? start.speed_mps + ax_ramp * ramp
-                                            : std::sqrt((linear_max + ay_rate * (ramp - t_linear)) * radius));
+    if (phase == 1 && t >= settle) {
+      phase = 2;
+      t_coast = t;
+    }
+    if (phase == 2 && (mean_ay < ay_start || t > settle + 150.0)) {
+      phase = 3;
+      t_drive = t;
+      ay_drive = std::max(ay_start, mean_ay);
+    }
+    if (phase == 3) {
+      target = std::sqrt((ay_drive + ay_rate * (t - t_drive)) * radius);
+      driver.set_target_speed(target);
+    }
     DriverInput in = driven(driver, t);
+    if (phase == 2) {
+      in.throttle = 0.0;
+      in.brake = 0.0;
+      in.gear = 0;
+    }
     rig.step(in);
     const double v = rig.speed(), r = rig.yaw_rate();
     const double ay = v * r;
-    window.push_back(ay);
-    if (window.size() > 100) window.erase(window.begin());  // 1 s running mean
-    double mean = 0.0;
-    for (double a : window) mean += a;
-    mean /= static_cast<double>(window.size());
-    if (t > settle) max_ay = std::max(max_ay, mean);
-    if (t > settle && ay > 0.3 && ay < linear_max && v > 1.0) {
-      const double delta = in.steer * front_max;
-      const double rho = r / v;
-      const double yv = delta - model.curvature_gain_rad_m * rho;
-      n += 1;
-      sx += ay;
-      sy += yv;
-      sxx += ay * ay;
-      sxy += ay * yv;
+    running.push_back(ay);
+    if (running.size() > 100) running.erase(running.begin());  // 1 s running mean
+    mean_ay = 0.0;
+    for (double a : running) mean_ay += a;
+    mean_ay /= static_cast<double>(running.size());
+    if (t > settle) max_ay = std::max(max_ay, mean_ay);
+    if (phase == 2 && t - t_coast >= coast_settle_s && v > 1.0) {
+      // The ground's longitudinal force on the vehicle: mass times its deceleration plus drag.
+      const double ax = (v - previous_speed) / rig.dt();
+      open.n += 1;
+      open.delta += in.steer * front_max;
+      open.rho += r / v;
+      open.ay += ay;
+      open.ground_force += mass * ax + 0.5 * 1.225 * drag_area * v * v;
+      if (open.n * rig.dt() >= 0.5 - 1e-9) {
+        windows.push_back(open);
+        open = Window{};
+      }
     }
+    previous_speed = v;
     const double off = std::hypot(rig.x(), rig.y()) / radius;
     if (t > settle && (off > 1.2 || off < 0.8)) {
       ended = "left the circle";
@@ -298,16 +369,40 @@ nlohmann::json circle(Context& c, ManeuverResult& result) {
       ended = "steering at its lock";
       break;
     }
+    // A heavy vehicle on a large radius runs out of engine power before grip.
+    lagging_s = phase == 3 && v < 0.9 * target ? lagging_s + rig.dt() : 0.0;
+    if (lagging_s > 10.0) {
+      ended = "engine power (speed 10 % below the target for 10 s)";
+      break;
+    }
   }
-  const double k = n > 10 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : NAN;
+  // The model at the measured operating point: the mean ground force of the coast.
+  std::vector<double> ay, delta, rho;
+  double ground_force = 0.0;
+  for (const Window& w : windows) {
+    const double a = w.ay / w.n;
+    if (a < ay_start || a > linear_max) continue;
+    ay.push_back(a);
+    delta.push_back(w.delta / w.n);
+    rho.push_back(w.rho / w.n);
+    ground_force += w.ground_force / w.n;
+  }
+  if (!ay.empty()) ground_force /= static_cast<double>(ay.size());
+  const double rolling = c.surfaces.at(c.surface).rolling_resistance;
+  const SingleTrackModel model = single_track_model(c.def, *tyre, ground_force, rolling);
+  std::vector<double> y;
+  for (std::size_t k = 0; k < ay.size(); ++k) y.push_back(delta[k] - model.curvature_gain_rad_m * rho[k]);
+  const double k = ay.size() > 10 ? polyfit(ay, y, {0, 1, 3})[1] : NAN;
+  const double k_straight = ay.size() > 10 ? polyfit(ay, y, {0, 1})[1] : NAN;
   result.trace = rig.take_trace();
   return {{"radius_m", radius},
           {"max_lateral_accel_mps2", max_ay},
           {"understeer_gradient_deg_per_g", finite_or_null(k * kGravity * 180.0 / M_PI)},
+          {"understeer_gradient_straight_fit_deg_per_g", finite_or_null(k_straight * kGravity * 180.0 / M_PI)},
           {"linear_model_understeer_gradient_deg_per_g", model.understeer_deg_per_g()},
           {"peak_mu_lateral", mu_y},
-          {"linear_range_mps2", {0.3, linear_max}},
-          {"samples_in_linear_range", n},
+          {"linear_range_mps2", {ay_start, linear_max}},
+          {"samples_in_linear_range", ay.size()},
           {"ended", ended}};
 }
 

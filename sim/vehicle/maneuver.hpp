@@ -26,6 +26,7 @@ struct ManeuverOptions {
   double grade_percent = 20.0;           // slope-hold: rise per run, in percent
   std::optional<double> duration_s;      // accelerate 60 s, slope-hold 30 s (tests shorten them)
   std::optional<double> brake_steer;     // brake: hold this steering input while stopping
+  double brake_steer_after_s = 0.0;      // brake: ... from this long after the brake step on
                                          // (otherwise the driver keeps the lane)
   bool engine_on = false;                // slope-hold: engine running (idle, neutral) instead of off
 };

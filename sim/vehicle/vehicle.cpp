@@ -17,6 +17,14 @@ namespace cabsim::vehicle {
 
 namespace {
 constexpr double kGravity = 9.81;
+// A punctured (flat) tyre, fault/puncture_wheel: it rolls on its collapsed carcass, so the hub
+// sits lower and the rolling radius is smaller, the flexing sidewalls take far more work to roll
+// (rolling resistance of a flat about 0.1-0.2, against 0.01 inflated) and the carcass gives
+// little side force per slip angle. Estimates for a tyre without a run-flat insert; the extra
+// rolling drag on one side is what pulls the vehicle towards the flat.
+constexpr double kFlatRadiusFraction = 0.85;
+constexpr double kFlatExtraRollingResistance = 0.12;
+constexpr double kFlatCorneringFraction = 0.3;
 constexpr double kAirDensity = 1.225;
 constexpr double kDegToRad = M_PI / 180.0;
 
@@ -50,6 +58,11 @@ struct Vehicle::Signals {
   std::vector<Wheel> wheel;
   std::vector<SignalId> mu_scale;  // per surface index, writable by console and scripts
   std::vector<SignalId> rolling_scale;
+  // Driveline state, and the faults the instructor console and exercises set.
+  Signal engine_stalled, clutch_torque, clutch_locked, low_range, diff_lock;
+  Signal fault_engine_failure, fault_throttle_stuck, fault_brake_fade;
+  Signal fault_puncture_wheel;  // index of the flat tyre, -1 none
+  std::vector<Signal> wheel_drive;  // per wheel: the driveline's torque on it
 };
 
 Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& signals, const StartPose& start)
@@ -59,6 +72,7 @@ Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& sign
       terrain_(physics.terrain()),
       tyre_(make_tyre(def.tyre)),
       powertrain_(def.engine, def.transmission),
+      driveline_(def),
       wheels_(static_cast<std::size_t>(def.wheel_count())),
       sig_(std::make_unique<Signals>()) {
   Signals& s = *sig_;
@@ -91,6 +105,29 @@ Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& sign
   s.physics_ok = signals.add("vehicle/physics_ok", {.unit = "bool", .kind = SignalKind::boolean, .initial = 1});
   s.impact = signals.add_real("vehicle/impact_impulse_ns", "N s",
                               "contact impulse on the body (objects, bottoming out) over the last 10 ms");
+  s.engine_stalled = signals.add("engine/stalled", {.unit = "bool", .kind = SignalKind::boolean,
+                                                     .description = "stopped by load below the stall speed"});
+  s.clutch_torque = signals.add_real("driveline/clutch_torque_nm", "N m",
+                                     "manual: clutch torque; automatic: converter turbine torque");
+  s.clutch_locked = signals.add("driveline/clutch_locked", {.unit = "bool", .kind = SignalKind::boolean});
+  s.low_range = signals.add("driveline/low_range", {.unit = "bool", .kind = SignalKind::boolean});
+  s.diff_lock = signals.add("driveline/differential_lock", {.unit = "bool", .kind = SignalKind::boolean,
+                                                            .description = "the lockable differentials are locked"});
+  s.fault_engine_failure = signals.add(
+      "fault/engine_failure", {.unit = "bool", .kind = SignalKind::boolean, .access = SignalAccess::writable, .min = 0.0,
+                               .max = 1.0, .description = "1: the engine dies and cannot be restarted while set"});
+  s.fault_throttle_stuck = signals.add(
+      "fault/throttle_stuck", {.access = SignalAccess::writable, .min = 0.0, .max = 1.0,
+                               .description = "the throttle is held open at least this far (0: no fault)"});
+  s.fault_brake_fade = signals.add("fault/brake_fade", {.access = SignalAccess::writable, .min = 0.0, .max = 1.0,
+                                                        .description = "fraction of the service brake torque lost"});
+  s.fault_puncture_wheel = signals.add(
+      "fault/puncture_wheel", {.unit = "index", .kind = SignalKind::integer, .access = SignalAccess::writable,
+                               .min = -1.0, .max = static_cast<double>(def.wheel_count() - 1), .initial = -1.0,
+                               .description = "wheel whose tyre is punctured (flat), -1 none"});
+  for (int i = 0; i < def.wheel_count(); ++i)
+    s.wheel_drive.push_back(signals.add_real("wheel/" + std::to_string(i) + "/drive_torque_nm", "N m",
+                                             "from the driveline, + forward"));
   s.in_steer = signals.add_real("input/steer", "", "-1..1, + left");
   s.in_throttle = signals.add_real("input/throttle", "");
   s.in_brake = signals.add_real("input/brake", "");
@@ -199,6 +236,7 @@ void Vehicle::apply_def(const VehicleDef& def) {
   const bool running = powertrain_.state().running;
   powertrain_ = Powertrain(def.engine, def.transmission);
   powertrain_.reset(running);
+  driveline_ = Driveline(def);
 }
 
 double Vehicle::speed_mps() const {
@@ -214,7 +252,8 @@ double Vehicle::wheel_inertia(int i) const {
 
 double Vehicle::brake_torque(int i) const {
   const AxleDef& axle = def_.axles[static_cast<std::size_t>(i / 2)];
-  double torque = input_.brake * axle.brake_torque_nm;
+  // Fade (hot linings) takes its fraction off the service brake; the handbrake is not faded.
+  double torque = input_.brake * axle.brake_torque_nm * (1.0 - sig_->fault_brake_fade.get());
   const std::size_t a = static_cast<std::size_t>(i / 2);
   if (def_.brakes.load_sensing && axle.x_m < 0.0 && static_axle_load_n_[a] > 0.0) {
     const double load = wheels_[2 * a].fz_n + wheels_[2 * a + 1].fz_n;
@@ -233,28 +272,43 @@ void Vehicle::updateAction(btCollisionWorld*, btScalar dt_scalar) {
   velocity_before_ = body_->getLinearVelocity();
   angular_before_ = body_->getAngularVelocity();
 
-  // Driveline: torque for this tick from the driven wheels' mean speed.
-  double omega_sum = 0.0;
-  int driven = 0;
-  for (std::size_t i = 0; i < wheels_.size(); ++i)
-    if (def_.axles[i / 2].driven) {
-      omega_sum += wheels_[i].omega;
-      ++driven;
-    }
+  // Driveline: the gearbox drives the differential tree, which gives each driven wheel its torque
+  // for this tick from the wheels' speeds and last tick's tyre torques.
+  const std::vector<int>& driven = driveline_.driven_wheels();
+  const double radius = tyre_->unloaded_radius_m();
+  driven_state_.resize(driven.size());
+  for (std::size_t k = 0; k < driven.size(); ++k) {
+    const WheelState& w = wheels_[static_cast<std::size_t>(driven[k])];
+    driven_state_[k] = {w.omega, wheel_inertia(driven[k]), -w.fx_n * radius};
+  }
+  Signals& sg = *sig_;
   PowertrainInput pin;
-  pin.throttle = input_.throttle;
-  pin.gear_request = input_.gear <= 0 ? input_.gear : 1;
+  pin.throttle = std::max(input_.throttle, sg.fault_throttle_stuck.get());
+  // A manual's lever is the gear; an automatic's selector is reverse, neutral or drive.
+  pin.gear_request = def_.transmission.manual() || input_.gear <= 0 ? input_.gear : 1;
+  pin.clutch_pedal = input_.clutch;
   pin.ignition = input_.pressed(CabButton::ignition);
   pin.starter = input_.pressed(CabButton::starter);
   pin.low_range = input_.pressed(CabButton::low_range);
-  pin.driven_wheel_omega_mean = omega_sum / driven;
+  pin.engine_failure = sg.fault_engine_failure.get() >= 0.5;
+  pin.load = driveline_.load(driven_state_);
   const double drive_total = powertrain_.advance(pin, dt);
+  const bool locks = input_.pressed(CabButton::differential_lock);
+  driveline_.distribute(drive_total, locks, dt, drive_torque_);
+  wheel_drive_nm_.assign(wheels_.size(), 0.0);
+  for (std::size_t k = 0; k < driven.size(); ++k) wheel_drive_nm_[static_cast<std::size_t>(driven[k])] = drive_torque_[k];
+  for (std::size_t i = 0; i < wheels_.size(); ++i) sg.wheel_drive[i].set(wheel_drive_nm_[i]);
+  const PowertrainState& ps = powertrain_.state();
+  sg.engine_stalled.set(ps.stalled ? 1.0 : 0.0);
+  sg.clutch_torque.set(ps.turbine_torque_nm);
+  sg.clutch_locked.set(ps.clutch_locked ? 1.0 : 0.0);
+  sg.low_range.set(pin.low_range ? 1.0 : 0.0);
+  sg.diff_lock.set(locks ? 1.0 : 0.0);
 
   const btVector3 up = body_->getWorldTransform().getBasis().getColumn(2);
   pending_impulse_.setZero();
   pending_torque_impulse_.setZero();
-  for (int i = 0; i < def_.wheel_count(); ++i)
-    wheel_forces(i, dt, def_.axles[static_cast<std::size_t>(i / 2)].driven ? drive_total / driven : 0.0, up);
+  for (int i = 0; i < def_.wheel_count(); ++i) wheel_forces(i, dt, wheel_drive_nm_[static_cast<std::size_t>(i)], up);
   body_->applyCentralImpulse(pending_impulse_);
   body_->applyTorqueImpulse(pending_torque_impulse_);
 
@@ -271,7 +325,8 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
   const SuspensionDef& susp = axle.suspension;
   const bool left = (i % 2) == 0;
   const btTransform& body = body_->getWorldTransform();
-  const double radius = tyre_->unloaded_radius_m();
+  const bool flat = std::lround(sig_->fault_puncture_wheel.get()) == i;
+  const double radius = (flat ? kFlatRadiusFraction : 1.0) * tyre_->unloaded_radius_m();
 
   // Steering: Ackermann about the turn centre on the line x = ackermann_x.
   const double nominal = input_.steer * axle.max_steer_deg * kDegToRad;
@@ -307,8 +362,15 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
   // On soft soil the tyre sits its sinkage below the surface the ray found (last tick's sinkage:
   // it depends on the load this tick computes, and a 1 ms lag keeps the loop explicit).
   const terrain::SoilParams* soil = soil_by_surface_[static_cast<std::size_t>(w.surface)].get();
+  // w.sinkage_m is the depth below the undisturbed surface, and the ray found the rutted one:
+  // the wheel's own rut, pressed as it passes, must not lower the wheel a second time (that was
+  // tried and made the wheel hop, its load swinging 0.3 to 13 kN at 5 m/s), so the part of the
+  // sinkage that the rut already shows is taken off. An older rut deeper than this wheel's
+  // sinkage lets it down into it at the sinkage's own lag.
+  double rut_under_m = 0.0;
   if (!soil) w.sinkage_m = 0.0;
-  w.compression_m = std::max(0.0, susp.rest_length_m - (hit.fraction * ray_length - radius) - w.sinkage_m);
+  else if (const terrain::DeformationLayer* ruts = terrain_.deformation()) rut_under_m = std::max(0.0, -ruts->delta(hit.point[0], hit.point[1]));
+  w.compression_m = std::max(0.0, susp.rest_length_m - (hit.fraction * ray_length - radius) - (w.sinkage_m - rut_under_m));
   const double rate = (w.compression_m - previous_compression) / dt;
   double spring = susp.spring_n_per_m * w.compression_m +
                   (rate > 0 ? susp.damper_bump_n_s_per_m : susp.damper_rebound_n_s_per_m) * rate;
@@ -363,7 +425,7 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
   const double fz_ref = std::max(w.fz_n, 1.0);
   const double mu_x = mu_scale * tyre_->peak_mu_x(fz_ref), mu_y = mu_scale * tyre_->peak_mu_y(fz_ref);
   const double k_x = tyre_->longitudinal_slip_stiffness(fz_ref) / sigma_x;
-  const double k_y = tyre_->cornering_stiffness(fz_ref) / sigma_y;
+  const double k_y = (flat ? kFlatCorneringFraction : 1.0) * tyre_->cornering_stiffness(fz_ref) / sigma_y;
   double stick_fx = 0.0, stick_fy = 0.0;
   if (hold > 0.0) {
     const double ex = k_x * w.deflection_x_m / (mu_x * w.fz_n + 1e-9);
@@ -396,7 +458,7 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
   TyreInput tin;
   tin.fz_n = w.fz_n;
   tin.slip_ratio = w.slip_ratio;
-  tin.slip_angle_rad = w.slip_angle_rad;
+  tin.slip_angle_rad = flat ? std::atan(kFlatCorneringFraction * w.deflection_y_m / sigma_y) : w.slip_angle_rad;
   tin.vx_mps = vx;
   tin.mu_scale = mu_scale;
   const TyreOutput f = tyre_->forces(tin);
@@ -433,6 +495,9 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
     w.mz_nm = 0.0;
   }
 
+  // On soft soil the thrust cannot exceed what the soil's shear strength gives (Mohr-Coulomb,
+  // from last tick's contact): a wheel in mud spins instead of pulling harder.
+  if (soil && w.soil_traction_limit_n > 0.0) w.fx_n = std::clamp(w.fx_n, -w.soil_traction_limit_n, w.soil_traction_limit_n);
   const btVector3 force = up * static_cast<btScalar>(w.fz_n) + longitudinal * static_cast<btScalar>(w.fx_n) +
                           lateral * static_cast<btScalar>(w.fy_n);
   // As impulses: Bullet integrates velocities before it calls actions and clears forces after
@@ -447,19 +512,41 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
 
   // Rolling resistance acts on the wheel like a brake that cannot reverse it; on soft soil the
   // work of pressing the rut (Bekker's compaction resistance) adds to it.
-  double rolling = signals_->value(sig_->rolling_scale[static_cast<std::size_t>(w.surface)]) * w.fz_n * radius;
+  double rolling = (signals_->value(sig_->rolling_scale[static_cast<std::size_t>(w.surface)]) +
+                    (flat ? kFlatExtraRollingResistance : 0.0)) * w.fz_n * radius;
   if (soil && w.fz_n > 0.0) {
     terrain::WheelOnSoil on;
     on.radius_m = radius;
     on.width_m = def_.tyre.simple.width_m;
     on.load_n = w.fz_n;
     on.slip = std::clamp(std::fabs(w.slip_ratio), 0.0, 1.0);
-    const terrain::SoilContact contact = terrain::wheel_on_soil(*soil, terrain::SoilState{}, on);
+    // The soil remembers earlier passes: where the rut layer was pressed, the soil there is
+    // compacted to the rut's depth, so a second pass sinks less and resists less.
+    terrain::DeformationLayer* ruts = terrain_.deformation();
+    const terrain::SoilState state = ruts ? ruts->soil_state(hit.point[0], hit.point[1]) : terrain::SoilState{};
+    const terrain::SoilContact contact = terrain::wheel_on_soil(*soil, state, on);
     // Sinkage follows the soil's answer with a 50 ms lag, as the tyre ploughs in or climbs out:
     // no launch off a step, and no tick-to-tick ringing between load and sinkage (a rate clamp
     // was tried and rang: the damper saw the sinkage's steps as suspension speed).
-    w.sinkage_m += (contact.sinkage_m - w.sinkage_m) * std::min(1.0, dt / 0.05);
+    w.sinkage_m += (contact.depth_m - w.sinkage_m) * std::min(1.0, dt / 0.05);
     rolling += contact.compaction_resistance_n * radius;
+    w.soil_traction_limit_n = contact.traction_limit_n;
+    // The rut: the patch pressed to the depth the wheel reached below the undisturbed surface.
+    // The layer limits each cell's rate, so the ray's ground moves gradually under the wheel and
+    // the sinkage above shrinks as the rut takes its place (no double counting).
+    double press_dt = dt;
+    if (ruts && w.rut.due(hit.point[0], hit.point[1], dt, ruts->settings().cell_m, press_dt)) {
+      terrain::WheelPatch patch;
+      patch.x = hit.point[0];
+      patch.y = hit.point[1];
+      patch.heading_rad = std::atan2(static_cast<double>(longitudinal.y()), static_cast<double>(longitudinal.x()));
+      patch.length_m = std::max(0.05, contact.contact_length_m);
+      patch.width_m = on.width_m;
+      patch.depth_m = contact.depth_m;
+      ruts->press(patch, press_dt);
+    }
+  } else {
+    w.soil_traction_limit_n = 0.0;
   }
   integrate_wheel(i, dt, drive_torque, brake_torque(i) + rolling);
 }
@@ -597,7 +684,7 @@ void Vehicle::publish(const TickContext&) {
     ws.fz.set(wh.fz_n);
     ws.fx.set(wh.fx_n);
     ws.fy.set(wh.fy_n);
-    ws.sinkage.set(wh.sinkage_m);
+    ws.sinkage.set(wh.sinkage_m);  // below the undisturbed surface
     ws.surface.set(wh.surface);
     ws.steer.set(wh.steer_rad);
     ws.compression.set(wh.compression_m);

@@ -16,6 +16,7 @@
 #include "sim/core/game_manager.hpp"
 #include "sim/terrain/soil.hpp"
 #include "sim/terrain/terrain.hpp"
+#include "sim/terrain/deformation.hpp"
 #include "sim/vehicle/powertrain.hpp"
 #include "sim/vehicle/tyre.hpp"
 #include "sim/vehicle/vehicle_def.hpp"
@@ -50,7 +51,9 @@ struct WheelState {
   double fx_n = 0.0, fy_n = 0.0, mz_nm = 0.0;
   double slip_ratio = 0.0, slip_angle_rad = 0.0;
   double steer_rad = 0.0;
-  double sinkage_m = 0.0;
+  double sinkage_m = 0.0;             // bottom of the tyre below the undisturbed soil surface
+  double soil_traction_limit_n = 0.0;  // Mohr-Coulomb shear limit of the soil under it (0: none)
+  terrain::RutSchedule rut;            // when this wheel next presses the rut layer
   int surface = 0;
   bool contact = false;
   bool abs_releasing = false;
@@ -98,6 +101,10 @@ private:
   terrain::Terrain& terrain_;
   std::unique_ptr<TyreModel> tyre_;
   Powertrain powertrain_;
+  Driveline driveline_;                     // the differential tree
+  std::vector<DrivenWheel> driven_state_;   // its driven wheels at the start of the tick
+  std::vector<double> drive_torque_;        // per driven wheel (driveline order), then per wheel
+  std::vector<double> wheel_drive_nm_;
   std::vector<WheelState> wheels_;
   DriverInput input_;
 

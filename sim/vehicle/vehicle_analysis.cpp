@@ -1,5 +1,6 @@
 #include "sim/vehicle/vehicle_analysis.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace cabsim::vehicle {
@@ -53,7 +54,24 @@ double SingleTrackModel::steer_for(double speed_mps, double ay_mps2) const {
   return curvature_gain_rad_m * curvature + understeer_rad_per_mps2 * ay_mps2;
 }
 
-SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre, double drive_force_n) {
+std::vector<double> lateral_load_transfer_per_ay(const VehicleDef& def) {
+  // Roll by phi: a spring side compresses by +-t phi / 2 (force k t phi / 2 each way), the bar
+  // adds k_bar (c_self - c_partner) = +-k_bar t phi. Axle roll stiffness K_i = (k / 2 + k_bar) t^2;
+  // the roll moment m ay h plus m g h phi of the displaced CG (the lateral forces act at the
+  // ground) gives phi = m h ay / (sum K - m g h).
+  const double m = def.chassis.mass_kg, h = def.chassis.cg_height_m;
+  double k_sum = 0.0;
+  for (const AxleDef& a : def.axles)
+    k_sum += (0.5 * a.suspension.spring_n_per_m + a.suspension.anti_roll_n_per_m) * a.track_m * a.track_m;
+  const double phi_per_ay = m * h / std::max(k_sum - m * 9.81 * h, 1e-9 * k_sum);
+  std::vector<double> out;
+  for (const AxleDef& a : def.axles)
+    out.push_back((0.5 * a.suspension.spring_n_per_m + a.suspension.anti_roll_n_per_m) * a.track_m * phi_per_ay);
+  return out;
+}
+
+SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre, double drive_force_n,
+                                    double rolling_resistance) {
   // Axle i: slip angle alpha_i = k_i delta - beta - x_i rho (rho = r / u = curvature), force
   // C_i alpha_i. Equilibrium: sum C_i alpha_i = m ay, sum e_i C_i alpha_i = 0, with the force's
   // lever e_i = x_i - t_i (it acts a pneumatic trail t_i behind the axle). The slip angles are
@@ -91,11 +109,18 @@ SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre
     p_x += c * x * e;
     p_k += c * k * e;
   }
-  // [s_k  -s_c] [delta]   [m ay + rho s_x]
-  // [p_k  -p_c] [beta ] = [rho p_x       ]
+  // The rolling resistance moment: the outer wheel of axle i (at t_i / 2) carries dFz_i more
+  // than the mean, the inner one dFz_i less, so f_r dFz_i at each gives -f_r dFz_i t_i per unit
+  // ay about the CG (negative: against a left turn). The yaw balance is sum e_i C_i alpha_i +
+  // n_ay ay = 0.
+  const std::vector<double> transfer = lateral_load_transfer_per_ay(def);
+  double n_ay = 0.0;
+  for (std::size_t i = 0; i < def.axles.size(); ++i) n_ay -= rolling_resistance * transfer[i] * def.axles[i].track_m;
+  // [s_k  -s_c] [delta]   [m ay + rho s_x      ]
+  // [p_k  -p_c] [beta ] = [rho p_x - n_ay ay  ]
   const double det = -s_k * p_c + s_c * p_k;
   SingleTrackModel m;
-  m.understeer_rad_per_mps2 = -def.chassis.mass_kg * p_c / det;
+  m.understeer_rad_per_mps2 = (-def.chassis.mass_kg * p_c - s_c * n_ay) / det;
   m.curvature_gain_rad_m = (-s_x * p_c + s_c * p_x) / det;
   return m;
 }

@@ -39,6 +39,15 @@ struct SingleTrackModel {
 };
 // drive_force_n: the forward ground force at the operating point (drag at the speed plus mass
 // times the longitudinal acceleration); its load transfer changes each axle's C_i.
-SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre, double drive_force_n = 0.0);
+// rolling_resistance: the surface's coefficient. Each wheel's rolling resistance is proportional
+// to its load, so the lateral load transfer of a turn makes the outer wheels roll harder than the
+// inner ones: a yaw moment against the turn, linear in ay (with open differentials or coasting).
+SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre, double drive_force_n = 0.0,
+                                    double rolling_resistance = 0.0);
+
+// Lateral load transfer of each axle per unit lateral acceleration (N per m/s^2: outer wheel
+// minus mean), from the roll stiffness of its springs and anti-roll bar, the body rolling as one
+// about the ground with the CG at cg_height_m (its sideways shift as it rolls included).
+std::vector<double> lateral_load_transfer_per_ay(const VehicleDef& def);
 
 }  // namespace cabsim::vehicle

@@ -1,6 +1,7 @@
 #include "sim/vehicle/vehicle_def.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace cabsim::vehicle {
 
@@ -51,6 +52,39 @@ SuspensionDef read_suspension(const ConfigTable& t) {
   return s;
 }
 
+DifferentialDef read_differential(const ConfigTable& t, bool inter_axle) {
+  DifferentialDef d;
+  const std::string kind = t.choice("kind", {"open", "locked", "limited_slip"});
+  d.kind = kind == "open" ? DifferentialDef::Kind::open
+           : kind == "locked" ? DifferentialDef::Kind::locked
+                              : DifferentialDef::Kind::limited_slip;
+  d.lockable = t.boolean("lockable", false);
+  const bool tbr = t.has("torque_bias_ratio");
+  const bool clutch_pack = t.has("preload_nm") || t.has("locking_coefficient");
+  if (d.kind != DifferentialDef::Kind::limited_slip && (tbr || clutch_pack))
+    t.fail(tbr ? "torque_bias_ratio" : t.has("preload_nm") ? "preload_nm" : "locking_coefficient",
+           "only a kind = \"limited_slip\" differential has a locking characteristic");
+  if (d.kind == DifferentialDef::Kind::limited_slip) {
+    if (tbr && clutch_pack)
+      t.fail("torque_bias_ratio", "give either torque_bias_ratio (Torsen type) or preload_nm and locking_coefficient "
+                                  "(clutch pack), not both");
+    if (!tbr && !clutch_pack)
+      t.fail("kind", "a limited_slip differential needs torque_bias_ratio, or preload_nm and locking_coefficient");
+    if (tbr) {
+      const double ratio = t.real("torque_bias_ratio", Range{1.0, 20.0, true});
+      d.locking_coefficient = (ratio - 1.0) / (ratio + 1.0);
+    } else {
+      d.preload_nm = t.real("preload_nm", Range::between(0.0, 1e5), 0.0);
+      d.locking_coefficient = t.real("locking_coefficient", Range::between(0.0, 0.95), 0.0);
+      if (d.preload_nm == 0.0 && d.locking_coefficient == 0.0)
+        t.fail("locking_coefficient", "preload_nm and locking_coefficient are both 0: that is an open differential");
+    }
+  }
+  if (inter_axle) d.front_torque_fraction = t.real("front_torque_fraction", Range::between(0.05, 0.95), 0.0);
+  t.finish();
+  return d;
+}
+
 AxleDef read_axle(const ConfigTable& t) {
   AxleDef a;
   a.x_m = t.real("x_m", Range::between(-20.0, 20.0));
@@ -61,6 +95,10 @@ AxleDef read_axle(const ConfigTable& t) {
   a.brake_torque_nm = t.real("brake_torque_nm", Range::between(0.0, 1e5));
   a.handbrake = t.boolean("handbrake", false);
   a.suspension = read_suspension(t.table("suspension"));
+  if (auto d = t.table_if("differential")) {
+    if (!a.driven) t.fail("differential", "only a driven axle has a differential");
+    a.differential = read_differential(*d, false);
+  }
   t.finish();
   return a;
 }
@@ -95,11 +133,12 @@ EngineDef read_engine(const ConfigTable& t) {
   e.drag_torque_nm = read_table(t, "drag_curve_rpm", "drag_curve_nm", Range::between(0.0, 20000.0),
                                 Range::between(-5000.0, 0.0));
   e.starter_torque_nm = t.real("starter_torque_nm", Range::between(0.0, 5000.0), e.starter_torque_nm);
+  e.firing_rpm = t.real("firing_rpm", Range{e.stall_rpm, e.idle_rpm, true}, std::min(1.2 * e.stall_rpm, e.idle_rpm));
   t.finish();
   return e;
 }
 
-TransmissionDef read_transmission(const ConfigTable& t) {
+TransmissionDef read_transmission(const ConfigTable& t, const EngineDef& engine) {
   TransmissionDef d;
   d.kind = t.choice("kind", {"automatic", "manual"});
   d.forward_ratios = t.reals("forward_ratios", Range{0.0, 30.0, true}, 1, 20);
@@ -107,6 +146,9 @@ TransmissionDef read_transmission(const ConfigTable& t) {
   d.final_drive_ratio = t.real("final_drive_ratio", Range{0.0, 30.0, true});
   d.transfer_high_ratio = t.real("transfer_high_ratio", Range{0.0, 10.0, true}, 1.0);
   d.transfer_low_ratio = t.real("transfer_low_ratio", Range{0.0, 10.0, true}, d.transfer_high_ratio);
+  if (d.transfer_low_ratio < d.transfer_high_ratio)
+    t.fail("transfer_low_ratio", "the low range must reduce at least as much as the high range (transfer_high_ratio " +
+                                     std::to_string(d.transfer_high_ratio) + ")");
   d.hub_ratio = t.real("hub_ratio", Range{0.0, 10.0, true}, 1.0);
   d.efficiency = t.real("efficiency", Range{0.0, 1.0, true}, d.efficiency);
   d.driveline_inertia_kgm2 = t.real("driveline_inertia_kgm2", Range::between(0.0, 100.0), d.driveline_inertia_kgm2);
@@ -115,7 +157,16 @@ TransmissionDef read_transmission(const ConfigTable& t) {
   d.downshift_rpm_light = t.real("downshift_rpm_light", Range::between(300.0, 20000.0), d.downshift_rpm_light);
   d.downshift_rpm_full = t.real("downshift_rpm_full", Range::between(300.0, 20000.0), d.downshift_rpm_full);
   d.shift_time_s = t.real("shift_time_s", Range::between(0.0, 5.0), d.shift_time_s);
-  d.clutch_max_torque_nm = t.real("clutch_max_torque_nm", Range::between(1.0, 1e5), d.clutch_max_torque_nm);
+  if (d.manual()) {
+    // A clutch that slips under the engine's full torque would burn out in a day: refused.
+    const auto& full = engine.full_load_torque_nm.y;
+    const double peak = *std::max_element(full.begin(), full.end());
+    d.clutch_max_torque_nm = t.real("clutch_max_torque_nm", Range::between(1.0, 1e5));
+    if (d.clutch_max_torque_nm < peak)
+      t.fail("clutch_max_torque_nm", "must be at least the engine's peak torque of " + std::to_string(std::lround(peak)) + " N m");
+  } else if (t.has("clutch_max_torque_nm")) {
+    t.fail("clutch_max_torque_nm", "only a kind = \"manual\" transmission has a clutch (an automatic has its torque converter)");
+  }
   if (d.kind == "automatic") {
     const ConfigTable tc = t.table("torque_converter");
     d.converter_capacity = read_table(tc, "speed_ratio", "capacity_factor", Range::between(0.0, 1.0),
@@ -135,6 +186,26 @@ SteeringDef read_steering(const ConfigTable& t) {
   s.steering_column_ratio = t.real("steering_column_ratio", Range::between(1.0, 100.0), s.steering_column_ratio);
   t.finish();
   return s;
+}
+
+int driven_axle_count(const VehicleDef& v) {
+  return static_cast<int>(std::count_if(v.axles.begin(), v.axles.end(), [](const AxleDef& a) { return a.driven; }));
+}
+
+DrivelineDef read_driveline(const ConfigTable& t, int driven) {
+  DrivelineDef d;
+  d.centre_front_axles = std::max(1, driven / 2);
+  if (auto c = t.table_if("centre_differential")) {
+    if (driven < 2) t.fail("centre_differential", "the vehicle has one driven axle: there is no centre differential");
+    d.centre_front_axles = static_cast<int>(c->integer("front_axles", 1, driven - 1, d.centre_front_axles));
+    d.centre = read_differential(*c, true);
+  }
+  if (auto i = t.table_if("inter_axle_differential")) {
+    if (driven < 3) t.fail("inter_axle_differential", "with fewer than 3 driven axles there is no inter-axle differential");
+    d.inter_axle = read_differential(*i, true);
+  }
+  t.finish();
+  return d;
 }
 
 BrakeDef read_brakes(const ConfigTable& t) {
@@ -165,7 +236,9 @@ VehicleDef load_vehicle_def(const TomlDocument& doc) {
     root.fail("axle", "at least one axle must be driven");
   v.tyre = read_tyre(root.table("tyre"));
   v.engine = read_engine(root.table("engine"));
-  v.transmission = read_transmission(root.table("transmission"));
+  v.transmission = read_transmission(root.table("transmission"), v.engine);
+  if (auto d = root.table_if("driveline")) v.driveline = read_driveline(*d, driven_axle_count(v));
+  else v.driveline.centre_front_axles = std::max(1, driven_axle_count(v) / 2);
   if (auto s = root.table_if("steering")) v.steering = read_steering(*s);
   if (auto b = root.table_if("brakes")) v.brakes = read_brakes(*b);
   root.finish();

@@ -27,12 +27,30 @@ struct SuspensionDef {
   double anti_roll_n_per_m = 0.0;    // force per metre of left/right compression difference
 };
 
+// A differential (axle: left/right; inter-axle: between groups of driven axles). Open splits the
+// torque in a fixed ratio whatever the speeds; locked holds both sides at one speed; limited-slip
+// lets the slower side take more torque, up to a locking torque (the difference of the two output
+// torques it can sustain) of preload + locking_coefficient x |input torque|. A Torsen-type
+// differential is given by its torque bias ratio TBR (slow/fast side torque), which is the locking
+// coefficient (TBR - 1) / (TBR + 1) without preload.
+struct DifferentialDef {
+  enum class Kind { open, locked, limited_slip };
+  Kind kind = Kind::open;
+  bool lockable = false;              // the cab's differential-lock switch locks it
+  double preload_nm = 0.0;            // limited-slip only, at this differential
+  double locking_coefficient = 0.0;   // limited-slip only, 0..1
+  // Inter-axle only: share of the input torque to the front side. 0 (the default) splits it in
+  // proportion to the number of axles on each side, so that every driven axle gets the same.
+  double front_torque_fraction = 0.0;
+};
+
 struct AxleDef {
   double x_m = 0.0;                  // longitudinal position of the axle from the CG, forward +
   double track_m = 1.6;
   double hardpoint_z_m = 0.0;        // suspension hard point height relative to the CG
   double max_steer_deg = 0.0;        // road-wheel angle at full steering input (negative: counter-steer)
   bool driven = false;
+  DifferentialDef differential;      // between this axle's wheels (driven axles only)
   double brake_torque_nm = 3000.0;   // per wheel at full pedal
   bool handbrake = false;
   SuspensionDef suspension;
@@ -64,6 +82,7 @@ struct EngineDef {
   Table1D full_load_torque_nm;       // over rpm
   Table1D drag_torque_nm;            // over rpm, negative (engine braking at closed throttle)
   double starter_torque_nm = 120.0;
+  double firing_rpm = 420.0;         // the engine catches (runs on its own) above this speed
 };
 
 struct TransmissionDef {
@@ -83,7 +102,18 @@ struct TransmissionDef {
   double shift_time_s = 0.5;
   Table1D converter_capacity;            // K factor, rad/s / sqrt(N m), over speed ratio
   Table1D converter_torque_ratio;        // over speed ratio
-  double clutch_max_torque_nm = 1200.0;  // manual only
+  double clutch_max_torque_nm = 1200.0;  // manual only: torque capacity with the pedal up
+  bool manual() const { return kind == "manual"; }
+};
+
+// How the driven axles are coupled. With two or more driven axles a centre differential splits
+// the transfer case's output between the front `centre_front_axles` driven axles and the rest; a
+// group of two or more axles on one side is split again by an inter-axle differential (a tandem's
+// through-drive), the first axle of the group against the rest.
+struct DrivelineDef {
+  DifferentialDef centre;
+  int centre_front_axles = 1;
+  DifferentialDef inter_axle;
 };
 
 struct ChassisDef {
@@ -122,6 +152,7 @@ struct VehicleDef {
   TyreDef tyre;
   EngineDef engine;
   TransmissionDef transmission;
+  DrivelineDef driveline;
   SteeringDef steering;
   BrakeDef brakes;
 

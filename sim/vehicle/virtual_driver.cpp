@@ -86,4 +86,76 @@ DriverInput VirtualDriver::sample(double time_s) {
   return in;
 }
 
+ManualShifter::ManualShifter(const VehicleDef& def, double wheel_radius_m, int initial_gear)
+    : def_(def), radius_m_(wheel_radius_m), gear_(std::max(1, initial_gear)), target_(gear_) {}
+
+double ManualShifter::engine_rpm_in(int gear, double speed_mps) const {
+  const TransmissionDef& t = def_.transmission;
+  const double ratio = t.forward_ratios[static_cast<std::size_t>(gear - 1)] *
+                       (low_range_ ? t.transfer_low_ratio : t.transfer_high_ratio) *
+                       t.final_drive_ratio * t.hub_ratio;
+  return std::fabs(speed_mps) / radius_m_ * ratio * 60.0 / (2.0 * M_PI);
+}
+
+void ManualShifter::start_shift(int to) {
+  target_ = to;
+  shift_left_s_ = def_.transmission.shift_time_s;
+}
+
+DriverInput ManualShifter::apply(const DriverInput& wanted, double speed_mps, double engine_rpm, double dt_s) {
+  DriverInput out = wanted;
+  if (wanted.gear <= 0) return out;
+  low_range_ = wanted.pressed(CabButton::low_range);
+  const TransmissionDef& t = def_.transmission;
+  const EngineDef& e = def_.engine;
+  const int top = static_cast<int>(t.forward_ratios.size());
+  const double th = std::clamp(wanted.throttle, 0.0, 1.0);
+  const double up = t.upshift_rpm_light + th * (t.upshift_rpm_full - t.upshift_rpm_light);
+  const double down = t.downshift_rpm_light + th * (t.downshift_rpm_full - t.downshift_rpm_light);
+  // Slower than the gear can pull from just above idle: the clutch has to slip (or be down).
+  const double slipping_rpm = 1.1 * e.idle_rpm;
+  int best = 1;  // the highest gear that keeps the engine above the slipping speed
+  while (best < top && engine_rpm_in(best + 1, speed_mps) > slipping_rpm) ++best;
+  if (wanted.brake > 0.05 && th < 0.02) {
+    // Braking: brake first, clutch late. The engine brakes with the wheels until it nears idle
+    // (or the wheels lock and drag it down), then the clutch goes down and stays down, and the
+    // lever is put in the gear for the speed. No shifts while braking.
+    shift_left_s_ = 0.0;
+    if (pedal_ > 0.5 || engine_rpm < 1.15 * e.idle_rpm || engine_rpm_in(gear_, speed_mps) < slipping_rpm) {
+      pedal_ = 1.0;
+      gear_ = target_ = best;
+    }
+  } else if (shift_left_s_ > 0.0) {
+    // Clutch down and throttle shut for the first half; the lever moves at half time; the
+    // clutch comes up over the second half.
+    shift_left_s_ = std::max(0.0, shift_left_s_ - dt_s);
+    const double half = 0.5 * t.shift_time_s;
+    if (shift_left_s_ <= half) gear_ = target_;
+    pedal_ = shift_left_s_ > half ? 1.0 : shift_left_s_ / std::max(half, 1e-3);
+    out.throttle = shift_left_s_ > half ? 0.0 : wanted.throttle;
+  } else if (engine_rpm_in(gear_, speed_mps) < slipping_rpm && th < 0.02) {
+    // Rolling to a stop or standing: clutch down, in the gear for the speed.
+    pedal_ = 1.0;
+    gear_ = target_ = best;
+  } else if (gear_ < top && engine_rpm_in(gear_, speed_mps) > up && engine_rpm_in(gear_ + 1, speed_mps) > slipping_rpm) {
+    start_shift(gear_ + 1);
+    pedal_ = 1.0;
+    out.throttle = 0.0;
+  } else if (gear_ > 1 && engine_rpm_in(gear_, speed_mps) < down && engine_rpm_in(gear_ - 1, speed_mps) < 0.85 * up) {
+    start_shift(gear_ - 1);  // not back into the gear it just left at the upshift speed
+    pedal_ = 1.0;
+    out.throttle = 0.0;
+  } else if (engine_rpm_in(gear_, speed_mps) < slipping_rpm) {
+    // Moving off: engagement rises with the engine's speed above idle, so the engine is held
+    // where its torque balances what the clutch passes.
+    const double engagement = std::clamp((engine_rpm - 1.05 * e.idle_rpm) / (0.6 * e.idle_rpm), 0.0, 1.0);
+    pedal_ = 0.85 - 0.7 * engagement;
+  } else {
+    pedal_ = 0.0;
+  }
+  out.clutch = std::clamp(pedal_, 0.0, 1.0);
+  out.gear = gear_;
+  return out;
+}
+
 }  // namespace cabsim::vehicle

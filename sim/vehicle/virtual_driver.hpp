@@ -7,6 +7,7 @@
 
 #include "sim/core/input_source.hpp"
 #include "sim/core/signals.hpp"
+#include "sim/vehicle/vehicle_def.hpp"
 
 namespace cabsim::vehicle {
 
@@ -41,6 +42,34 @@ private:
   std::size_t segment_ = 0;
   double integral_ = 0.0;
   double last_time_ = 0.0;
+};
+
+// The clutch foot and gear hand of a driver of a manual vehicle: turns an input that asks for
+// "drive" (gear >= 1, as the virtual driver and the maneuvers give it) into clutch pedal and gear
+// lever. Upshifts and downshifts at the file's shift speeds (between the light- and the
+// full-throttle figure by throttle), each shift with the clutch down and the throttle closed for
+// the first half of shift_time_s and the clutch let up over the second half. Below the speed
+// where the gear would hold the engine near idle the clutch slips: its engagement follows the
+// engine speed above idle (the engine is not let down into a stall); with no throttle it is held
+// down. Braking, it stays up (engine braking) until the engine nears idle, then goes down.
+// Reverse and neutral pass through unchanged.
+class ManualShifter {
+public:
+  ManualShifter(const VehicleDef& def, double wheel_radius_m, int initial_gear);
+  DriverInput apply(const DriverInput& wanted, double speed_mps, double engine_rpm, double dt_s);
+  int gear() const { return gear_; }
+
+private:
+  double engine_rpm_in(int gear, double speed_mps) const;
+  void start_shift(int to);
+
+  VehicleDef def_;
+  double radius_m_;
+  int gear_ = 1;
+  int target_ = 1;
+  double shift_left_s_ = 0.0;
+  double pedal_ = 1.0;
+  bool low_range_ = false;
 };
 
 }  // namespace cabsim::vehicle
