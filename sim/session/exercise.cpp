@@ -1,6 +1,8 @@
 #include "sim/session/exercise.hpp"
 
+#include <algorithm>
 #include <cctype>
+#include <limits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -20,8 +22,9 @@ bool name_char(char c) { return name_start(c) || (c >= '0' && c <= '9') || c == 
 
 class Parser {
 public:
-  Parser(std::string_view text, Condition& out, const std::vector<std::string>& zones)
-      : s_(text), c_(out), zones_(zones) {}
+  Parser(std::string_view text, Condition& out, const std::vector<std::string>& zones,
+         const std::vector<std::string>& routes)
+      : s_(text), c_(out), zones_(zones), routes_(routes) {}
 
   int parse() {
     skip();
@@ -163,7 +166,10 @@ private:
         n.number = word == "true" ? 1.0 : 0.0;
         return add(std::move(n), at);
       }
-      if (word == "in_zone") return parse_zone(at);
+      if (word == "in_zone") return parse_call(at, Kind::in_zone, word, &zones_, "zone");
+      if (word == "on_route") return parse_call(at, Kind::on_route, word, &routes_, "route");
+      if (word == "route_offset") return parse_call(at, Kind::route_offset, word, &routes_, "route");
+      if (word == "hit") return parse_call(at, Kind::hit, word, nullptr, "object");
       if (!SignalTable::valid_name(word) || !name_start(word[0]))
         fail(at, "malformed signal name '" + word + "' (lower snake case with '/')");
       for (char w : word)
@@ -174,32 +180,38 @@ private:
     }
     fail(at, "unexpected '" + std::string(1, ch) + "'");
   }
-  int parse_zone(std::size_t at) {
+  // fn("name"): a zone or a route (looked up now, in `names`) or an object (`names` null:
+  // resolved when bound; hit() with no name means any object).
+  int parse_call(std::size_t at, Kind kind, const std::string& fn, const std::vector<std::string>* names,
+                 const std::string& what) {
     skip();
-    if (i_ >= s_.size() || s_[i_] != '(') fail(i_, "expected '(' after in_zone");
+    if (i_ >= s_.size() || s_[i_] != '(') fail(i_, "expected '(' after " + fn);
     ++i_;
     skip();
+    ConditionNode n;
+    n.kind = kind;
+    if (!names && i_ < s_.size() && s_[i_] == ')') {  // hit(): any object
+      ++i_;
+      return add(std::move(n), at);
+    }
     const char q = i_ < s_.size() ? s_[i_] : '\0';
-    if (q != '"' && q != '\'') fail(i_, "expected a quoted zone name: in_zone(\"name\")");
+    if (q != '"' && q != '\'') fail(i_, "expected a quoted " + what + " name: " + fn + "(\"name\")");
     const std::size_t name_at = i_;
     const std::size_t close = s_.find(q, i_ + 1);
-    if (close == std::string_view::npos) fail(i_, "unterminated zone name");
-    const std::string name(s_.substr(i_ + 1, close - i_ - 1));
+    if (close == std::string_view::npos) fail(i_, "unterminated " + what + " name");
+    n.name = std::string(s_.substr(i_ + 1, close - i_ - 1));
     i_ = close + 1;
     skip();
-    if (i_ >= s_.size() || s_[i_] != ')') fail(i_, "expected ')' after the zone name");
+    if (i_ >= s_.size() || s_[i_] != ')') fail(i_, "expected ')' after the " + what + " name");
     ++i_;
-    int index = -1;
-    for (std::size_t z = 0; z < zones_.size(); ++z)
-      if (zones_[z] == name) index = static_cast<int>(z);
-    if (index < 0) {
-      const std::string near = nearest_name(name, zones_);
-      fail(name_at, "unknown zone '" + name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+    if (names) {
+      for (std::size_t z = 0; z < names->size(); ++z)
+        if ((*names)[z] == n.name) n.zone = static_cast<int>(z);
+      if (n.zone < 0) {
+        const std::string near = nearest_name(n.name, *names);
+        fail(name_at, "unknown " + what + " '" + n.name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+      }
     }
-    ConditionNode n;
-    n.kind = Kind::in_zone;
-    n.zone = index;
-    n.name = name;
     return add(std::move(n), at);
   }
 
@@ -207,6 +219,7 @@ private:
   std::size_t i_ = 0;
   Condition& c_;
   const std::vector<std::string>& zones_;
+  const std::vector<std::string>& routes_;
 };
 
 double eval_node(const Condition& c, int i, const EvalEnv& env) {
@@ -216,6 +229,9 @@ double eval_node(const Condition& c, int i, const EvalEnv& env) {
     case Kind::signal: return env.signals->value(n.id);
     case Kind::time: return env.t;
     case Kind::in_zone: return (*env.in_zone)[static_cast<std::size_t>(n.zone)] ? 1.0 : 0.0;
+    case Kind::on_route: return (*env.on_route)[static_cast<std::size_t>(n.zone)] ? 1.0 : 0.0;
+    case Kind::route_offset: return (*env.route_offset)[static_cast<std::size_t>(n.zone)];
+    case Kind::hit: return env.signals->value(n.id) != 0.0 ? 1.0 : 0.0;
     case Kind::neg: return -eval_node(c, n.a, env);
     case Kind::not_: return eval_node(c, n.a, env) != 0.0 ? 0.0 : 1.0;
     case Kind::and_: return eval_node(c, n.a, env) != 0.0 && eval_node(c, n.b, env) != 0.0 ? 1.0 : 0.0;
@@ -239,19 +255,51 @@ SourcePos pos_of(const toml::node& node) {
   return {static_cast<int>(b.line), static_cast<int>(b.column)};
 }
 
+// The names a condition may refer to when the file loads.
+struct Names {
+  std::vector<std::string> zones, routes;
+};
+
 // A condition held in `key` of `t`: its position is the string's first character (after the quote).
-Condition condition_at(const ConfigTable& t, const std::string& key, const std::vector<std::string>& zones) {
+Condition condition_at(const ConfigTable& t, const std::string& key, const Names& names) {
   const std::string text = t.string(key);
   const toml::node* node = t.raw().get(key);
   SourcePos p = pos_of(*node);
   p.column += 1;
-  return parse_condition(text, t.file(), p, zones);
+  return parse_condition(text, t.file(), p, names.zones, names.routes);
 }
 
 // A condition the loader writes for a criterion: errors point at the criterion's table.
-Condition generated(const ConfigTable& t, const std::string& text, const std::vector<std::string>& zones) {
+Condition generated(const ConfigTable& t, const std::string& text, const Names& names) {
   const toml::node* kind = t.raw().get("kind");
-  return parse_condition(text, t.file(), kind ? pos_of(*kind) : pos_of(t.raw()), zones);
+  return parse_condition(text, t.file(), kind ? pos_of(*kind) : pos_of(t.raw()), names.zones, names.routes);
+}
+
+std::vector<std::array<double, 2>> points_of(const ConfigTable& t, std::size_t min_count) {
+  t.has("points");
+  const toml::node* points = t.raw().get("points");
+  const toml::array* array = points ? points->as_array() : nullptr;
+  if (!array || array->size() < min_count)
+    t.fail("points", "expected an array of at least " + std::to_string(min_count) + " [x, y] points");
+  std::vector<std::array<double, 2>> out;
+  for (std::size_t i = 0; i < array->size(); ++i) {
+    const toml::array* p = (*array)[i].as_array();
+    if (!p || p->size() != 2 || !(*p)[0].is_number() || !(*p)[1].is_number())
+      t.fail("points", "point " + std::to_string(i) + " is not [x, y] in metres");
+    const double x = (*p)[0].value<double>().value(), y = (*p)[1].value<double>().value();
+    if (!std::isfinite(x) || !std::isfinite(y)) t.fail("points", "point " + std::to_string(i) + " is not finite");
+    out.push_back({x, y});
+  }
+  return out;
+}
+
+std::string checked_name(const ConfigTable& t, const std::vector<std::string>& before, const std::string& what) {
+  const std::string name = t.string("name");
+  if (name.empty() || name.find_first_of("\"'") != std::string::npos)
+    t.fail("name", "a " + what + " name must be non-empty, without quotes");
+  for (const auto& n : before)
+    if (n == name) t.fail("name", what + " '" + name + "' is defined twice");
+  return name;
 }
 
 std::string number_text(double v) {
@@ -260,30 +308,53 @@ std::string number_text(double v) {
   return buf;
 }
 
-std::string zone_key(const ConfigTable& t, const std::vector<std::string>& zones, bool required) {
-  if (!required && !t.has("zone")) return "";
-  const std::string z = t.string("zone");
-  for (const auto& name : zones)
+std::string name_key(const ConfigTable& t, const std::string& key, const std::vector<std::string>& names,
+                     bool required) {
+  if (!required && !t.has(key)) return "";
+  const std::string z = t.string(key);
+  for (const auto& name : names)
     if (name == z) return z;
-  const std::string near = nearest_name(z, zones);
-  t.fail("zone", "unknown zone '" + z + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+  const std::string near = nearest_name(z, names);
+  t.fail(key, "unknown " + key + " '" + z + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+}
+std::string zone_key(const ConfigTable& t, const Names& names, bool required) {
+  return name_key(t, "zone", names.zones, required);
 }
 
 }  // namespace
 
 Condition parse_condition(std::string_view text, const std::string& file, SourcePos pos,
-                          const std::vector<std::string>& zone_names) {
+                          const std::vector<std::string>& zone_names, const std::vector<std::string>& route_names) {
   Condition c;
   c.text = std::string(text);
   c.file = file;
   c.pos = pos;
-  Parser p(text, c, zone_names);
+  Parser p(text, c, zone_names, route_names);
   c.root = p.parse();
   return c;
 }
 
-void bind_condition(Condition& c, const SignalTable& signals) {
+void bind_condition(Condition& c, const SignalTable& signals, const std::vector<std::string>& object_names) {
   for (ConditionNode& n : c.nodes) {
+    if (n.kind == Kind::hit) {
+      std::string signal = "objects/hit_count";
+      if (!n.name.empty()) {
+        const auto it = std::find(object_names.begin(), object_names.end(), n.name);
+        if (it == object_names.end()) {
+          const std::string near = nearest_name(n.name, object_names);
+          throw InputError(c.file, c.pos.line, c.pos.column + n.offset,
+                           "condition \"" + c.text + "\": the scenario has no object '" + n.name + "'" +
+                               (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+        }
+        signal = "object/" + std::to_string(it - object_names.begin()) + "/hit";
+      }
+      const auto id = signals.find(signal);
+      if (!id)
+        throw InputError(c.file, c.pos.line, c.pos.column + n.offset,
+                         "condition \"" + c.text + "\": hit() needs the session's scenario objects");
+      n.id = *id;
+      continue;
+    }
     if (n.kind != Kind::signal) continue;
     if (auto id = signals.find(n.name)) {
       n.id = *id;
@@ -298,6 +369,25 @@ void bind_condition(Condition& c, const SignalTable& signals) {
 }
 
 double eval_condition(const Condition& c, const EvalEnv& env) { return eval_node(c, c.root, env); }
+
+RoutePlace route_place(const RouteDef& route, double x, double y) {
+  const auto& p = route.points;
+  const std::size_t segments = route.closed ? p.size() : p.size() - 1;
+  RoutePlace best{0.0, std::numeric_limits<double>::infinity()};
+  for (std::size_t i = 0; i < segments; ++i) {
+    const auto& a = p[i];
+    const auto& b = p[(i + 1) % p.size()];
+    const double dx = b[0] - a[0], dy = b[1] - a[1];
+    const double len2 = dx * dx + dy * dy;
+    const double u = len2 > 0.0 ? std::clamp(((x - a[0]) * dx + (y - a[1]) * dy) / len2, 0.0, 1.0) : 0.0;
+    const double ex = x - (a[0] + u * dx), ey = y - (a[1] + u * dy);
+    const double d = std::hypot(ex, ey);
+    if (d >= best.distance_m) continue;
+    best.distance_m = d;
+    best.offset_m = (dx * ey - dy * ex) >= 0.0 ? d : -d;  // the cross product's sign: left is +
+  }
+  return best;
+}
 
 bool point_in_polygon(const std::vector<std::array<double, 2>>& poly, double x, double y) {
   bool inside = false;
@@ -318,6 +408,8 @@ const char* criterion_name(CriterionKind k) {
     case CriterionKind::stall: return "stall";
     case CriterionKind::rollback: return "rollback";
     case CriterionKind::stuck: return "stuck";
+    case CriterionKind::lane_departure: return "lane_departure";
+    case CriterionKind::collision: return "collision";
     case CriterionKind::condition: return "condition";
   }
   return "?";
@@ -337,27 +429,24 @@ ExerciseDef load_exercise_def(const TomlDocument& doc, bool standalone) {
     root.fail("exercise", "an exercise file needs an [exercise] table (title, pass_mark)");
   }
 
-  std::vector<std::string> zone_names;
+  Names zone_names;
   for (const ConfigTable& z : root.tables("zone")) {
     ZoneDef zone;
-    zone.name = z.string("name");
-    if (zone.name.empty() || zone.name.find_first_of("\"'") != std::string::npos)
-      z.fail("name", "a zone name must be non-empty, without quotes");
-    for (const auto& n : zone_names)
-      if (n == zone.name) z.fail("name", "zone '" + zone.name + "' is defined twice");
-    z.has("points");
-    const toml::node* points = z.raw().get("points");
-    const toml::array* array = points ? points->as_array() : nullptr;
-    if (!array || array->size() < 3) z.fail("points", "expected an array of at least three [x, y] points");
-    for (std::size_t i = 0; i < array->size(); ++i) {
-      const toml::array* p = (*array)[i].as_array();
-      if (!p || p->size() != 2 || !(*p)[0].is_number() || !(*p)[1].is_number())
-        z.fail("points", "point " + std::to_string(i) + " is not [x, y] in metres");
-      zone.points.push_back({(*p)[0].value<double>().value(), (*p)[1].value<double>().value()});
-    }
+    zone.name = checked_name(z, zone_names.zones, "zone");
+    zone.points = points_of(z, 3);
     z.finish();
-    zone_names.push_back(zone.name);
+    zone_names.zones.push_back(zone.name);
     d.zones.push_back(std::move(zone));
+  }
+  for (const ConfigTable& r : root.tables("route")) {
+    RouteDef route;
+    route.name = checked_name(r, zone_names.routes, "route");
+    route.points = points_of(r, 2);
+    route.width_m = r.real("width_m", Range::positive());
+    route.closed = r.boolean("closed", false);
+    r.finish();
+    zone_names.routes.push_back(route.name);
+    d.routes.push_back(std::move(route));
   }
 
   for (const ConfigTable& e : root.tables("event")) {
@@ -388,8 +477,9 @@ ExerciseDef load_exercise_def(const TomlDocument& doc, bool standalone) {
     d.events.push_back(std::move(ev));
   }
 
-  const std::vector<std::string> kinds = {"speed_limit", "time_limit", "harsh_braking", "harsh_acceleration",
-                                          "stall",       "rollback",   "stuck",         "condition"};
+  const std::vector<std::string> kinds = {"speed_limit", "time_limit", "harsh_braking",  "harsh_acceleration",
+                                          "stall",       "rollback",   "stuck",          "lane_departure",
+                                          "collision",   "condition"};
   for (const ConfigTable& s : root.tables("score")) {
     CriterionDef c;
     const std::string kind = s.choice("kind", kinds);
@@ -439,6 +529,24 @@ ExerciseDef load_exercise_def(const TomlDocument& doc, bool standalone) {
       c.when = generated(s, "vehicle/speed < " + number_text(speed) + " and input/throttle > " + number_text(throttle),
                          zone_names);
       what = "stuck (speed under " + number_text(speed) + " m/s for " + number_text(c.hold_s) + " s with throttle)";
+    } else if (kind == "lane_departure") {
+      c.kind = CriterionKind::lane_departure;
+      const std::string route = name_key(s, "route", zone_names.routes, true);
+      c.hold_s = s.real("hold_s", Range::non_negative(), 0.3);
+      c.when = generated(s, "not on_route(\"" + route + "\")", zone_names);
+      what = "left the route '" + route + "'";
+    } else if (kind == "collision") {
+      c.kind = CriterionKind::collision;
+      if (s.has("objects")) {
+        const toml::array* list = s.raw().get("objects")->as_array();
+        if (!list || list->empty()) s.fail("objects", "expected a list of object names, e.g. objects = [\"barrier\"]");
+        for (const auto& o : *list) {
+          const auto name = o.value<std::string>();
+          if (!name) s.fail("objects", "expected a list of object names (strings)");
+          c.objects.push_back(*name);
+        }
+      }
+      what = "hit";
     } else {
       c.kind = CriterionKind::condition;
       c.when = condition_at(s, "when", zone_names);
@@ -475,13 +583,34 @@ bool ExerciseComponent::Trigger::update(bool cond, double t, double hold_s, bool
   return false;
 }
 
+nlohmann::json scoring_event_json(const ScoringEvent& e) {
+  return {{"step", e.step}, {"t", e.t},           {"x", e.x},          {"y", e.y},
+          {"criterion", e.criterion}, {"what", e.what}, {"penalty", e.penalty}};
+}
+
+void ExerciseComponent::bind_collision(CriterionDef& c) {
+  const std::vector<std::string>& wanted = c.objects.empty() ? object_names_ : c.objects;
+  for (const std::string& name : wanted) {
+    const auto it = std::find(object_names_.begin(), object_names_.end(), name);
+    if (it == object_names_.end()) {
+      const std::string near = nearest_name(name, object_names_);
+      throw InputError(def_.file, 0, 0, "collision: the scenario has no object '" + name + "'" +
+                                             (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+    }
+    c.hit_ids.push_back(signals_.resolve("object/" + std::to_string(it - object_names_.begin()) + "/hit"));
+    c.hit_names.push_back(name);
+  }
+}
+
 ExerciseComponent::ExerciseComponent(ExerciseDef def, const SignalTable& signals, SetSignalFn set,
-                                     std::function<void()> stop, std::ostream* out)
-    : def_(std::move(def)), signals_(signals), set_(std::move(set)), stop_(std::move(stop)), out_(out) {
+                                     std::function<void()> stop, std::ostream* out,
+                                     std::vector<std::string> object_names)
+    : def_(std::move(def)), signals_(signals), set_(std::move(set)), stop_(std::move(stop)), out_(out),
+      object_names_(std::move(object_names)) {
   x_id_ = signals_.resolve("vehicle/x");
   y_id_ = signals_.resolve("vehicle/y");
   for (EventDef& e : def_.events) {
-    bind_condition(e.when, signals_);
+    bind_condition(e.when, signals_, object_names_);
     for (const SetAction& a : e.sets) {
       const auto id = signals_.find(a.signal);
       if (!id) {
@@ -498,12 +627,18 @@ ExerciseComponent::ExerciseComponent(ExerciseDef def, const SignalTable& signals
                              number_text(info.min) + ", " + number_text(info.max) + "]");
     }
   }
-  for (CriterionDef& c : def_.criteria) {
-    if (c.kind == CriterionKind::time_limit) bind_condition(c.goal, signals_);
-    else bind_condition(c.when, signals_);
+  collided_.resize(def_.criteria.size());
+  for (std::size_t i = 0; i < def_.criteria.size(); ++i) {
+    CriterionDef& c = def_.criteria[i];
+    if (c.kind == CriterionKind::time_limit) bind_condition(c.goal, signals_, object_names_);
+    else if (c.kind == CriterionKind::collision) bind_collision(c);
+    else bind_condition(c.when, signals_, object_names_);
+    collided_[i].assign(c.hit_ids.size(), 0);
   }
   in_zone_.assign(def_.zones.size(), 0);
-  env_ = EvalEnv{&signals_, 0.0, &in_zone_};
+  on_route_.assign(def_.routes.size(), 0);
+  route_offset_.assign(def_.routes.size(), 0.0);
+  env_ = EvalEnv{&signals_, 0.0, &in_zone_, &on_route_, &route_offset_};
   event_triggers_.resize(def_.events.size());
   event_done_.assign(def_.events.size(), 0);
   criterion_triggers_.resize(def_.criteria.size());
@@ -518,23 +653,31 @@ void ExerciseComponent::say(double t, const std::string& text) {
   *out_ << "cabsim: exercise: t=" << buf << ": " << text << "\n";
 }
 
-void ExerciseComponent::penalise(const CriterionDef& c, double t) {
+void ExerciseComponent::penalise(const CriterionDef& c, double t, const std::string& what) {
   ScoringEvent e;
+  e.step = step_;
   e.t = t;
   e.x = signals_.value(x_id_);
   e.y = signals_.value(y_id_);
   e.criterion = criterion_name(c.kind);
-  e.what = c.what;
+  e.what = what;
   e.penalty = c.penalty;
   scoring_.push_back(e);
-  say(t, "penalty " + number_text(c.penalty) + ": " + c.what);
+  say(t, "penalty " + number_text(c.penalty) + ": " + what);
+  if (listener_) listener_(e);
 }
 
 void ExerciseComponent::on_external_step(const StepContext& ctx) {
   const double t = ctx.time_s;
+  step_ = ctx.step;
   env_.t = t;
   const double x = signals_.value(x_id_), y = signals_.value(y_id_);
   for (std::size_t z = 0; z < def_.zones.size(); ++z) in_zone_[z] = point_in_polygon(def_.zones[z].points, x, y) ? 1 : 0;
+  for (std::size_t r = 0; r < def_.routes.size(); ++r) {
+    const RoutePlace place = route_place(def_.routes[r], x, y);
+    route_offset_[r] = place.offset_m;
+    on_route_[r] = place.distance_m <= 0.5 * def_.routes[r].width_m ? 1 : 0;
+  }
 
   for (std::size_t i = 0; i < def_.events.size(); ++i) {
     const EventDef& e = def_.events[i];
@@ -561,12 +704,20 @@ void ExerciseComponent::on_external_step(const StepContext& ctx) {
       }
       if (t + 1e-9 >= c.limit_s) {
         criterion_done_[i] = 1;
-        penalise(c, t);
+        penalise(c, t, c.what);
+      }
+      continue;
+    }
+    if (c.kind == CriterionKind::collision) {  // each object counts once, when first hit
+      for (std::size_t k = 0; k < c.hit_ids.size(); ++k) {
+        if (collided_[i][k] || signals_.value(c.hit_ids[k]) == 0.0) continue;
+        collided_[i][k] = 1;
+        penalise(c, t, c.what + " " + c.hit_names[k]);
       }
       continue;
     }
     if (criterion_triggers_[i].update(truth(c.when), t, c.hold_s, c.latch_initial)) {
-      penalise(c, t);
+      penalise(c, t, c.what);
       if (c.once) criterion_done_[i] = 1;
     }
   }
@@ -586,16 +737,18 @@ bool ExerciseComponent::completed() const {
 
 nlohmann::json ExerciseComponent::result_json() const {
   nlohmann::json events = nlohmann::json::array();
-  for (const ScoringEvent& e : scoring_)
-    events.push_back({{"t", e.t}, {"x", e.x}, {"y", e.y}, {"criterion", e.criterion}, {"what", e.what}, {"penalty", e.penalty}});
+  for (const ScoringEvent& e : scoring_) events.push_back(scoring_event_json(e));
   nlohmann::json messages = nlohmann::json::array();
   for (const TraineeMessage& m : messages_) messages.push_back({{"t", m.t}, {"text", m.text}});
   nlohmann::json zones = nlohmann::json::array();
   for (const ZoneDef& z : def_.zones) zones.push_back({{"name", z.name}, {"points", z.points}});
+  nlohmann::json routes = nlohmann::json::array();
+  for (const RouteDef& r : def_.routes)
+    routes.push_back({{"name", r.name}, {"points", r.points}, {"width_m", r.width_m}, {"closed", r.closed}});
   return {{"title", def_.title},         {"file", def_.file},           {"score", score()},
           {"start_score", def_.start_score}, {"pass_mark", def_.pass_mark}, {"passed", passed()},
           {"completed", completed()},    {"events", events},            {"messages", messages},
-          {"zones", zones}};
+          {"zones", zones},              {"routes", routes}};
 }
 
 }  // namespace cabsim::session

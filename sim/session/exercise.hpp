@@ -4,18 +4,25 @@
 // An exercise file (content/exercises/*.toml) names the scenario it runs on and adds:
 //   [exercise]  title, pass_mark, start_score
 //   [[zone]]    name, points = [[x, y], ...]            (a polygon on the map, metres)
+//   [[route]]   name, width_m, points = [[x, y], ...], closed   (a polyline with a width: a lane)
 //   [[event]]   when = "CONDITION", repeat, hold_s, message, set = { "sig/name" = value }, stop
 //   [[score]]   kind = speed_limit | time_limit | harsh_braking | harsh_acceleration | stall |
-//               rollback | stuck | condition, penalty, and the kind's parameters
+//               rollback | stuck | lane_departure | collision | condition, penalty, and the
+//               kind's parameters
 // The same sections may also sit in a scenario file (load_exercise_def(doc, false)) once the
 // scenario loader lets them through.
 //
 // A condition is a small expression language, parsed once when the file loads:
 //   numbers, signal names (lower snake case with '/'), t (session time, s), true, false,
-//   in_zone("name") (vehicle/x, vehicle/y inside the zone's polygon), unary '-',
+//   in_zone("name") (vehicle/x, vehicle/y inside the zone's polygon),
+//   on_route("name") (1 while the vehicle's reference point is within half the route's width of
+//   its line), route_offset("name") (signed distance from the route's line, m, + to the left of
+//   its direction), hit("name") (1 once the vehicle's body has touched the scenario's object of
+//   that name; see scenario_objects.hpp), hit() (1 once it has touched any), unary '-',
 //   < <= > >= == != (not chained), not, and, or (loosest), parentheses.
 // Precedence, tightest first: unary '-', comparison, not, and, or.
-// Syntax errors and unknown zones are refused when the file loads; signal names are resolved
+// Syntax errors, unknown zones and routes are refused when the file loads; signal and object
+// names are resolved
 // against the session's SignalTable when the component is built (both as InputError with
 // file:line:col, an unknown signal naming the nearest known one). Evaluation per external step
 // reads values by SignalId: no string lookups after construction.
@@ -42,12 +49,14 @@ struct SourcePos {
 };
 
 struct ConditionNode {
-  enum class Kind : std::uint8_t { number, signal, time, in_zone, neg, not_, and_, or_, lt, le, gt, ge, eq, ne };
+  enum class Kind : std::uint8_t {
+    number, signal, time, in_zone, on_route, route_offset, hit, neg, not_, and_, or_, lt, le, gt, ge, eq, ne
+  };
   Kind kind = Kind::number;
   double number = 0.0;
   std::string name;  // signal name (resolved to `id` by bind_condition)
   SignalId id = 0;
-  int zone = -1;     // index into the exercise's zones
+  int zone = -1;     // index into the exercise's zones or routes
   int a = -1, b = -1;
   int offset = 0;    // in the condition text, for error positions
 };
@@ -62,16 +71,20 @@ struct Condition {
 };
 
 // Parses `text`; throws InputError at file:line:(column + offset) on a syntax error or a zone
-// not in `zone_names`.
+// (route) not in `zone_names` (`route_names`).
 Condition parse_condition(std::string_view text, const std::string& file, SourcePos pos,
-                          const std::vector<std::string>& zone_names);
-// Resolves the condition's signal names; an unknown one throws InputError at its position.
-void bind_condition(Condition& c, const SignalTable& signals);
+                          const std::vector<std::string>& zone_names,
+                          const std::vector<std::string>& route_names = {});
+// Resolves the condition's signal and object names (`object_names`: the scenario's objects, in
+// the order of their object/N/ signals); an unknown one throws InputError at its position.
+void bind_condition(Condition& c, const SignalTable& signals, const std::vector<std::string>& object_names = {});
 
 struct EvalEnv {
   const SignalTable* signals = nullptr;
   double t = 0.0;
   const std::vector<char>* in_zone = nullptr;  // per zone, this step
+  const std::vector<char>* on_route = nullptr;       // per route, this step
+  const std::vector<double>* route_offset = nullptr;  // per route, this step
 };
 // A bound condition's value (comparisons and logic give 1 or 0; truth is != 0).
 double eval_condition(const Condition& c, const EvalEnv& env);
@@ -82,6 +95,18 @@ struct ZoneDef {
 };
 // Even-odd rule; a point on the boundary may fall either way.
 bool point_in_polygon(const std::vector<std::array<double, 2>>& polygon, double x, double y);
+
+struct RouteDef {
+  std::string name;
+  std::vector<std::array<double, 2>> points;
+  double width_m = 3.5;
+  bool closed = false;  // the last point joins the first
+};
+struct RoutePlace {
+  double offset_m = 0.0;    // signed distance from the nearest point of the line, + to the left
+  double distance_m = 0.0;  // unsigned distance (past an open route's end: to the end point)
+};
+RoutePlace route_place(const RouteDef& route, double x, double y);
 
 struct SetAction {
   std::string signal;
@@ -100,7 +125,8 @@ struct EventDef {
 };
 
 enum class CriterionKind : std::uint8_t {
-  speed_limit, time_limit, harsh_braking, harsh_acceleration, stall, rollback, stuck, condition
+  speed_limit, time_limit, harsh_braking, harsh_acceleration, stall, rollback, stuck, lane_departure, collision,
+  condition
 };
 const char* criterion_name(CriterionKind k);
 
@@ -114,6 +140,9 @@ struct CriterionDef {
   Condition when;              // fires a penalty on becoming true (after hold_s)
   double limit_s = 0.0;        // time_limit: the goal must be reached by then
   Condition goal;              // time_limit
+  std::vector<std::string> objects;  // collision: the objects it counts (empty: all)
+  std::vector<SignalId> hit_ids;     // collision: their object/N/hit, bound by the component
+  std::vector<std::string> hit_names;
 };
 
 struct ExerciseDef {
@@ -123,6 +152,7 @@ struct ExerciseDef {
   double start_score = 100.0;
   double pass_mark = 70.0;
   std::vector<ZoneDef> zones;
+  std::vector<RouteDef> routes;
   std::vector<EventDef> events;
   std::vector<CriterionDef> criteria;
 };
@@ -137,11 +167,14 @@ ExerciseDef load_exercise_file(const std::filesystem::path& path);
 ExerciseDef load_exercise_from_json(const nlohmann::json& j);
 
 struct ScoringEvent {
+  std::int64_t step = 0;  // the external step it happened in
   double t = 0.0, x = 0.0, y = 0.0;
   std::string criterion;
   std::string what;
   double penalty = 0.0;
 };
+// {"step", "t", "x", "y", "criterion", "what", "penalty"}: the summary's and the recording's form.
+nlohmann::json scoring_event_json(const ScoringEvent& e);
 
 struct TraineeMessage {
   double t = 0.0;
@@ -156,8 +189,12 @@ public:
   // a value out of range). `set` carries the events' writes (the app passes Session::request_set,
   // so they are applied and recorded at the next step); `stop` ends the session; `out` gets one
   // line per message and penalty ("cabsim: exercise: t=...: ..."), nullptr for none.
+  // `object_names`: the scenario's objects (Session::objects().names()), for hit("name") and
+  // the collision criterion.
   ExerciseComponent(ExerciseDef def, const SignalTable& signals, SetSignalFn set, std::function<void()> stop = {},
-                    std::ostream* out = nullptr);
+                    std::ostream* out = nullptr, std::vector<std::string> object_names = {});
+  // Called with each scoring event as it happens (the session writes it into the recording).
+  void on_scoring(std::function<void(const ScoringEvent&)> listener) { listener_ = std::move(listener); }
 
   void on_external_step(const StepContext& ctx) override;
 
@@ -167,7 +204,8 @@ public:
   const std::vector<ScoringEvent>& scoring_events() const { return scoring_; }
   const std::vector<TraineeMessage>& messages() const { return messages_; }
   // {"title", "score", "start_score", "pass_mark", "passed", "completed", "events": [...],
-  //  "messages": [...], "zones": [{"name", "points"}]}: the summary's "exercise" object.
+  //  "messages": [...], "zones": [{"name", "points"}], "routes": [{"name", "points", "width_m",
+  //  "closed"}]}: the summary's "exercise" object.
   nlohmann::json result_json() const;
 
 private:
@@ -179,7 +217,8 @@ private:
   };
   bool truth(const Condition& c) const { return eval_condition(c, env_) != 0.0; }
   void say(double t, const std::string& text);
-  void penalise(const CriterionDef& c, double t);
+  void penalise(const CriterionDef& c, double t, const std::string& what);
+  void bind_collision(CriterionDef& c);
 
   ExerciseDef def_;
   const SignalTable& signals_;
@@ -188,6 +227,12 @@ private:
   std::ostream* out_;
   SignalId x_id_ = 0, y_id_ = 0;
   std::vector<char> in_zone_;
+  std::vector<char> on_route_;
+  std::vector<double> route_offset_;
+  std::vector<std::string> object_names_;
+  std::function<void(const ScoringEvent&)> listener_;
+  std::int64_t step_ = 0;
+  std::vector<std::vector<char>> collided_;  // per criterion, per object: already counted
   EvalEnv env_;
   std::vector<Trigger> event_triggers_;
   std::vector<char> event_done_;

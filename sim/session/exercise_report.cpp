@@ -44,7 +44,8 @@ struct Box {
   double x0, x1, y0, y1;
 };
 
-std::string map_svg(const std::vector<TrackSample>& track, const nlohmann::json& events, const nlohmann::json& zones) {
+std::string map_svg(const std::vector<TrackSample>& track, const nlohmann::json& events, const nlohmann::json& zones,
+                    const nlohmann::json& routes) {
   const double w = 640, h = 480, pad = 20;
   Box b{1e300, -1e300, 1e300, -1e300};
   double vmax = 0.1;
@@ -58,6 +59,7 @@ std::string map_svg(const std::vector<TrackSample>& track, const nlohmann::json&
       b.x0 = std::min(b.x0, x), b.x1 = std::max(b.x1, x), b.y0 = std::min(b.y0, y), b.y1 = std::max(b.y1, y);
     }
   if (b.x0 > b.x1) b = {0, 1, 0, 1};
+  // The routes are drawn only where the track is: a lap of a long loop shows the part driven.
   const double span = std::max({b.x1 - b.x0, b.y1 - b.y0, 10.0});
   const double scale = std::min((w - 2 * pad) / span, (h - 2 * pad) / span);
   const double cx = 0.5 * (b.x0 + b.x1), cy = 0.5 * (b.y0 + b.y1);
@@ -71,6 +73,14 @@ std::string map_svg(const std::vector<TrackSample>& track, const nlohmann::json&
     for (const auto& p : z.value("points", nlohmann::json::array()))
       o << num(px(p[0].get<double>())) << "," << num(py(p[1].get<double>())) << " ";
     o << "'><title>" << esc(z.value("name", "")) << "</title></polygon>\n";
+  }
+  for (const auto& r : routes) {  // the lane, at its width
+    const auto& pts = r.value("points", nlohmann::json::array());
+    o << "<poly" << (r.value("closed", false) ? "gon" : "line") << " fill='none' stroke='#ccc' stroke-opacity='0.7' "
+      << "stroke-linejoin='round' stroke-width='" << num(std::max(1.0, r.value("width_m", 3.5) * scale)) << "' points='";
+    for (const auto& p : pts) o << num(px(p[0].get<double>())) << "," << num(py(p[1].get<double>())) << " ";
+    o << "'><title>route " << esc(r.value("name", "")) << "</title></poly" << (r.value("closed", false) ? "gon" : "line")
+      << ">\n";
   }
   for (std::size_t i = 1; i < track.size(); ++i)
     o << "<line x1='" << num(px(track[i - 1].x)) << "' y1='" << num(py(track[i - 1].y)) << "' x2='" << num(px(track[i].x))
@@ -102,9 +112,11 @@ std::string plot_svg(const std::vector<TrackSample>& track, const nlohmann::json
   o << "<rect width='100%' height='100%' fill='#fafafa'/>\n";
   o << "<line x1='" << pad << "' x2='" << w - pad << "' y1='" << num(py(0)) << "' y2='" << num(py(0))
     << "' stroke='#bbb'/>\n";
-  for (const auto& e : events) {
+  int n = 0;
+  for (const auto& e : events) {  // numbered as in the table and on the map
     const double x = px(e.value("t", 0.0));
-    o << "<line x1='" << num(x) << "' x2='" << num(x) << "' y1='0' y2='" << h << "' stroke='#c00' stroke-dasharray='3,3'/>\n";
+    o << "<line x1='" << num(x) << "' x2='" << num(x) << "' y1='0' y2='" << h << "' stroke='#c00' stroke-dasharray='3,3'/>"
+      << "<text x='" << num(x + 2) << "' y='" << h - 4 << "' fill='#c00' font-size='11'>" << ++n << "</text>\n";
   }
   for (std::size_t k = 0; k < series.size(); ++k) {
     o << "<polyline fill='none' stroke='" << colours[k % colours.size()] << "' stroke-width='1.5' points='";
@@ -151,6 +163,7 @@ std::string exercise_report_html(const nlohmann::json& ex, const std::vector<Tra
     << num(ex.value("start_score", 100.0), 0) << " (pass mark " << num(ex.value("pass_mark", 0.0), 0) << "): "
     << (passed ? "passed" : "not passed") << "</h2>\n";
   if (!ex.value("completed", true)) o << "<p class='fail'>The task was not completed.</p>\n";
+  if (ex.value("scored_from_recording", false)) o << "<p>Score and penalties as recorded during the session.</p>\n";
   if (events.empty()) {
     o << "<p>No penalties.</p>\n";
   } else {
@@ -168,7 +181,8 @@ std::string exercise_report_html(const nlohmann::json& ex, const std::vector<Tra
     for (const auto& m : messages) o << "<li>" << num(m.value("t", 0.0), 1) << " s: " << esc(m.value("text", "")) << "</li>\n";
     o << "</ul>\n";
   }
-  o << "<h3>Track</h3>\n" << map_svg(track, events, ex.value("zones", nlohmann::json::array()));
+  o << "<h3>Track</h3>\n"
+    << map_svg(track, events, ex.value("zones", nlohmann::json::array()), ex.value("routes", nlohmann::json::array()));
   o << "<h3>Over time</h3>\n";
   o << plot_svg(track, events, "speed m/s", {{"speed", &TrackSample::speed}}, {"#06c"});
   o << plot_svg(track, events, "pedals and steering",

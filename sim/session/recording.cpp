@@ -158,7 +158,17 @@ Recording read_recording(const std::filesystem::path& file) {
           rec.events.push_back(std::move(e));
           break;
         }
+        case ChunkType::score: {  // in events too, in file order (a replay applies nothing of it)
+          RecordedEvent e;
+          e.type = type;
+          e.body = nlohmann::json::parse(payload, payload + length);
+          e.step = e.body.at("step").get<std::int64_t>();
+          rec.scoring.push_back(e.body);
+          rec.events.push_back(std::move(e));
+          break;
+        }
         case ChunkType::end:
+          rec.end = nlohmann::json::parse(payload, payload + length);
           rec.complete = true;
           break;
         default:

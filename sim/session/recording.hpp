@@ -8,8 +8,9 @@
 // all little-endian. Types: header (JSON: the scenario and every configuration file's text as it
 // was loaded, so a replay does not depend on files edited since), inputs (the DriverInput applied
 // at each external step, binary), reload (JSON: a configuration file re-read during the run and
-// the step it was applied at), set (JSON: a signal written from outside, e.g. by the console) and
-// end (JSON: the step count). An input record is the step's input (40 bytes) followed by one
+// the step it was applied at), set (JSON: a signal written from outside, e.g. by the console),
+// score (JSON: an exercise's scoring event as it happened: step, t, x, y, criterion, what,
+// penalty) and end (JSON: the step count and, for an exercise, its result). An input record is the step's input (40 bytes) followed by one
 // double per name in the header's "externals" list.
 #include <cstdint>
 #include <cstdio>
@@ -29,7 +30,7 @@ namespace cabsim::session {
 nlohmann::json document_json(const TomlDocument& doc);
 TomlDocument document_from(const nlohmann::json& j);
 
-enum class ChunkType : std::uint32_t { header = 1, inputs = 2, reload = 3, set = 4, end = 5 };
+enum class ChunkType : std::uint32_t { header = 1, inputs = 2, reload = 3, set = 4, end = 5, score = 6 };
 
 struct InputRecord {
   std::int64_t step = 0;
@@ -40,7 +41,7 @@ struct InputRecord {
   std::vector<double> externals;
 };
 
-struct RecordedEvent {  // reload or set, applied before the step it names
+struct RecordedEvent {  // reload or set, applied before the step it names; or score
   std::int64_t step = 0;
   ChunkType type = ChunkType::set;
   nlohmann::json body;
@@ -65,7 +66,9 @@ private:
 struct Recording {
   nlohmann::json header;
   std::vector<InputRecord> inputs;
-  std::vector<RecordedEvent> events;
+  std::vector<RecordedEvent> events;   // reload, set (what a replay applies) and score, in file order
+  std::vector<nlohmann::json> scoring;  // the score chunks' bodies alone, in order
+  nlohmann::json end;                   // the end chunk's body, null when incomplete
   bool complete = false;        // an end chunk was read
   std::string damage;           // why reading stopped early, "" when complete
 };

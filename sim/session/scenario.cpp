@@ -6,6 +6,83 @@
 
 namespace cabsim::session {
 
+namespace {
+
+struct KindDefaults {
+  const char* name;
+  ObjectKind kind;
+  std::array<double, 3> size_m;
+  double mass_kg;
+};
+// Sizes of the real things: a 750 mm traffic cone (EN 13422 sizes 500/750/1000 mm; 750 mm
+// reaches the utility vehicle's body, whose underside is 0.6 m up; a 500 mm one would pass
+// under it), a 200 l drum, a 2 m plastic road barrier (empty: 25 kg), a fixed post, a crate.
+constexpr KindDefaults kKinds[] = {
+    {"cone", ObjectKind::cone, {0.4, 0.4, 0.75}, 3.0},
+    {"barrel", ObjectKind::barrel, {0.6, 0.6, 0.9}, 20.0},
+    {"barrier", ObjectKind::barrier, {2.0, 0.4, 1.0}, 25.0},
+    {"post", ObjectKind::post, {0.15, 0.15, 1.2}, 0.0},
+    {"box", ObjectKind::box, {1.0, 1.0, 1.0}, 30.0},
+};
+
+ObjectDef load_object(const ConfigTable& o, std::size_t index, const std::vector<ObjectDef>& before) {
+  std::vector<std::string> kind_names;
+  for (const auto& k : kKinds) kind_names.push_back(k.name);
+  const std::string kind = o.choice("kind", kind_names);
+  const KindDefaults* d = &kKinds[0];
+  for (const auto& k : kKinds)
+    if (kind == k.name) d = &k;
+  ObjectDef obj;
+  obj.kind = d->kind;
+  obj.name = o.string("name", kind + "_" + std::to_string(index));
+  if (!SignalTable::valid_name(obj.name) || obj.name.find('/') != std::string::npos)
+    o.fail("name", "an object name is lower snake case (letters, digits, '_'), e.g. \"cone_1\"");
+  for (const ObjectDef& b : before)
+    if (b.name == obj.name) o.fail("name", "object '" + obj.name + "' is defined twice");
+  const std::vector<double> pos = o.reals("position_m", Range{}, 2, 2);
+  obj.x_m = pos[0];
+  obj.y_m = pos[1];
+  obj.yaw_rad = o.real("yaw_deg", Range::between(-360.0, 360.0), 0.0) * M_PI / 180.0;
+  obj.size_m = o.vec3("size_m", Range::between(0.02, 20.0), d->size_m);
+  obj.mass_kg = o.real("mass_kg", Range::between(0.0, 5000.0), d->mass_kg);
+  obj.enabled = o.boolean("enabled", true);
+  if (o.has("joint")) {
+    o.choice("joint", {"hinge"});
+    obj.hinge = true;
+    if (obj.mass_kg <= 0.0) o.fail("joint", "a hinged object swings: it needs mass_kg > 0");
+  }
+  obj.line = static_cast<int>(o.raw().source().begin.line);
+  o.finish();
+  return obj;
+}
+
+ConditionsDef load_conditions(const ConfigTable& c) {
+  ConditionsDef d;
+  d.line = static_cast<int>(c.raw().source().begin.line);
+  d.visibility_m = c.real("visibility_m", Range::between(1.0, 100000.0), d.visibility_m);
+  d.time_of_day_h = c.real("time_of_day_h", Range::between(0.0, 24.0), d.time_of_day_h);
+  if (c.has("friction_scale")) {
+    const toml::table* t = c.raw().get("friction_scale")->as_table();
+    if (!t) c.fail("friction_scale", "expected a table of surface = factor, e.g. friction_scale = { asphalt_dry = 0.7 }");
+    for (const auto& [k, v] : *t) {
+      const auto f = v.value<double>();
+      if (!f || !std::isfinite(*f) || *f <= 0.0 || *f > 2.0)
+        c.fail("friction_scale", "the factor for '" + std::string(k.str()) + "' must be a number in (0, 2]");
+      d.friction_scale.emplace_back(std::string(k.str()), *f);
+    }
+  }
+  c.finish();
+  return d;
+}
+
+}  // namespace
+
+const char* object_kind_name(ObjectKind k) {
+  for (const auto& d : kKinds)
+    if (d.kind == k) return d.name;
+  return "?";
+}
+
 ScenarioDef load_scenario_def(const TomlDocument& doc) {
   const ConfigTable root = ConfigTable::root(doc);
   ScenarioDef s;
@@ -46,6 +123,8 @@ ScenarioDef load_scenario_def(const TomlDocument& doc) {
     s.target_speed_mps = driver->real("target_speed_mps", Range::between(0.0, 60.0), s.target_speed_mps);
     driver->finish();
   }
+  for (const ConfigTable& o : root.tables("object")) s.objects.push_back(load_object(o, s.objects.size(), s.objects));
+  if (auto c = root.table_if("conditions")) s.conditions = load_conditions(*c);
   root.finish();
   return s;
 }

@@ -1,5 +1,7 @@
 #include "sim/session/session.hpp"
 
+#include <optional>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +15,8 @@
 #include "sim/core/error.hpp"
 #include "sim/core/paths.hpp"
 #include "sim/session/csv_logger.hpp"
+#include "sim/session/exercise.hpp"
+#include "sim/session/scenario_objects.hpp"
 #include "sim/session/scripted_inputs.hpp"
 #include "sim/vehicle/virtual_driver.hpp"
 
@@ -25,6 +29,69 @@ std::uint32_t file_crc(const std::filesystem::path& file) {
   const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   return crc32_ieee(data.data(), data.size());
 }
+
+// The surface table with the scenario's [conditions] friction_scale applied (wet asphalt, say):
+// each named surface's mu_scale times its factor, kept in the table's range. The surfaces
+// file's text is recorded unchanged; a replay applies the same factors from the scenario text.
+terrain::SurfaceTable scaled_surfaces(const TomlDocument& surfaces_doc, const ScenarioDef& scenario,
+                                      const std::string& scenario_file) {
+  if (scenario.conditions.friction_scale.empty()) return terrain::SurfaceTable::load(surfaces_doc);
+  const terrain::SurfaceTable plain = terrain::SurfaceTable::load(surfaces_doc);
+  TomlDocument scaled = surfaces_doc;
+  scaled.root = std::make_shared<toml::table>(*surfaces_doc.root);
+  for (const auto& [name, factor] : scenario.conditions.friction_scale) {
+    if (!plain.find(name)) {
+      std::vector<std::string> names;
+      for (const auto& s : plain.all()) names.push_back(s.name);
+      const std::string near = nearest_name(name, names);
+      throw InputError(scenario_file, scenario.conditions.line, 1,
+                       "[conditions] friction_scale: unknown surface '" + name + "'" +
+                           (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+    }
+    toml::array& list = *(*scaled.root)["surface"].as_array();
+    for (auto& node : list) {
+      toml::table& t = *node.as_table();
+      if (t["name"].value_or(std::string()) != name) continue;
+      const double mu = t["mu_scale"].value_or(1.0) * factor;
+      t.insert_or_assign("mu_scale", std::clamp(mu, 0.01, 2.0));
+    }
+  }
+  return terrain::SurfaceTable::load(scaled);
+}
+
+// The virtual driver, first asked before the vehicle has published its pose (vehicle/x, y are 0
+// until the first tick): its path search only moves forward, so a first look from the origin
+// left it aiming at the part of the course nearest (0, 0) for the rest of the run (the slalom's
+// driver went straight through the cones). The first step holds still in gear; from the second
+// the driver sees where the vehicle is.
+// A manual vehicle's virtual driver also works the clutch and the lever (the maneuvers' shifter),
+// else it would ask for "drive" and stall at the start.
+class PosedVirtualDriver final : public InputSource {
+public:
+  PosedVirtualDriver(const vehicle::VirtualDriverDef& def, const SignalTable& signals,
+                     std::optional<vehicle::ManualShifter> shifter, double step_s)
+      : driver_(def, signals), signals_(signals), shifter_(std::move(shifter)), step_s_(step_s),
+        speed_(signals.resolve("vehicle/speed")), rpm_(signals.resolve("engine/rpm")) {}
+  DriverInput sample(double time_s) override {
+    DriverInput in;
+    if (first_) {
+      first_ = false;
+      in.gear = 1;
+      in.clutch = shifter_ ? 1.0 : 0.0;
+    } else {
+      in = driver_.sample(time_s);
+    }
+    return shifter_ ? shifter_->apply(in, signals_.value(speed_), signals_.value(rpm_), step_s_) : in;
+  }
+
+private:
+  vehicle::VirtualDriver driver_;
+  const SignalTable& signals_;
+  std::optional<vehicle::ManualShifter> shifter_;
+  double step_s_;
+  SignalId speed_, rpm_;
+  bool first_ = true;
+};
 
 // Brake ramp of the safe state: full brake in one second, gently, not a step.
 constexpr double kSafeBrakeRatePerS = 1.0;
@@ -67,7 +134,7 @@ void Session::build(const TomlDocument& scenario_doc, const TomlDocument& vehicl
                     const TomlDocument& surfaces_doc) {
   const vehicle::VehicleDef vehicle_def = vehicle::load_vehicle_def(vehicle_doc);
   const terrain::TerrainDef terrain_def = terrain::load_terrain_def(terrain_doc);
-  terrain::SurfaceTable surfaces = terrain::SurfaceTable::load(surfaces_doc);
+  terrain::SurfaceTable surfaces = scaled_surfaces(surfaces_doc, scenario_, scenario_doc.file);
   const std::uint32_t height_crc = file_crc(terrain_def.heightmap_png);
   const std::uint32_t mask_crc = terrain_def.mask_png.empty() ? 0 : file_crc(terrain_def.mask_png);
   if (replaying_) {
@@ -86,12 +153,21 @@ void Session::build(const TomlDocument& scenario_doc, const TomlDocument& vehicl
                                 .max = 1, .description = "emergency stop from the console"});
   signals.add("session/paused", {.unit = "bool", .kind = SignalKind::boolean, .access = SignalAccess::writable, .min = 0,
                                  .max = 1});
+  // Conditions the render draws (fog, night); the scenario sets where they start, events change
+  // them (recorded set events, so a replay sees the same fog at the same step).
+  signals.add("weather/visibility_m", {.unit = "m", .access = SignalAccess::writable, .min = 1.0, .max = 100000.0,
+                                       .initial = scenario_.conditions.visibility_m,
+                                       .description = "fog: distance at which the scene fades out"});
+  signals.add("weather/time_of_day_h", {.unit = "h", .access = SignalAccess::writable, .min = 0.0, .max = 24.0,
+                                        .initial = scenario_.conditions.time_of_day_h,
+                                        .description = "local solar time: 0 and 24 midnight, 12 noon"});
   estop_id_ = signals.resolve("session/estop");
   paused_id_ = signals.resolve("session/paused");
 
   // Run order: the physics step (which calls the vehicle's forces), then the vehicle publishes.
   physics_ = &manager_->add_game_actor<vehicle::PhysicsWorld>(*terrain_);
   vehicle_ = &manager_->add_game_actor<vehicle::Vehicle>(vehicle_def, *physics_, signals, scenario_.start);
+  objects_ = &manager_->add_game_actor<ScenarioObjects>(scenario_.objects, *physics_, vehicle_->chassis(), signals);
 
   header_ = {{"version", 1},
              {"scenario", document_json(scenario_doc)},
@@ -114,7 +190,25 @@ void Session::build(const TomlDocument& scenario_doc, const TomlDocument& vehicl
     driver.target_speed_mps = 0.0;
     driver.closed = false;
   }
-  source_ = std::make_unique<vehicle::VirtualDriver>(driver, signals);
+  std::optional<vehicle::ManualShifter> shifter;
+  if (vehicle_def.transmission.manual())
+    shifter.emplace(vehicle_def, vehicle_->tyre().unloaded_radius_m(), vehicle_->powertrain().state().gear);
+  source_ = std::make_unique<PosedVirtualDriver>(driver, signals, std::move(shifter), scenario_.clock.external_step_s);
+}
+
+ExerciseComponent& Session::add_exercise(const nlohmann::json& exercise_document, std::ostream* out) {
+  if (exercise_) throw std::logic_error("a session runs one exercise");
+  ExerciseDef def = load_exercise_from_json(exercise_document);
+  std::function<void()> stop;
+  if (!replaying_) stop = [this] { request_stop(); };
+  exercise_ = &manager_->add_component<ExerciseComponent>(
+      std::move(def), manager_->signals(), [this](const std::string& n, double v) { request_set(n, v); }, stop, out,
+      objects_->names());
+  exercise_->on_scoring([this](const ScoringEvent& e) {
+    if (recorder_) recorder_->add_event(ChunkType::score, scoring_event_json(e));
+  });
+  if (!replaying_) header_["exercise"] = exercise_document;
+  return *exercise_;
 }
 
 void Session::set_input_source(std::unique_ptr<InputSource> source, bool is_cab_link) {
@@ -321,7 +415,12 @@ nlohmann::json Session::run() {
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (logger) logger->flush();
   nlohmann::json summary = make_summary(wall_s);
-  if (recorder_) recorder_->finish({{"steps", steps_}});
+  if (exercise_) summary["exercise"] = exercise_->result_json();
+  if (recorder_) {
+    nlohmann::json end = {{"steps", steps_}};
+    if (exercise_) end["exercise"] = exercise_->result_json();
+    recorder_->finish(end);
+  }
   if (!options_.summary_json.empty()) {
     std::ofstream out(options_.summary_json);
     if (!out) throw RuntimeFailure("cannot write " + options_.summary_json.string());

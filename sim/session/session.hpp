@@ -29,6 +29,8 @@
 namespace cabsim::session {
 
 class CsvLogger;
+class ExerciseComponent;
+class ScenarioObjects;
 
 struct SessionOptions {
   std::filesystem::path scenario_file = "content/scenarios/default.toml";
@@ -56,8 +58,19 @@ public:
   const ScenarioDef& scenario() const { return scenario_; }
   vehicle::Vehicle& vehicle() { return *vehicle_; }
   const nlohmann::json& recording_header() const { return header_; }
+  ScenarioObjects& objects() { return *objects_; }
   // Notes what the application added (e.g. motion on), so a replay can add the same.
   void annotate_recording(const std::string& key, const nlohmann::json& value) { header_[key] = value; }
+
+  // Adds the training exercise from the document_json() of its file (the app passes the file it
+  // read; a replay passes the recording header's "exercise"). Its set actions go through
+  // request_set (recorded, so a replay applies them at the same step), its stop ends the session
+  // (not in a replay: the recording's length does), hit("name") resolves against the scenario's
+  // objects. Each scoring event is written into the recording as a score chunk when it happens,
+  // the result into the end chunk and the summary's "exercise": a reader of the recording gets
+  // them without re-simulating. `out` gets its messages and penalties. Call before run().
+  ExerciseComponent& add_exercise(const nlohmann::json& exercise_document, std::ostream* out = nullptr);
+  ExerciseComponent* exercise() { return exercise_; }
 
   // The default is the virtual driver on the scenario's course (or scripted inputs if given).
   void set_input_source(std::unique_ptr<InputSource> source, bool is_cab_link = false);
@@ -94,6 +107,8 @@ private:
   std::unique_ptr<GameManager> manager_;
   vehicle::PhysicsWorld* physics_ = nullptr;
   vehicle::Vehicle* vehicle_ = nullptr;
+  ScenarioObjects* objects_ = nullptr;
+  ExerciseComponent* exercise_ = nullptr;
   std::unique_ptr<InputSource> source_;
   bool cab_link_ = false;
   std::unique_ptr<RecordingWriter> recorder_;

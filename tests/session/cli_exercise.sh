@@ -21,4 +21,16 @@ assert 'passed' in a
 grep -q "<svg" "$dir/report.html" && grep -q "Score" "$dir/report.html" || fail "report lacks its score or plots"
 ! grep -v "www.w3.org/2000/svg" "$dir/report.html" | grep -q "<script src=\|<link \|https\?://" || fail "report is not self-contained"
 "$cabsim" report "$dir/s.cbrec.missing" --out "$dir/x.html" >/dev/null 2>&1; [ $? -eq 2 ] || fail "a missing recording must exit 2"
+# An exercise with a scenario object and a scripted driver; the scoring events are in the
+# recording; the report as a PDF (or, without Chromium, the HTML and a note).
+"$cabsim" run --fast --exercise content/exercises/obstacle.toml --inputs tests/session/drivers/obstacle_brake.csv \
+  --record "$dir/o.cbrec" --summary "$dir/o.json" >"$dir/out" 2>"$dir/err" || fail "obstacle run: $(cat "$dir/err")"
+grep -q "score 100, passed" "$dir/out" || fail "the braking driver does not pass the obstacle: $(cat "$dir/out")"
+"$cabsim" report "$dir/o.cbrec" --out "$dir/o.pdf" >"$dir/out" 2>"$dir/err" || fail "pdf report: $(cat "$dir/err")"
+[ -s "$dir/o.html" ] || fail "no HTML beside the PDF"
+if command -v chromium >/dev/null; then
+  [ "$(head -c 4 "$dir/o.pdf")" = "%PDF" ] || fail "no PDF: $(cat "$dir/err")"
+else
+  grep -q "no PDF: Chromium is not on this machine" "$dir/err" || fail "no note without chromium"
+fi
 echo "exercise run, replay and report: passed"

@@ -64,3 +64,37 @@ TEST(SoilUnderTheWheels, MudSinksByBekkerAndResistsTheRoadDoesNot) {
   ASSERT_GT(mud_n, 200) << "the vehicle should cross well into the mud";
   EXPECT_GT(mud_throttle / mud_n, 1.3 * road_throttle / road_n) << "mud must take more throttle than firm ground";
 }
+
+// The wheels leave ruts where they crossed the mud, as deep as they sank, with berms beside them,
+// and none on the road they started from. The ruts stay in the terrain for the session.
+TEST(SoilUnderTheWheels, TheCrossingLeavesRutsInTheMudOnly) {
+  session::SessionOptions o;
+  o.scenario_file = "content/scenarios/mud_crossing.toml";
+  o.duration_s = 14.0;  // still in the field, past y = -45
+  o.fast = true;
+  o.quiet = true;
+  session::Session s(o);
+  s.run();
+  const terrain::Terrain& t = s.terrain();
+  ASSERT_NE(t.deformation(), nullptr);
+  ASSERT_GT(t.deformation()->tiles(), 0u);
+  const double track = s.vehicle().def().axles[0].track_m;
+  const double sunk = s.signals().value(s.signals().resolve("wheel/0/sinkage"));
+  const double y = s.signals().value(s.signals().resolve("vehicle/y"));
+  ASSERT_GT(y, -40.0) << "the vehicle should be well into the field";
+  ASSERT_LT(y, 15.0) << "and still in it";
+  ASSERT_GT(sunk, 0.02);
+  // Across the field at y = -45 (crossed long ago): the deepest point near each wheel's track.
+  for (double side : {-0.5, 0.5}) {
+    double deepest = 0.0, highest = 0.0;
+    for (double x = side * track - 0.6; x <= side * track + 0.6; x += 0.01) {
+      deepest = std::min(deepest, t.deformation()->delta(x, -45.0));
+      highest = std::max(highest, t.deformation()->delta(x, -45.0));
+    }
+    EXPECT_NEAR(-deepest, sunk, 0.35 * sunk) << "rut at x = " << side * track;
+    EXPECT_GT(highest, 0.002) << "berm beside the rut at x = " << side * track;
+  }
+  // The start on the road (y = -80) and the grass verge the vehicle never touched are untouched.
+  for (double x = -2.0; x <= 2.0; x += 0.05) EXPECT_EQ(t.deformation()->delta(x, -79.0), 0.0);
+  EXPECT_EQ(t.deformation()->delta(10.0, -45.0), 0.0);
+}
