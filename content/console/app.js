@@ -13,6 +13,7 @@ const state = {
   catalog: [], byName: {}, generation: -1, values: {}, time: null, step: -1, ageS: -1, fresh: false,
   wsOpen: false, pausedRequested: false, history: [], map: null, mapImage: null, track: [],
   surfaceNames: [], nextId: 1, pending: {}, rpmMax: 3000, lastTableUpdate: 0,
+  hello: null, session: null, thumbs: [], review: null,
 };
 
 function api(path) {
@@ -53,22 +54,28 @@ function connect() {
   };
 }
 
-function send(cmd) {
+// `then` (optional) gets the reply as well as the message list.
+function send(cmd, then) {
   if (!ws || ws.readyState !== WebSocket.OPEN) { message('not connected: ' + cmd.cmd + ' not sent', 'error'); return; }
   cmd.id = state.nextId++;
-  state.pending[cmd.id] = cmd;
+  state.pending[cmd.id] = { cmd, then };
   ws.send(JSON.stringify(cmd));
 }
 
 function onHello(m) {
+  const first = !state.hello;
+  state.hello = m;
+  if (first) { loadScenarios(); loadThumbnails(); loadConfigs(); loadRecordings(); }
   $('btn-reset').disabled = !m.reset_available;
   $('btn-reset').title = m.reset_available ? '' : 'reset is not available in this session';
   $('btn-stop').disabled = !m.stop_available;
 }
 
 function onReply(m) {
-  const cmd = state.pending[m.id];
+  const entry = state.pending[m.id] || {};
+  const cmd = entry.cmd;
   delete state.pending[m.id];
+  if (entry.then) entry.then(m);
   if (m.type === 'ack') {
     if (m.cmd === 'pause') state.pausedRequested = true;
     if (m.cmd === 'resume' || m.cmd === 'reset') state.pausedRequested = false;
@@ -104,13 +111,18 @@ function onTelemetry(m) {
 }
 
 function loadCatalog(generation) {
+  const newSession = state.generation !== -1;
   state.generation = generation;
+  loadSession();
+  if (newSession) loadMap();  // another scenario may have another terrain
   api('/api/signals').then((list) => {
     state.catalog = list;
     state.byName = {};
     for (const s of list) state.byName[s.name] = s;
     buildSetForm();
     buildFriction();
+    buildConditions();
+    buildFaults();
     buildSignalTable();
     buildWheels();
   }).catch((e) => message(e.message, 'error'));
@@ -208,38 +220,51 @@ function buildMapImage(m) {
   return img;
 }
 
-function drawMap() {
-  const canvas = $('map'), g = canvas.getContext('2d'), size = canvas.width;
+// Paints the terrain, a track, marks and the vehicle on a canvas. view: {pose {x, y, yaw},
+// track [[x, y]], marks [{x, y, colour}], follow}.
+function paintMap(canvas, view) {
+  const g = canvas.getContext('2d'), size = canvas.width;
   g.fillStyle = '#0b0e11'; g.fillRect(0, 0, size, size);
-  const m = state.map, v = state.values;
-  const vx = v['vehicle/x'], vy = v['vehicle/y'], yaw = v['vehicle/yaw'] || 0;
+  const m = state.map, pose = view.pose;
   let cx = 0, cy = 0, span = 200;
   if (m) {
     const w = m.columns * m.cell_m, h = m.rows * m.cell_m;
     cx = m.origin_x - m.cell_m / 2 + w / 2; cy = m.origin_y - m.cell_m / 2 + h / 2; span = Math.max(w, h);
   }
-  if ($('map-follow').checked && vx !== undefined) { cx = vx; cy = vy; span = 120; }
+  if (view.follow && pose) { cx = pose.x; cy = pose.y; span = 120; }
   const P = (x, y) => [(x - cx) / span * size + size / 2, size / 2 - (y - cy) / span * size];
   if (m && state.mapImage) {
     const [x0, y0] = P(m.origin_x - m.cell_m / 2, m.origin_y - m.cell_m / 2 + m.rows * m.cell_m);
     g.imageSmoothingEnabled = span < 150 ? false : true;
     g.drawImage(state.mapImage, x0, y0, m.columns * m.cell_m / span * size, m.rows * m.cell_m / span * size);
   }
-  if (state.track.length > 1) {
+  const track = view.track || [];
+  if (track.length > 1) {
     g.strokeStyle = 'rgba(255, 230, 90, 0.9)'; g.lineWidth = 2; g.beginPath();
-    state.track.forEach((p, i) => { const [x, y] = P(p[0], p[1]); if (i) g.lineTo(x, y); else g.moveTo(x, y); });
+    track.forEach((p, i) => { const [x, y] = P(p[0], p[1]); if (i) g.lineTo(x, y); else g.moveTo(x, y); });
     g.stroke();
   }
-  if (vx !== undefined) {
-    const [x, y] = P(vx, vy);
+  for (const mk of view.marks || []) {
+    const [x, y] = P(mk.x, mk.y);
+    g.fillStyle = mk.colour; g.strokeStyle = '#000'; g.lineWidth = 1;
+    g.beginPath(); g.arc(x, y, 4, 0, Math.PI * 2); g.fill(); g.stroke();
+  }
+  if (pose) {
+    const [x, y] = P(pose.x, pose.y);
     const s = Math.max(7, 5 / span * size);
-    g.save(); g.translate(x, y); g.rotate(-yaw);
+    g.save(); g.translate(x, y); g.rotate(-(pose.yaw || 0));
     g.fillStyle = '#ff4d4d'; g.strokeStyle = '#fff'; g.lineWidth = 1.5;
     g.beginPath(); g.moveTo(s * 1.4, 0); g.lineTo(-s, s * 0.8); g.lineTo(-s * 0.5, 0); g.lineTo(-s, -s * 0.8); g.closePath();
     g.fill(); g.stroke(); g.restore();
   }
   g.fillStyle = '#d8dee6'; g.font = '11px sans-serif';
-  g.fillText('N ↑   ' + span.toFixed(0) + ' m across' + (vx !== undefined ? '   x ' + fmt(vx, 1) + '  y ' + fmt(vy, 1) : ''), 8, size - 8);
+  g.fillText('N ↑   ' + span.toFixed(0) + ' m across' + (pose ? '   x ' + fmt(pose.x, 1) + '  y ' + fmt(pose.y, 1) : ''), 8, size - 8);
+}
+
+function drawMap() {
+  const v = state.values;
+  const pose = v['vehicle/x'] === undefined ? null : { x: v['vehicle/x'], y: v['vehicle/y'], yaw: v['vehicle/yaw'] };
+  paintMap($('map'), { pose, track: state.track, follow: $('map-follow').checked });
 }
 
 function loadMap() {
@@ -411,6 +436,7 @@ function render() {
   drawMap();
   renderWheels();
   renderPlatform();
+  renderPanels();
   updateHealth();
   for (const r of document.querySelectorAll('#friction input[type=range]')) {
     if (document.activeElement !== r && r.dataset.signal in v) {
@@ -426,6 +452,336 @@ function render() {
   }
 }
 
+// ---- session and scenario choice -----------------------------------------------------------
+function loadSession() {
+  api('/api/session').then((info) => {
+    state.session = info;
+    $('scenario-current').textContent = 'running: ' + info.title + ' (' + info.scenario + ', ' + info.vehicle + ')';
+    if (info.scenario && [...$('scenario-select').options].some((o) => o.value === info.scenario)) $('scenario-select').value = info.scenario;
+  }).catch(() => { $('scenario-current').textContent = ''; });
+}
+
+function loadScenarios() {
+  api('/api/scenarios').then((r) => {
+    const sel = $('scenario-select');
+    sel.innerHTML = '';
+    for (const sc of r.scenarios) {
+      const o = document.createElement('option');
+      o.value = sc.name; o.textContent = sc.name + (sc.title ? ' — ' + sc.title : ' (does not load)');
+      o.disabled = !!sc.error; o.title = sc.error || sc.file;
+      sel.appendChild(o);
+    }
+    if (state.session) sel.value = state.session.scenario;
+    sel.disabled = $('btn-scenario').disabled = !r.available || !r.scenarios.length;
+    if (!r.available) $('btn-scenario').title = 'choosing a scenario is not available in this session';
+  }).catch((e) => message(e.message, 'error'));
+}
+
+// ---- conditions and faults: built from the writable signals ---------------------------------
+function signalRow(s, box) {
+  const row = document.createElement('div'); row.className = 'row';
+  const label = document.createElement('span'); label.textContent = s.name.replace(/^(fault|weather)\//, '');
+  label.title = s.name + ' ' + rangeText(s) + (s.description ? ' — ' + s.description : '');
+  row.appendChild(label);
+  const out = document.createElement('span'); out.className = 'now'; out.dataset.signal = s.name;
+  if (s.kind === 'boolean') {
+    const b = document.createElement('button');
+    b.className = 'fault-btn'; b.dataset.signal = s.name; b.type = 'button';
+    b.textContent = 'off';
+    b.onclick = () => send({ cmd: 'set', signal: s.name, value: state.values[s.name] ? 0 : 1 });
+    row.appendChild(b);
+  } else {
+    const wrap = document.createElement('span');
+    const input = document.createElement('input');
+    input.type = 'number'; input.step = s.kind === 'real' ? 'any' : '1'; input.dataset.signal = s.name;
+    if (s.min !== null) input.min = s.min;
+    if (s.max !== null) input.max = s.max;
+    input.value = state.values[s.name] ?? '';
+    const b = document.createElement('button'); b.type = 'button'; b.className = 'small'; b.textContent = 'Set';
+    b.onclick = () => send({ cmd: 'set', signal: s.name, value: Number(input.value) });
+    wrap.append(input, ' ', b);
+    row.appendChild(wrap);
+  }
+  row.appendChild(out);
+  box.appendChild(row);
+}
+
+function buildSignalPanel(box, test, none) {
+  box.innerHTML = '';
+  const list = state.catalog.filter((s) => s.writable && test(s.name));
+  if (!list.length) { box.innerHTML = '<span class="hint">' + none + '</span>'; return; }
+  for (const s of list) signalRow(s, box);
+}
+
+function buildConditions() {
+  buildSignalPanel($('conditions'), (n) => /^(weather|environment|light)\//.test(n),
+    'no weather or light signals in this session');
+}
+
+function buildFaults() {
+  buildSignalPanel($('faults'), (n) => n.startsWith('fault/'), 'no fault signals in this session');
+}
+
+function renderPanels() {
+  const v = state.values;
+  for (const b of document.querySelectorAll('button.fault-btn')) {
+    const on = !!v[b.dataset.signal];
+    b.textContent = on ? 'ON' : 'off';
+    b.classList.toggle('on', on);
+  }
+  for (const o of document.querySelectorAll('#faults .now, #conditions .now')) o.textContent = fmt(v[o.dataset.signal], 2);
+}
+
+// ---- window thumbnails -----------------------------------------------------------------------
+function loadThumbnails() {
+  const box = $('thumbs');
+  if (!state.hello.thumbnails) {
+    box.innerHTML = '<span class="hint">this session does not render the windows (start cabsim with --frames DIR to see them here)</span>';
+    return;
+  }
+  api('/api/thumbnails').then((r) => {
+    box.innerHTML = '';
+    r.channels.forEach((name, i) => {
+      const fig = document.createElement('figure'), img = document.createElement('img'), cap = document.createElement('figcaption');
+      img.alt = name; cap.textContent = name;
+      fig.append(img, cap); box.appendChild(fig);
+      state.thumbs.push({ i, img, cap, name, busy: false });
+    });
+    setInterval(refreshThumbnails, 333);  // three a second
+  }).catch((e) => message(e.message, 'error'));
+}
+
+function refreshThumbnails() {
+  if (document.hidden) return;
+  for (const t of state.thumbs) {
+    if (t.busy) continue;
+    t.busy = true;
+    fetch('/api/thumbnail/' + t.i + '.png', { headers: { Authorization: 'Bearer ' + TOKEN }, cache: 'no-store' })
+      .then((r) => (r.ok ? r.blob() : null))
+      .then((b) => {
+        if (b) {
+          const old = t.img.src;
+          t.img.src = URL.createObjectURL(b);
+          if (old.startsWith('blob:')) URL.revokeObjectURL(old);
+          t.cap.textContent = t.name;
+        } else t.cap.textContent = t.name + ': no image yet';
+      }).catch(() => {}).finally(() => { t.busy = false; });
+  }
+}
+
+// ---- tuning forms: the TOML text, and a field for each number in it ---------------------------
+const NUMBER_LINE = /^(\s*)([A-Za-z0-9_]+)(\s*=\s*)(-?(?:\d[\d_]*)(?:\.\d+)?(?:[eE][+-]?\d+)?|true|false)(\s*(?:#.*)?)$/;
+
+function loadConfigs() {
+  if (!state.hello.configs) return;
+  api('/api/configs').then((list) => {
+    const sel = $('config-select');
+    sel.innerHTML = '';
+    for (const c of list) { const o = document.createElement('option'); o.value = c.name; o.textContent = c.name; sel.appendChild(o); }
+    $('config-none').hidden = list.length > 0;
+    $('config-body').hidden = list.length === 0;
+    if (list.length) loadConfig(sel.value);
+  }).catch((e) => message(e.message, 'error'));
+}
+
+function loadConfig(name) {
+  api('/api/configs/' + encodeURIComponent(name)).then((c) => {
+    $('config-file').textContent = c.file + ' — edits are checked by the file\'s own loader, written to the file and applied live (recorded)';
+    $('config-text').value = c.text;
+    $('config-status').textContent = ''; $('config-status').className = 'hint';
+    buildConfigFields();
+  }).catch((e) => message(e.message, 'error'));
+}
+
+function buildConfigFields() {
+  const box = $('config-fields');
+  box.innerHTML = '';
+  const lines = $('config-text').value.split('\n');
+  let section = '', counts = {};
+  lines.forEach((line, i) => {
+    const h = line.match(/^\s*(\[\[?)\s*([A-Za-z0-9_.]+)\s*\]\]?/);
+    if (h) {
+      section = h[2];
+      if (h[1] === '[[') { counts[section] = (counts[section] || 0) + 1; section += ' ' + counts[section]; }
+      const d = document.createElement('div'); d.className = 'sec'; d.textContent = section; box.appendChild(d);
+      return;
+    }
+    const m = line.match(NUMBER_LINE);
+    if (!m) return;
+    const label = document.createElement('label'), input = document.createElement('input');
+    label.textContent = m[2];
+    input.value = m[4]; input.dataset.line = i; input.title = 'line ' + (i + 1);
+    input.onchange = () => {
+      const all = $('config-text').value.split('\n');
+      const cur = all[i].match(NUMBER_LINE);
+      if (!cur) { buildConfigFields(); return; }
+      all[i] = cur[1] + cur[2] + cur[3] + input.value.trim() + cur[5];
+      $('config-text').value = all.join('\n');
+    };
+    label.appendChild(input);
+    box.appendChild(label);
+  });
+}
+
+function applyConfig() {
+  const name = $('config-select').value, status = $('config-status');
+  status.textContent = 'checking…'; status.className = 'hint';
+  send({ cmd: 'config', name, text: $('config-text').value }, (r) => {
+    if (r.type === 'ack') {
+      status.textContent = 'applied at t = ' + fmt(state.time, 2) + ' s (' + r.file + ')'; status.className = 'ok';
+      return;
+    }
+    status.textContent = r.error; status.className = 'error';
+    if (r.line) {  // put the caret on the line the loader names
+      const ta = $('config-text'), lines = ta.value.split('\n');
+      let at = 0;
+      for (let k = 0; k < r.line - 1 && k < lines.length; ++k) at += lines[k].length + 1;
+      ta.focus(); ta.setSelectionRange(at, at + (lines[r.line - 1] || '').length);
+    }
+  });
+}
+
+// ---- review of recordings ---------------------------------------------------------------------
+const EVENT_COLOURS = { off_road: '#c98b2e', collision: '#ff4d4d', speeding: '#f0e040', stall: '#c070ff', estop: '#ff2a6d', scoring: '#4fb3ff' };
+
+function loadRecordings() {
+  api('/api/recordings').then((r) => {
+    $('rec-dir').textContent = r.dir ? 'in ' + r.dir : 'this session has no recordings folder';
+    const ul = $('rec-list');
+    ul.innerHTML = '';
+    for (const rec of r.recordings) {
+      const li = document.createElement('li'), b = document.createElement('button');
+      b.dataset.name = rec.name;
+      b.textContent = rec.name + '  ·  ' + (rec.bytes / 1024).toFixed(0) + ' KiB  ·  ' + new Date(rec.modified_unix_s * 1000).toLocaleString();
+      b.onclick = () => openReview(rec.name);
+      if (state.review && state.review.name === rec.name) b.className = 'active';
+      li.appendChild(b); ul.appendChild(li);
+    }
+    if (!r.recordings.length) ul.innerHTML = '<li class="hint">no recordings yet</li>';
+  }).catch((e) => message(e.message, 'error'));
+}
+
+function openReview(name, limitKmh) {
+  reviewPause();
+  state.review = { name, data: null, t: 0, playing: false };
+  for (const b of document.querySelectorAll('#rec-list button')) b.className = b.dataset.name === name ? 'active' : '';
+  $('review-state').textContent = 'replaying ' + name + '…';
+  const q = limitKmh ? '?speed_limit_kmh=' + encodeURIComponent(limitKmh) : '';
+  const poll = () => {
+    if (!state.review || state.review.name !== name) return;
+    fetch('/api/recordings/' + encodeURIComponent(name) + '/review' + q, { headers: { Authorization: 'Bearer ' + TOKEN }, cache: 'no-store' })
+      .then((r) => r.json().then((j) => ({ status: r.status, j })))
+      .then(({ status, j }) => {
+        if (status === 202) {
+          $('review-state').textContent = 'replaying ' + name + '… ' + (100 * (j.progress || 0)).toFixed(0) + ' %';
+          setTimeout(poll, 300);
+        } else if (status === 200) showReview(j);
+        else $('review-state').textContent = name + ': ' + (j.error || 'HTTP ' + status);
+      }).catch((e) => { $('review-state').textContent = name + ': ' + e.message; });
+  };
+  poll();
+}
+
+function showReview(data) {
+  const rv = state.review;
+  rv.data = data;
+  rv.col = {};
+  data.columns.forEach((c, i) => { rv.col[c] = i; });
+  rv.track = data.samples.map((s) => [s[rv.col.x], s[rv.col.y]]);
+  const n = data.events.length;
+  $('review-state').textContent = 'ready: ' + data.name + ', ' + fmt(data.duration_s, 1) + ' s, ' + n + ' event' + (n === 1 ? '' : 's') +
+    (data.complete ? '' : ' (incomplete recording: ' + data.damage + ')') + (data.stale ? ' (the file has grown: reopen for the rest)' : '');
+  $('review-title').textContent = data.scenario + ' — ' + data.vehicle + (data.exercise ? ' — score ' + fmt(data.exercise.score, 0) + (data.exercise.passed ? ', passed' : ', not passed') : '');
+  $('review-body').hidden = false;
+  const scrub = $('review-scrub');
+  scrub.max = data.duration_s; scrub.value = 0;
+  $('review-limit').value = Math.round(data.speed_limit_used_mps * 3.6);
+  const ul = $('review-events');
+  ul.innerHTML = '';
+  for (const e of data.events) {
+    const li = document.createElement('li'), sw = document.createElement('i');
+    sw.style.background = EVENT_COLOURS[e.kind] || '#ccc';
+    li.dataset.kind = e.kind;
+    const span = e.t_end > e.t_start ? ' (' + fmt(e.t_end - e.t_start, 1) + ' s)' : '';
+    li.append(sw, document.createTextNode(fmt(e.t_start, 1) + ' s  ' + e.kind.replace('_', '-') + span + (e.what ? ': ' + e.what : '')));
+    li.onclick = () => reviewSeek(e.t_start);
+    ul.appendChild(li);
+  }
+  if (!n) ul.innerHTML = '<li class="hint">no events</li>';
+  reviewSeek(0);
+}
+
+function reviewSample(t) {
+  const s = state.review.data.samples;
+  let lo = 0, hi = s.length - 1;
+  while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (s[mid][0] <= t + 1e-9) lo = mid; else hi = mid - 1; }
+  return s[lo];
+}
+
+function reviewSeek(t) {
+  const rv = state.review;
+  if (!rv || !rv.data || !rv.data.samples.length) return;
+  rv.t = Math.max(0, Math.min(rv.data.duration_s, t));
+  $('review-scrub').value = rv.t;
+  const s = reviewSample(rv.t), c = rv.col;
+  $('review-time').textContent = fmt(rv.t, 1);
+  $('review-speed').textContent = fmt(s[c.speed] * 3.6, 1);
+  $('review-rpm').textContent = fmt(s[c.rpm], 0);
+  const gear = s[c.gear];
+  $('review-gear').textContent = gear < 0 ? 'R' : gear === 0 ? 'N' : String(gear);
+  $('review-pedals').textContent = fmt(s[c.throttle] * 100, 0) + ' % / ' + fmt(s[c.brake] * 100, 0) + ' %';
+  $('review-steer').textContent = fmt(s[c.steer], 2);
+  $('review-pos').textContent = 'x ' + fmt(s[c.x], 1) + '  y ' + fmt(s[c.y], 1);
+  const upto = rv.track.slice(0, rv.data.samples.indexOf(s) + 1);
+  paintMap($('review-map'), {
+    pose: { x: s[c.x], y: s[c.y], yaw: s[c.yaw] }, track: upto,
+    marks: rv.data.events.map((e) => ({ x: e.x, y: e.y, colour: EVENT_COLOURS[e.kind] || '#ccc' })),
+  });
+  drawTimeline();
+}
+
+function drawTimeline() {
+  const rv = state.review, canvas = $('timeline'), g = canvas.getContext('2d');
+  const w = canvas.width, h = canvas.height, d = rv.data, T = Math.max(d.duration_s, 1e-6);
+  const X = (t) => t / T * w;
+  g.clearRect(0, 0, w, h);
+  for (const e of d.events) {  // events: spans for intervals, a line for a moment
+    g.fillStyle = EVENT_COLOURS[e.kind] || '#ccc';
+    g.globalAlpha = 0.75;
+    const x0 = X(e.t_start), x1 = Math.max(x0 + 3, X(e.t_end));
+    g.fillRect(x0, 0, x1 - x0, 14);
+  }
+  g.globalAlpha = 1;
+  let vmax = 1;
+  for (const s of d.samples) vmax = Math.max(vmax, Math.abs(s[rv.col.speed]));
+  g.strokeStyle = '#4fb3ff'; g.lineWidth = 1.2; g.beginPath();
+  d.samples.forEach((s, i) => { const x = X(s[0]), y = h - 3 - Math.abs(s[rv.col.speed]) / vmax * (h - 22); if (i) g.lineTo(x, y); else g.moveTo(x, y); });
+  g.stroke();
+  g.strokeStyle = '#fff'; g.lineWidth = 2;
+  g.beginPath(); g.moveTo(X(rv.t), 0); g.lineTo(X(rv.t), h); g.stroke();
+  g.fillStyle = '#8a96a3'; g.font = '11px sans-serif';
+  g.fillText('speed, max ' + fmt(vmax * 3.6, 0) + ' km/h', 6, h - 6);
+}
+
+function reviewPlay() {
+  const rv = state.review;
+  if (!rv || !rv.data || rv.playing) return;
+  if (rv.t >= rv.data.duration_s - 1e-6) rv.t = 0;
+  rv.playing = true;
+  let last = performance.now();
+  const tick = (now) => {
+    if (!rv.playing || state.review !== rv) return;
+    const rate = Number($('review-rate').value) || 1;
+    reviewSeek(rv.t + (now - last) / 1000 * rate);
+    last = now;
+    if (rv.t >= rv.data.duration_s - 1e-6) { rv.playing = false; return; }
+    requestAnimationFrame(tick);
+  };
+  requestAnimationFrame(tick);
+}
+
+function reviewPause() { if (state.review) state.review.playing = false; }
+
 // ---- wiring ------------------------------------------------------------------------------
 $('btn-pause').onclick = () => send({ cmd: 'pause' });
 $('btn-resume').onclick = () => send({ cmd: 'resume' });
@@ -435,6 +791,29 @@ $('btn-engage').onclick = () => send({ cmd: 'engage' });
 $('btn-log').onclick = () => send({ cmd: 'set', signal: 'log/enabled', value: state.values['log/enabled'] ? 0 : 1 });
 $('btn-stop').onclick = () => { if (confirm('End the session?')) send({ cmd: 'stop' }); };
 $('set-signal').onchange = updateSetInfo;
+$('btn-scenario').onclick = () => {
+  const name = $('scenario-select').value;
+  if (name) send({ cmd: 'scenario', name }, (r) => { if (r.type === 'ack') message('starting scenario ' + name); });
+};
+$('rec-refresh').onclick = loadRecordings;
+$('review-play').onclick = reviewPlay;
+$('review-pause').onclick = reviewPause;
+$('review-scrub').oninput = () => { reviewPause(); reviewSeek(Number($('review-scrub').value)); };
+$('timeline').onclick = (e) => {
+  const rv = state.review;
+  if (!rv || !rv.data) return;
+  const r = $('timeline').getBoundingClientRect();
+  reviewPause();
+  reviewSeek((e.clientX - r.left) / r.width * rv.data.duration_s);
+};
+$('review-limit-form').onsubmit = (e) => {
+  e.preventDefault();
+  if (state.review) openReview(state.review.name, Number($('review-limit').value));
+};
+$('config-select').onchange = () => loadConfig($('config-select').value);
+$('config-reload').onclick = () => loadConfig($('config-select').value);
+$('config-text').onchange = buildConfigFields;
+$('config-apply').onclick = applyConfig;
 $('filter').oninput = applyFilter;
 $('set-form').onsubmit = (e) => {
   e.preventDefault();

@@ -1,6 +1,14 @@
 #include "sim/console/console_component.hpp"
 
+#include <atomic>
+
 namespace cabsim::console {
+
+namespace {
+// Unique across the components of one process, so that a console that outlives a session (a
+// reset, another scenario) sees the next session's table as new even when it is the same size.
+std::atomic<std::uint64_t> g_generation{0};
+}  // namespace
 
 ConsoleComponent::ConsoleComponent(const SignalTable& signals, ConsoleServer& server, double min_interval_s)
     : signals_(signals), server_(server), min_interval_s_(min_interval_s) {
@@ -15,7 +23,7 @@ void ConsoleComponent::on_external_step(const StepContext& ctx) {
 
 void ConsoleComponent::publish(std::int64_t step, double time_s) {
   if (!scratch_.catalog || scratch_.catalog->infos.size() != signals_.size())
-    scratch_.catalog = SignalCatalog::of(signals_, ++generation_);  // only when the table grew
+    scratch_.catalog = SignalCatalog::of(signals_, ++g_generation);  // only when the table grew
   scratch_.step = step < 0 ? 0 : step;
   scratch_.time_s = time_s;
   scratch_.values.resize(signals_.size());

@@ -31,7 +31,6 @@ private:
   double min_interval_s_;
   double last_time_s_ = 0.0;
   bool published_step_ = false;
-  std::uint64_t generation_ = 0;
   std::uint64_t paused_calls_ = 0;
   Snapshot scratch_;
 };

@@ -1,5 +1,6 @@
 #include "sim/console/console_protocol.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <random>
@@ -7,6 +8,10 @@
 #include <system_error>
 
 #include "sim/core/error.hpp"
+#include "sim/session/scenario.hpp"
+#include "sim/terrain/surfaces.hpp"
+#include "sim/terrain/terrain.hpp"
+#include "sim/vehicle/vehicle_def.hpp"
 
 namespace cabsim::console {
 
@@ -50,7 +55,24 @@ std::size_t nesting_depth(std::string_view text) {
   return deepest;
 }
 
-constexpr std::array<std::string_view, 7> kCommands = {"pause", "resume", "reset", "estop", "engage", "stop", "set"};
+constexpr std::array<std::string_view, 9> kCommands = {"pause", "resume", "reset", "estop", "engage",
+                                                       "stop",  "set",    "scenario", "config"};
+
+// The keys each command takes besides "cmd" and "id".
+bool key_allowed(const std::string& cmd, const std::string& key) {
+  if (key == "cmd" || key == "id") return true;
+  if (cmd == "set") return key == "signal" || key == "value";
+  if (cmd == "scenario") return key == "name";
+  if (cmd == "config") return key == "name" || key == "text";
+  return false;
+}
+
+// An InputError as a reply: the message, and where it points when it names a file.
+void add_position(json& reply, const InputError& e) {
+  if (!e.file().empty()) reply["file"] = e.file();
+  if (e.line() > 0) reply["line"] = e.line();
+  if (e.column() > 0) reply["column"] = e.column();
+}
 
 struct Reply {
   json id;  // null when none was given
@@ -89,6 +111,45 @@ std::string check_set(const SignalCatalog& catalog, const std::string& name, dou
   return {};
 }
 
+json choose_scenario(const Reply& reply, const CommandSink& sink, const std::string& name) {
+  if (!sink.scenario) return reply.error("choosing a scenario is not available in this session");
+  std::filesystem::path file;
+  try {
+    file = validated_scenario(sink.scenarios_dir, name);
+  } catch (const InputError& e) {
+    json r = reply.error(std::string("scenario '") + name.substr(0, 64) + "' refused: " + e.what());
+    add_position(r, e);
+    return r;
+  }
+  sink.scenario(file);
+  json r = reply.ack("scenario");
+  r["name"] = name;
+  return r;
+}
+
+json apply_config(const Reply& reply, const CommandSink& sink, const std::string& name, const std::string& text) {
+  const EditableConfig* config = nullptr;
+  std::string names;
+  for (const auto& c : sink.configs) {
+    if (c.name == name) config = &c;
+    names += (names.empty() ? "" : ", ") + c.name;
+  }
+  if (!config || !config->apply)
+    return reply.error("no editable configuration '" + name.substr(0, 64) + "'" +
+                       (names.empty() ? std::string(" (none in this session)") : "; editable: " + names));
+  try {
+    config->apply(text);
+  } catch (const InputError& e) {
+    json r = reply.error(std::string("not applied: ") + e.what());
+    add_position(r, e);
+    return r;
+  }
+  json r = reply.ack("config");
+  r["name"] = name;
+  if (config->file) r["file"] = config->file().string();
+  return r;
+}
+
 json run_command(const json& msg, const SignalCatalog* catalog, const CommandSink& sink) {
   Reply reply;
   if (!msg.is_object()) return reply.error("a command is a JSON object such as {\"cmd\": \"pause\"}");
@@ -107,13 +168,13 @@ json run_command(const json& msg, const SignalCatalog* catalog, const CommandSin
     const std::string nearest = nearest_name(cmd, kCommands);
     return reply.error("unknown command '" + cmd.substr(0, 64) + "'" +
                        (nearest.empty() ? "" : " (nearest: '" + nearest + "')") +
-                       "; commands: pause, resume, reset, estop, engage, stop, set");
+                       "; commands: pause, resume, reset, estop, engage, stop, set, scenario, config");
   }
   for (const auto& [key, value] : msg.items()) {
-    const bool allowed = key == "cmd" || key == "id" || (cmd == "set" && (key == "signal" || key == "value"));
-    if (!allowed) return reply.error("unknown key '" + key.substr(0, 64) + "' in command '" + cmd + "'");
+    if (!key_allowed(cmd, key)) return reply.error("unknown key '" + key.substr(0, 64) + "' in command '" + cmd + "'");
   }
-  if (!catalog) return reply.error("no simulation state yet; try again in a moment");
+  if (!catalog && cmd != "scenario" && cmd != "config")
+    return reply.error("no simulation state yet; try again in a moment");
 
   auto set_signal = [&](const std::string& name, double value) -> json {
     if (!sink.set) return reply.error("setting signals is not available in this session");
@@ -138,6 +199,15 @@ json run_command(const json& msg, const SignalCatalog* catalog, const CommandSin
     if (!sink.stop) return reply.error("stop is not available in this session");
     sink.stop();
     return reply.ack(cmd);
+  }
+  if (cmd == "scenario" || cmd == "config") {
+    const auto name_it = msg.find("name");
+    if (name_it == msg.end() || !name_it->is_string()) return reply.error("\"" + cmd + "\" needs \"name\", a string");
+    const std::string name = name_it->get<std::string>();
+    if (cmd == "scenario") return choose_scenario(reply, sink, name);
+    const auto text = msg.find("text");
+    if (text == msg.end() || !text->is_string()) return reply.error("\"config\" needs \"text\", the file's TOML text");
+    return apply_config(reply, sink, name, text->get<std::string>());
   }
   // set
   const auto sig = msg.find("signal");
@@ -208,6 +278,49 @@ json handle_command(std::string_view text, const SignalCatalog* catalog, const C
   } catch (const std::exception& e) {  // a sink that throws: refuse, keep serving
     return Reply{}.error(std::string("command failed: ") + e.what());
   }
+}
+
+json scenarios_json(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  json out = json::array();
+  std::error_code ec;
+  if (dir.empty() || !fs::is_directory(dir, ec)) return out;
+  std::vector<fs::path> files;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().extension() == ".toml" && it->is_regular_file(ec) && it->path().filename().string().front() != '.')
+      files.push_back(it->path());
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    json item = {{"name", f.stem().string()}, {"file", f.string()}};
+    try {
+      item["title"] = session::load_scenario_def(read_toml_file(f)).title;
+    } catch (const InputError& e) {
+      item["error"] = e.what();
+    }
+    out.push_back(std::move(item));
+  }
+  return out;
+}
+
+std::filesystem::path validated_scenario(const std::filesystem::path& dir, const std::string& name) {
+  namespace fs = std::filesystem;
+  if (dir.empty()) throw InputError("this session has no scenario folder");
+  const bool plain = !name.empty() && name.size() <= 100 && name.front() != '.' &&
+                     name.find_first_of(std::string_view("/\\\0:", 4)) == std::string::npos;
+  const fs::path file = dir / (name + ".toml");
+  std::error_code ec;
+  if (!plain || !fs::is_regular_file(file, ec)) {
+    std::string known;
+    for (const auto& s : scenarios_json(dir)) known += (known.empty() ? "" : ", ") + s["name"].get<std::string>();
+    throw InputError("unknown scenario (known: " + known + ")");
+  }
+  const session::ScenarioDef def = session::load_scenario_def(read_toml_file(file));
+  (void)vehicle::load_vehicle_def(read_toml_file(def.vehicle_file));
+  const terrain::TerrainDef terrain = terrain::load_terrain_def(read_toml_file(def.terrain_file));
+  (void)terrain::SurfaceTable::load_file(def.surfaces_file);
+  for (const fs::path& image : {terrain.heightmap_png, terrain.mask_png})
+    if (!image.empty() && !fs::is_regular_file(image, ec)) throw InputError(image.string(), 0, 0, "terrain image missing");
+  return file;
 }
 
 std::string make_token() {

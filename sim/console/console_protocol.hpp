@@ -42,11 +42,41 @@ struct Snapshot {
 // Where validated commands go. Each function is called on the console's I/O thread and must be
 // thread-safe and quick (Session::request_set and request_stop are). A missing function makes
 // the command it serves answer "not available in this session".
+// A configuration file the console edits in a form and applies live: `apply` validates the
+// text with the strict loader of that file (an InputError names file, line and key; nothing is
+// applied then) and, if it is good, applies it (console_configs.hpp makes these).
+struct EditableConfig {
+  std::string name;                              // "vehicle", "washout"
+  std::function<std::filesystem::path()> file;  // thread-safe; may change with the scenario
+  std::function<void(const std::string& text)> apply;
+};
+
 struct CommandSink {
   std::function<void(const std::string& signal, double value)> set;
   std::function<void()> reset;  // back to the scenario's start
   std::function<void()> stop;   // end the session
+  // Restarts the session with another scenario: the file, already validated (it and the files
+  // it names load). Looked up by name in scenarios_dir (*.toml).
+  std::function<void(const std::filesystem::path& scenario_file)> scenario;
+  std::filesystem::path scenarios_dir;
+  std::vector<EditableConfig> configs;
 };
+
+// Small images of the window channels, when the session renders. `png` is called on the I/O
+// thread with the step of the newest snapshot, must be thread-safe, and returns a PNG's bytes
+// or "" when there is no image of that channel yet.
+struct ThumbnailSource {
+  std::vector<std::string> channels;
+  std::function<std::string(std::size_t channel, std::int64_t step)> png;
+};
+
+// [{"name", "title", "file"}] of the scenarios (*.toml) in `dir`, by name; a file that does not
+// load is listed with "error" instead of "title".
+nlohmann::json scenarios_json(const std::filesystem::path& dir);
+// The scenario file a name stands for, checked to load with everything it names (vehicle,
+// terrain, surfaces, the terrain's images present). Throws InputError: an unknown name (listing
+// the known ones), a name that is not plain, or the loader's error.
+std::filesystem::path validated_scenario(const std::filesystem::path& dir, const std::string& name);
 
 // {"step", "time_s", "signals": {name: value}} (non-finite values as null).
 nlohmann::json state_json(const Snapshot& s);

@@ -4,7 +4,10 @@
 #include <chrono>
 #include <deque>
 #include <fstream>
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -55,6 +58,15 @@ struct ConsoleServer::Hub {
   std::atomic<unsigned short> port{0};
 
   LatestMailbox<Snapshot> mailbox;  // writer: the simulation thread; reader: the I/O thread
+  std::unique_ptr<ReviewService> reviews;  // its own worker thread
+
+  mutable std::mutex map_mutex;  // the map changes with the scenario (set_map_json)
+  std::shared_ptr<const std::string> map_json;
+  std::shared_ptr<const std::string> session_info;  // also under map_mutex
+  std::shared_ptr<const std::string> map() const {
+    std::lock_guard<std::mutex> lock(map_mutex);
+    return map_json;
+  }
 
   // I/O thread only.
   Snapshot latest;
@@ -69,8 +81,10 @@ struct ConsoleServer::Hub {
 
   // Takes the newest snapshot, if any arrived; updates the track. Returns true if one did.
   bool refresh() {
+    const std::int64_t previous_step = latest.step;
     if (!mailbox.take(latest)) return false;
     latest_at = Clock::now();
+    if (latest.step < previous_step) track.clear();  // a new session (reset, another scenario)
     if (latest.catalog && latest.catalog->generation != track_generation) {
       track_generation = latest.catalog->generation;
       auto find = [&](const char* n) -> std::optional<std::size_t> {
@@ -155,6 +169,76 @@ http::response<http::string_body> error_response(const http::request<http::strin
   return json_response(req, status, json{{"error", what}});
 }
 
+using Response = http::response<http::string_body>;
+using Request = http::request<http::string_body>;
+
+// /api/recordings and /api/recordings/NAME/review: names only, never paths.
+Response recordings_request(Hub& hub, const Request& req, std::string_view path, std::string_view query) {
+  const std::string dir = hub.options.recordings_dir.string();
+  if (path == "/api/recordings")
+    return json_response(req, http::status::ok,
+                         json{{"dir", dir.empty() ? json(nullptr) : json(dir)},
+                              {"recordings", hub.reviews ? hub.reviews->list() : json::array()}});
+  std::string_view rest = path.substr(16);
+  constexpr std::string_view suffix = "/review";
+  if (rest.size() <= suffix.size() || rest.substr(rest.size() - suffix.size()) != suffix)
+    return error_response(req, http::status::not_found, "no such endpoint: /api/recordings/NAME/review");
+  const auto name = percent_decode(rest.substr(0, rest.size() - suffix.size()));
+  if (!name) return error_response(req, http::status::bad_request, "malformed recording name");
+  if (!recording_path(hub.options.recordings_dir, *name))
+    return error_response(req, http::status::forbidden, "a recording is named by its file name only (NAME.cbrec)");
+  if (!hub.reviews) return error_response(req, http::status::not_found, "this session has no recordings folder");
+  double limit_mps = -1.0;
+  if (const auto v = query_param(query, "speed_limit_kmh")) {
+    char* end = nullptr;
+    const double kmh = std::strtod(v->c_str(), &end);
+    if (v->empty() || *end != '\0' || !std::isfinite(kmh) || kmh <= 0.0 || kmh > 400.0)
+      return error_response(req, http::status::bad_request, "speed_limit_kmh must be a number in (0, 400]");
+    limit_mps = kmh / 3.6;
+  }
+  ReviewService::Answer a = hub.reviews->request(*name, limit_mps);
+  return json_response(req, static_cast<http::status>(a.status), a.body);
+}
+
+// /api/configs and /api/configs/NAME: the files the forms edit (names only, from the sink's list).
+Response configs_request(Hub& hub, const Request& req, std::string_view path) {
+  if (path == "/api/configs") {
+    json list = json::array();
+    for (const auto& c : hub.sink.configs) list.push_back({{"name", c.name}, {"file", c.file ? c.file().string() : ""}});
+    return json_response(req, http::status::ok, list);
+  }
+  const std::string_view name = path.substr(13);
+  for (const auto& c : hub.sink.configs) {
+    if (c.name != name || !c.file) continue;
+    const std::filesystem::path file = c.file();
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(file, ec);
+    if (ec || size > kMaxStaticBytes) return error_response(req, http::status::not_found, "cannot read " + file.string());
+    std::ifstream in(file, std::ios::binary);
+    std::string text(static_cast<std::size_t>(size), '\0');
+    if (!in.read(text.data(), static_cast<std::streamsize>(size)))
+      return error_response(req, http::status::internal_server_error, "cannot read " + file.string());
+    return json_response(req, http::status::ok, json{{"name", c.name}, {"file", file.string()}, {"text", text}});
+  }
+  return error_response(req, http::status::not_found, "no editable configuration of that name");
+}
+
+// /api/thumbnails and /api/thumbnail/N.png.
+Response thumbnail_request(Hub& hub, const Request& req, std::string_view path) {
+  const ThumbnailSource& t = hub.options.thumbnails;
+  if (path == "/api/thumbnails") return json_response(req, http::status::ok, json{{"channels", t.channels}});
+  if (t.channels.empty() || !t.png) return error_response(req, http::status::not_found, "this session does not render");
+  std::string_view rest = path.substr(15);
+  std::size_t n = 0, digits = 0;
+  while (digits < rest.size() && digits < 3 && rest[digits] >= '0' && rest[digits] <= '9') n = n * 10 + (rest[digits++] - '0');
+  if (digits == 0 || rest.substr(digits) != ".png" || n >= t.channels.size())
+    return error_response(req, http::status::not_found, "thumbnails are /api/thumbnail/N.png, N < " + std::to_string(t.channels.size()));
+  hub.refresh();
+  std::string png = hub.latest.step < 0 ? std::string() : t.png(n, hub.latest.step);
+  if (png.empty()) return error_response(req, http::status::not_found, "no image of this channel yet");
+  return make_response(req, http::status::ok, std::move(png), "image/png");
+}
+
 http::response<http::string_body> handle_request(Hub& hub, const http::request<http::string_body>& req) {
   ++hub.http_requests;
   std::string_view path, query;
@@ -184,9 +268,26 @@ http::response<http::string_body> handle_request(Hub& hub, const http::request<h
     return json_response(req, http::status::ok, signals_json(*hub.latest.catalog));
   }
   if (path == "/api/map") {
-    if (hub.options.map_json.empty()) return error_response(req, http::status::not_found, "this session has no terrain map");
-    return make_response(req, http::status::ok, hub.options.map_json, "application/json");
+    const auto map = hub.map();
+    if (!map || map->empty()) return error_response(req, http::status::not_found, "this session has no terrain map");
+    return make_response(req, http::status::ok, *map, "application/json");
   }
+  if (path == "/api/session") {
+    std::shared_ptr<const std::string> info;
+    {
+      std::lock_guard<std::mutex> lock(hub.map_mutex);
+      info = hub.session_info;
+    }
+    if (!info) return error_response(req, http::status::not_found, "no session described yet");
+    return make_response(req, http::status::ok, *info, "application/json");
+  }
+  if (path == "/api/scenarios")
+    return json_response(req, http::status::ok,
+                         json{{"available", static_cast<bool>(hub.sink.scenario)},
+                              {"scenarios", scenarios_json(hub.sink.scenarios_dir)}});
+  if (path == "/api/recordings" || path.substr(0, 16) == "/api/recordings/") return recordings_request(hub, req, path, query);
+  if (path == "/api/configs" || path.substr(0, 13) == "/api/configs/") return configs_request(hub, req, path);
+  if (path == "/api/thumbnails" || path.substr(0, 15) == "/api/thumbnail/") return thumbnail_request(hub, req, path);
   if (path == "/api/track") {
     hub.refresh();
     return json_response(req, http::status::ok, json{{"points", hub.track}});
@@ -257,10 +358,14 @@ private:
     json hello = {{"type", "hello"},
                   {"telemetry_hz", hub_->options.telemetry_hz},
                   {"max_message_bytes", kMaxMessageBytes},
-                  {"commands", {"pause", "resume", "reset", "estop", "engage", "stop", "set"}},
+                  {"commands", {"pause", "resume", "reset", "estop", "engage", "stop", "set", "scenario", "config"}},
                   {"reset_available", static_cast<bool>(hub_->sink.reset)},
                   {"stop_available", static_cast<bool>(hub_->sink.stop)},
-                  {"map", !hub_->options.map_json.empty()}};
+                  {"scenario_available", static_cast<bool>(hub_->sink.scenario)},
+                  {"configs", hub_->sink.configs.size()},
+                  {"thumbnails", hub_->options.thumbnails.channels.size()},
+                  {"recordings", static_cast<bool>(hub_->reviews)},
+                  {"map", static_cast<bool>(hub_->map())}};
     send(std::make_shared<const std::string>(hello.dump()), false);
     do_read();
   }
@@ -465,6 +570,8 @@ ConsoleServer::ConsoleServer(ConsoleOptions options, CommandSink sink) : hub_(st
   hub_->options = std::move(options);
   hub_->sink = std::move(sink);
   hub_->token = hub_->options.token.empty() ? make_token() : hub_->options.token;
+  if (!hub_->options.map_json.empty()) hub_->map_json = std::make_shared<const std::string>(hub_->options.map_json);
+  if (!hub_->options.recordings_dir.empty()) hub_->reviews = std::make_unique<ReviewService>(hub_->options.recordings_dir);
   if (hub_->options.telemetry_hz < 10.0 || hub_->options.telemetry_hz > 100.0)
     throw InputError("console telemetry rate must be 10 to 100 Hz");
 }
@@ -529,6 +636,18 @@ std::string ConsoleServer::url() const {
 }
 
 void ConsoleServer::publish(const Snapshot& snapshot) { hub_->mailbox.publish(snapshot); }
+
+void ConsoleServer::set_session_info(json info) {
+  auto text = std::make_shared<const std::string>(info.dump(-1, ' ', false, json::error_handler_t::replace));
+  std::lock_guard<std::mutex> lock(hub_->map_mutex);
+  hub_->session_info = std::move(text);
+}
+
+void ConsoleServer::set_map_json(std::string map_json) {
+  auto m = map_json.empty() ? nullptr : std::make_shared<const std::string>(std::move(map_json));
+  std::lock_guard<std::mutex> lock(hub_->map_mutex);
+  hub_->map_json = std::move(m);
+}
 
 ConsoleStats ConsoleServer::stats() const {
   ConsoleStats s;

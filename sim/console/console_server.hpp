@@ -8,6 +8,13 @@
 //   GET /api/signals    [{"name", "unit", "kind", "writable", "min", "max", "description"}]
 //   GET /api/map        the terrain map (console_map.hpp); 404 without a terrain
 //   GET /api/track      {"points": [[x, y], ...]} the vehicle's path so far (vehicle/x, vehicle/y)
+//   GET /api/session    {"scenario", "title", "vehicle"} of the running session (404 before one)
+//   GET /api/scenarios  {"available", "scenarios": [{"name", "title", "file"}]} (console_protocol.hpp)
+//   GET /api/recordings {"dir", "recordings": [{"name", "bytes", "modified_unix_s"}]}
+//   GET /api/recordings/NAME/review[?speed_limit_kmh=V]  the review (console_review.hpp): 202
+//                       {"status": "running", "progress"} while the replay runs, then 200
+//   GET /api/configs    [{"name", "file"}] the files the forms edit; /api/configs/NAME {.., "text"}
+//   GET /api/thumbnails {"channels": [...]}; /api/thumbnail/N.png the latest image of channel N
 //   GET /ws             WebSocket: {"type": "hello"} first, then {"type": "telemetry", ...} at
 //                       telemetry_hz; takes commands (console_protocol.hpp), answers each with
 //                       one {"type": "ack"} or {"type": "error"}.
@@ -23,6 +30,7 @@
 #include <string>
 
 #include "sim/console/console_protocol.hpp"
+#include "sim/console/console_review.hpp"
 
 namespace cabsim::console {
 
@@ -34,6 +42,8 @@ struct ConsoleOptions {
   std::string map_json;                 // serialized terrain_map_json(); empty: no map
   double telemetry_hz = 20.0;
   std::size_t max_clients = 32;
+  std::filesystem::path recordings_dir;  // the recordings the review lists; empty: none
+  ThumbnailSource thumbnails;            // no channels: the session does not render
 };
 
 struct ConsoleStats {
@@ -66,6 +76,11 @@ public:
   void publish(const Snapshot& snapshot);
 
   ConsoleStats stats() const;
+
+  // The terrain map served from now on (a new scenario's), thread-safe.
+  void set_map_json(std::string map_json);
+  // What GET /api/session answers (the running scenario's name and title), thread-safe.
+  void set_session_info(nlohmann::json info);
 
   struct Hub;
 

@@ -1,6 +1,6 @@
 # tests of sim/console/: the server over a bare signal table (GoogleTest), and a real-browser test
 # of the page against a real session (headless Debian chromium driven by npm's playwright-core).
-add_executable(console_tests test_console_server.cpp test_console_map.cpp)
+add_executable(console_tests test_console_server.cpp test_console_map.cpp test_console_review.cpp)
 target_link_libraries(console_tests PRIVATE cabsim_console GTest::gtest_main)
 target_compile_definitions(console_tests PRIVATE CABSIM_CONSOLE_CONTENT="${PROJECT_SOURCE_DIR}/content/console"
                                                  CABSIM_SOURCE_TREE="${PROJECT_SOURCE_DIR}")

@@ -1,7 +1,11 @@
 // Real-browser test of the instructor console: Debian's chromium, driven by npm's playwright-core,
 // opens the page of a real session (console_session_server: the default scenario, paced in real
 // time), sees the speed change, pauses and sees the simulation time stop, resumes, sets a surface
-// friction scale and sees the signal change, and sees an out-of-range set refused.
+// friction scale and sees the signal change, sees an out-of-range set refused, presses a fault
+// button (or sees that the build has none), presses e-stop and re-engages, chooses another
+// scenario and sees the session restart with it, then opens the review of the first session's
+// recording, sees the e-stop marked, scrubs it (the readouts show the sample at that time),
+// plays and pauses it.
 // Exit 0 pass, 1 fail, 77 skipped (no chromium or no node_modules; `npm ci` in tests/console).
 import { spawn } from 'node:child_process';
 import { existsSync, mkdtempSync, rmSync } from 'node:fs';
@@ -27,7 +31,7 @@ if (!existsSync(SERVER)) { console.error('FAIL: no server executable ' + SERVER)
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 const figures = {};
-let server, context, profile;
+let server, context, profile, recordings;
 let failed = false;
 function check(ok, what) {
   console.log((ok ? 'ok   ' : 'FAIL ') + what);
@@ -35,7 +39,8 @@ function check(ok, what) {
 }
 
 async function startServer() {
-  server = spawn(SERVER, ['600'], { stdio: ['pipe', 'pipe', 'inherit'] });
+  recordings = mkdtempSync(join(tmpdir(), 'cabsim-recordings-'));
+  server = spawn(SERVER, ['600', recordings], { stdio: ['pipe', 'pipe', 'inherit'] });
   return new Promise((resolve, reject) => {
     let out = '';
     const timer = setTimeout(() => reject(new Error('server did not print its URL in 60 s')), 60000);
@@ -144,6 +149,71 @@ try {
   check(msg.includes('[0, 2]'), 'out of range refused: ' + msg.trim());
   check((await stateOf('surface/mud/mu_scale')) === wanted, 'the refused value was not applied');
 
+  // Faults: the panel is built from the writable fault/ signals; a button sets one.
+  const faultButtons = await page.$$('#faults button.fault-btn');
+  if (faultButtons.length) {
+    const name = await faultButtons[0].getAttribute('data-signal');
+    const was = await stateOf(name);
+    await faultButtons[0].click();
+    const now = await waitFor(async () => { const v = await stateOf(name); return v !== was ? String(v) : null; }, 5000, name + ' to change');
+    figures.fault = [name, was, Number(now)];
+    check(Number(now) === (was ? 0 : 1), 'fault button: ' + name + ' ' + was + ' -> ' + now);
+    await page.click('#faults button.fault-btn[data-signal="' + name + '"]');  // and back
+    await waitFor(async () => (await stateOf(name)) === was, 5000, name + ' to return');
+  } else {
+    const faultText = await page.textContent('#faults');
+    check(faultText.includes('no fault signals'), 'no fault signals in this build: the panel says so');
+  }
+
+  // E-stop and re-engage, so that the first session's recording has an e-stop to mark.
+  await page.click('#btn-estop');
+  await waitFor(() => page.textContent('#estop-state').then((t) => t.includes('ACTIVE')), 5000, 'the e-stop');
+  await sleep(1000);
+  await page.click('#btn-engage');
+  await waitFor(() => page.textContent('#estop-state').then((t) => t.includes('off')), 5000, 'the re-engage');
+  check(true, 'e-stop pressed and released');
+
+  // Choose another scenario: the session restarts with it under the same console.
+  const scenarioNames = await page.$$eval('#scenario-select option', (os) => os.map((o) => o.value));
+  check(scenarioNames.includes('slalom') && scenarioNames.includes('default'), 'scenarios listed: ' + scenarioNames.join(', '));
+  const beforeSwitch = parseFloat(await page.textContent('#sim-time'));
+  await page.selectOption('#scenario-select', 'slalom');
+  await page.click('#btn-scenario');
+  const current = await waitFor(() => page.textContent('#scenario-current').then((t) => (t.includes('slalom') ? t : null)),
+    20000, 'the slalom session');
+  const afterSwitch = parseFloat(await page.textContent('#sim-time'));
+  check(afterSwitch < beforeSwitch, 'scenario chosen: ' + current.trim() + ' (t ' + beforeSwitch + ' -> ' + afterSwitch + ' s)');
+
+  // Review the first session's recording (complete now that it ended).
+  await page.click('#rec-refresh');
+  await waitFor(() => page.$('#rec-list button[data-name="session-0.cbrec"]'), 10000, 'the recording in the list');
+  const tReview = Date.now();
+  await page.click('#rec-list button[data-name="session-0.cbrec"]');
+  const ready = await waitFor(() => page.textContent('#review-state').then((t) => (t.startsWith('ready') ? t : null)), 60000, 'the review');
+  figures.review_ms = Date.now() - tReview;
+  check(true, 'review ' + ready + ' in ' + figures.review_ms + ' ms');
+  const kinds = await page.$$eval('#review-events li', (ls) => ls.map((l) => l.dataset.kind));
+  check(kinds.includes('estop'), 'the e-stop is marked on the timeline: ' + kinds.join(', '));
+  const review = await page.evaluate(async () => {
+    const r = await fetch('/api/recordings/session-0.cbrec/review', { headers: { Authorization: 'Bearer ' + window.CABSIM_TOKEN } });
+    return r.json();
+  });
+  const mid = Math.round(review.duration_s * 5) / 10;  // half way, on a 0.1 s sample
+  await page.$eval('#review-scrub', (el, v) => { el.value = String(v); el.dispatchEvent(new Event('input')); }, mid);
+  const speedCol = review.columns.indexOf('speed');
+  const sample = review.samples.filter((s) => s[0] <= mid + 1e-9).pop();
+  const shown = await page.textContent('#review-speed');
+  figures.review_scrub = { t: mid, speed_kmh: shown };
+  check(parseFloat(await page.textContent('#review-time')) === Number(mid.toFixed(1)) &&
+        shown === (sample[speedCol] * 3.6).toFixed(1), 'scrubbed to ' + mid + ' s: speed ' + shown + ' km/h as recorded');
+  await page.click('#review-play');
+  await sleep(1000);
+  await page.click('#review-pause');
+  const p3 = parseFloat(await page.textContent('#review-time'));
+  await sleep(600);
+  const p4 = parseFloat(await page.textContent('#review-time'));
+  check(p3 > mid + 0.3 && p3 === p4, 'review plays (' + mid + ' -> ' + p3 + ' s) and pauses (' + p4 + ' s)');
+
   // A last look with the vehicle moving, for the record.
   await sleep(3000);
   await page.screenshot({ path: SHOT, fullPage: true });
@@ -156,7 +226,12 @@ try {
 } finally {
   if (context) await context.close().catch(() => {});
   if (profile) rmSync(profile, { recursive: true, force: true });
-  if (server) { server.stdin.end(); setTimeout(() => server.kill('SIGKILL'), 3000).unref(); }
+  if (server) {
+    server.stdin.end();
+    if (server.exitCode === null) await new Promise((r) => { server.on('exit', r); setTimeout(r, 3000); });
+    if (server.exitCode === null) server.kill('SIGKILL');
+  }
+  if (recordings) rmSync(recordings, { recursive: true, force: true });
 }
 console.log(JSON.stringify(figures));
 process.exit(failed ? 1 : 0);

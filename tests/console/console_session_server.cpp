@@ -1,43 +1,59 @@
-// A real session (the default scenario, its virtual driver, paced in real time) with the
-// instructor console on an ephemeral 127.0.0.1 port: the server of the browser test, wired the
-// way the application wires it. Prints "CONSOLE_URL <url>" once listening; ends when stdin
-// closes or after --duration seconds.
+// A real session (a scenario, its virtual driver, paced in real time) with the instructor console
+// on an ephemeral 127.0.0.1 port: the server of the browser test, wired the way the application
+// wires it (console::SessionConsole): a reset or a scenario chosen in the console ends the
+// session and the next one starts under the same server. Each session is recorded to
+// RECORD_DIR/session-N.cbrec, the folder the console's review lists.
+// Usage: console_session_server [DURATION_S [RECORD_DIR]]. Prints "CONSOLE_URL <url>" once
+// listening; ends when stdin closes or the last session reaches its duration.
+#include <atomic>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <thread>
 
-#include "sim/console/console_component.hpp"
-#include "sim/console/console_map.hpp"
-#include "sim/console/console_server.hpp"
+#include "sim/console/session_console.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/paths.hpp"
 #include "sim/session/session.hpp"
 
 int main(int argc, char** argv) {
   using namespace cabsim;
+  namespace fs = std::filesystem;
   try {
-    session::SessionOptions o;
-    o.duration_s = argc > 1 ? std::stod(argv[1]) : 300.0;
-    o.quiet = true;
-    session::Session s(o);
+    session::SessionOptions base;
+    base.duration_s = argc > 1 ? std::stod(argv[1]) : 300.0;
+    base.quiet = true;
+    const fs::path record_dir = argc > 2 ? fs::path(argv[2]) : fs::path();
+    if (!record_dir.empty()) fs::create_directories(record_dir);
 
     console::ConsoleOptions co;
-    co.map_json = console::terrain_map_json(s.terrain()).dump();
-    console::CommandSink sink;
-    sink.set = [&s](const std::string& name, double v) { s.request_set(name, v); };
-    sink.stop = [&s] { s.request_stop(); };
-    console::ConsoleServer server(co, sink);
-    server.start();
-    s.manager().add_component<console::ConsoleComponent>(s.signals(), server);
-    std::cout << "CONSOLE_URL " << server.url() << std::endl;
+    co.recordings_dir = record_dir;
+    console::SessionConsole console(co, resolve_content_path("content/scenarios"));
 
-    std::thread([&s] {
+    std::atomic<bool> closed{false};
+    std::atomic<session::Session*> current{nullptr};
+    std::thread([&] {
       std::string line;
       while (std::getline(std::cin, line)) {
       }
-      s.request_stop();
+      closed = true;
+      if (auto* s = current.load()) s->request_stop();
     }).detach();
-    s.run();
-    server.stop();
+    for (int run = 0; !closed; ++run) {
+      session::SessionOptions o = base;
+      if (!record_dir.empty()) o.record_file = record_dir / ("session-" + std::to_string(run) + ".cbrec");
+      session::Session s(o);
+      console.attach(s);
+      if (run == 0) std::cout << "CONSOLE_URL " << console.server().url() << std::endl;  // the map is there now
+      current = &s;
+      if (closed) s.request_stop();
+      s.run();
+      current = nullptr;
+      console.detach();
+      std::cout << "SESSION_END " << run << " " << s.scenario().title << std::endl;
+      if (!console.take_reset()) break;
+      if (auto next = console.take_scenario()) base.scenario_file = *next;
+    }
     return 0;
   } catch (const InputError& e) {
     std::cerr << "console_session_server: error: " << e.what() << "\n";

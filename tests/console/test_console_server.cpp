@@ -513,7 +513,7 @@ TEST(ConsoleProtocol, CommandsWithoutStateOrSinkAreRefused) {
   const auto cat = SignalCatalog::of(t, 1);
   const json r2 = handle_command(R"({"cmd":"pause"})", cat.get(), none);
   EXPECT_NE(r2["error"].get<std::string>().find("not available"), std::string::npos);
-  const json r3 = handle_command(R"({"cmd":"estop"})", cat.get(), CommandSink{[](const std::string&, double) {}, {}, {}});
+  const json r3 = handle_command(R"({"cmd":"estop"})", cat.get(), CommandSink{[](const std::string&, double) {}, {}, {}, {}, {}, {}});
   EXPECT_NE(r3["error"].get<std::string>().find("session/estop"), std::string::npos) << r3.dump();
 }
 

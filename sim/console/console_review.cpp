@@ -1,0 +1,406 @@
+#include "sim/console/console_review.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "sim/core/config.hpp"
+#include "sim/core/driver_input.hpp"
+#include "sim/core/error.hpp"
+#include "sim/session/exercise.hpp"
+#include "sim/session/recording.hpp"
+#include "sim/session/session.hpp"
+
+namespace cabsim::console {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr std::size_t kMaxKept = 4;  // reviews kept in memory (each a few MB at most)
+const std::vector<std::string> kColumns = {"t", "x", "y", "yaw", "speed", "rpm", "gear", "throttle", "brake", "steer", "clutch"};
+
+json event(const char* kind, double t0, double t1, double x, double y, std::string what) {
+  return {{"kind", kind}, {"t_start", t0}, {"t_end", t1}, {"x", x}, {"y", y}, {"what", std::move(what)}};
+}
+
+std::string fixed(double v, int digits) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+// An interval condition (off the road, e-stop on) turned into events, with a minimum length.
+struct IntervalMark {
+  const char* kind;
+  double min_s;
+  bool on = false;
+  double t0 = 0.0, x0 = 0.0, y0 = 0.0;
+  void update(bool now, double t, double x, double y, const std::string& what, json& events) {
+    if (now && !on) {
+      on = true;
+      t0 = t, x0 = x, y0 = y;
+    } else if (!now && on) {
+      close(t, what, events);
+    }
+  }
+  void close(double t, const std::string& what, json& events) {
+    if (on && t - t0 >= min_s - 1e-9) events.push_back(event(kind, t0, t, x0, y0, what));
+    on = false;
+  }
+};
+
+// Watches every external step of the replay: samples the key signals and marks the events.
+class ReviewProbe final : public Component {
+public:
+  ReviewProbe(const SignalTable& s, const std::vector<std::string>& surface_names, const ReviewOptions& o,
+              session::Session& session, const std::atomic<bool>* cancel, std::atomic<double>* progress,
+              std::int64_t total_steps)
+      : s_(s), o_(o), session_(session), cancel_(cancel), progress_(progress), total_steps_(total_steps) {
+    for (const char* n : {"vehicle/x", "vehicle/y", "vehicle/yaw", "vehicle/speed", "engine/rpm", "driveline/gear",
+                          "input/throttle", "input/brake", "input/steer", "input/clutch"})
+      columns_.push_back(s.resolve(n));
+    impact_ = s.find("vehicle/impact_impulse_ns");
+    running_ = s.find("engine/running");
+    buttons_ = s.find("input/buttons");
+    estop_ = s.find("session/estop");
+    for (int i = 0;; ++i) {
+      const auto id = s.find("wheel/" + std::to_string(i) + "/surface");
+      if (!id) break;
+      wheel_surface_.push_back(*id);
+    }
+    for (const auto& n : surface_names) road_.push_back(is_road_surface(n));
+  }
+
+  void on_external_step(const StepContext& ctx) override {
+    const double t = ctx.time_s, x = s_.value(columns_[0]), y = s_.value(columns_[1]);
+    if (t + 1e-9 >= next_sample_t_) {
+      json row = json::array({t});
+      for (SignalId id : columns_) row.push_back(std::isfinite(s_.value(id)) ? json(s_.value(id)) : json(nullptr));
+      samples_.push_back(std::move(row));
+      next_sample_t_ += o_.sample_interval_s;
+    }
+    mark_off_road(t, x, y);
+    mark_collision(t, x, y);
+    mark_stall(t, x, y);
+    if (estop_) estop_mark_.update(s_.value(*estop_) != 0.0, t, x, y, "e-stop", events_);
+    last_t_ = t;
+    if (progress_ && total_steps_ > 0) progress_->store(static_cast<double>(ctx.step + 1) / static_cast<double>(total_steps_));
+    if (cancel_ && cancel_->load()) session_.request_stop();
+  }
+
+  // Closes the intervals still open at the end.
+  void finish() {
+    off_road_.close(last_t_, "off the road", events_);
+    estop_mark_.close(last_t_, "e-stop", events_);
+  }
+  json& samples() { return samples_; }
+  json& events() { return events_; }
+
+private:
+  void mark_off_road(double t, double x, double y) {
+    if (wheel_surface_.empty() || road_.empty()) return;
+    std::size_t off = 0;
+    for (SignalId id : wheel_surface_) {
+      const auto k = static_cast<std::size_t>(std::max(0.0, s_.value(id)));
+      if (k >= road_.size() || !road_[k]) ++off;
+    }
+    off_road_.update(2 * off >= wheel_surface_.size(), t, x, y, "off the road", events_);
+  }
+  void mark_collision(double t, double x, double y) {
+    if (!impact_) return;
+    const double j = s_.value(*impact_);
+    if (j > o_.collision_impulse_ns) {
+      if (!in_contact_) {
+        events_.push_back(event("collision", t, t, x, y, ""));
+        in_contact_ = true;
+        peak_ = 0.0;
+      }
+      peak_ = std::max(peak_, j);
+      events_.back()["what"] = "impact " + fixed(peak_, 0) + " N s";
+    } else {
+      in_contact_ = false;
+    }
+  }
+  void mark_stall(double t, double x, double y) {
+    if (!running_) return;
+    const bool running = s_.value(*running_) != 0.0;
+    const bool ignition =
+        !buttons_ || (static_cast<std::uint32_t>(s_.value(*buttons_)) & static_cast<std::uint32_t>(CabButton::ignition)) != 0;
+    if (was_running_ && !running && ignition) events_.push_back(event("stall", t, t, x, y, "engine stalled"));
+    was_running_ = running;
+  }
+
+  const SignalTable& s_;
+  const ReviewOptions& o_;
+  session::Session& session_;
+  const std::atomic<bool>* cancel_;
+  std::atomic<double>* progress_;
+  std::int64_t total_steps_;
+  std::vector<SignalId> columns_, wheel_surface_;
+  std::vector<bool> road_;
+  std::optional<SignalId> impact_, running_, buttons_, estop_;
+  IntervalMark off_road_{"off_road", o_.min_event_s};
+  IntervalMark estop_mark_{"estop", 0.0};
+  bool in_contact_ = false, was_running_ = false;
+  double peak_ = 0.0, next_sample_t_ = 0.0, last_t_ = 0.0;
+  json samples_ = json::array(), events_ = json::array();
+};
+
+// The lowest speed limit of the exercise that holds everywhere (a [[score]] of kind speed_limit
+// without a zone), or nullopt. Zoned limits are marked by the exercise's own scoring events.
+std::optional<double> exercise_speed_limit(const json& header) {
+  if (!header.contains("exercise")) return std::nullopt;
+  try {
+    const TomlDocument doc = session::document_from(header["exercise"]);
+    std::optional<double> limit;
+    if (const toml::array* scores = (*doc.root)["score"].as_array()) {
+      for (const auto& node : *scores) {
+        const toml::table* t = node.as_table();
+        if (!t || t->get("zone") || (*t)["kind"].value_or(std::string()) != "speed_limit") continue;
+        if (const auto v = (*t)["limit_mps"].value<double>()) limit = limit ? std::min(*limit, *v) : *v;
+      }
+    }
+    return limit;
+  } catch (const std::exception&) {  // the exercise's own loader reports a bad file
+    return std::nullopt;
+  }
+}
+
+// Scoring events the recording carries (chunks other than set and reload with a criterion),
+// with the step turned into time.
+json recorded_scoring(const session::Recording& rec, double dt) {
+  json out = json::array();
+  for (const auto& e : rec.events) {
+    if (e.type == session::ChunkType::set || e.type == session::ChunkType::reload || !e.body.is_object()) continue;
+    if (!e.body.contains("criterion") && !e.body.contains("penalty")) continue;
+    const double t = e.body.contains("t") && e.body["t"].is_number() ? e.body["t"].get<double>() : e.step * dt;
+    std::string what = e.body.value("what", std::string());
+    if (e.body.contains("penalty") && e.body["penalty"].is_number())
+      what += " (-" + fixed(e.body["penalty"].get<double>(), 0) + ")";
+    out.push_back(event("scoring", t, t, e.body.value("x", 0.0), e.body.value("y", 0.0), what));
+  }
+  return out;
+}
+
+json scoring_json(const std::vector<session::ScoringEvent>& events) {
+  json out = json::array();
+  for (const auto& e : events)
+    out.push_back(event("scoring", e.t, e.t, e.x, e.y, e.what + " (-" + fixed(e.penalty, 0) + ")"));
+  return out;
+}
+
+void sort_events(json& events) {
+  std::sort(events.begin(), events.end(),
+            [](const json& a, const json& b) { return a["t_start"].get<double>() < b["t_start"].get<double>(); });
+}
+
+}  // namespace
+
+bool is_road_surface(std::string_view name) {
+  for (const char* w : {"asphalt", "concrete", "paved", "road", "tarmac", "cobble"})
+    if (name.find(w) != std::string_view::npos) return true;
+  return false;
+}
+
+json list_recordings(const fs::path& dir) {
+  json out = json::array();
+  std::error_code ec;
+  if (dir.empty() || !fs::is_directory(dir, ec)) return out;
+  struct Item {
+    std::string name;
+    std::uintmax_t bytes;
+    double modified;
+  };
+  std::vector<Item> items;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const fs::path& p = it->path();
+    if (p.extension() != ".cbrec" || !it->is_regular_file(ec) || !recording_path(dir, p.filename().string())) continue;
+    const auto bytes = it->file_size(ec);
+    const auto mtime = it->last_write_time(ec);
+    // file_time to Unix time through "now" on both clocks (no clock_cast in GCC 12).
+    const auto sys = std::chrono::system_clock::now() +
+                     std::chrono::duration_cast<std::chrono::system_clock::duration>(mtime - fs::file_time_type::clock::now());
+    items.push_back({p.filename().string(), bytes, std::chrono::duration<double>(sys.time_since_epoch()).count()});
+  }
+  std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
+    return a.modified != b.modified ? a.modified > b.modified : a.name < b.name;
+  });
+  for (const auto& i : items) out.push_back({{"name", i.name}, {"bytes", i.bytes}, {"modified_unix_s", i.modified}});
+  return out;
+}
+
+std::optional<fs::path> recording_path(const fs::path& dir, std::string_view name) {
+  if (name.empty() || name.size() > 200 || name.front() == '.') return std::nullopt;
+  if (name.find_first_of(std::string_view("/\\\0", 3)) != std::string_view::npos) return std::nullopt;
+  constexpr std::string_view ext = ".cbrec";
+  if (name.size() <= ext.size() || name.substr(name.size() - ext.size()) != ext) return std::nullopt;
+  return dir / std::string(name);
+}
+
+json review_recording(const fs::path& file, const ReviewOptions& o, const std::atomic<bool>* cancel,
+                      std::atomic<double>* progress) {
+  std::error_code ec;
+  const auto bytes = fs::file_size(file, ec);
+  if (ec) throw InputError(file.string(), 0, 0, "cannot read the recording");
+  if (bytes > o.max_file_bytes)
+    throw InputError(file.string(), 0, 0,
+                     "recording of " + std::to_string(bytes) + " bytes is too big to review (at most " +
+                         std::to_string(o.max_file_bytes) + ")");
+  const session::Recording rec = session::read_recording(file);
+  session::SessionOptions so;
+  so.fast = true;
+  so.quiet = true;
+  session::Session s(rec, so);
+  std::vector<std::string> surfaces;
+  for (int i = 0; i < s.terrain().surfaces().size(); ++i) surfaces.push_back(s.terrain().surfaces().at(i).name);
+  const double dt = s.manager().clock().external_step_s();
+  auto& probe = s.manager().add_component<ReviewProbe>(s.signals(), surfaces, o, s, cancel, progress,
+                                                       static_cast<std::int64_t>(rec.inputs.size()));
+  json scoring = recorded_scoring(rec, dt);
+  session::ExerciseComponent* exercise = nullptr;
+  if (scoring.empty() && rec.header.contains("exercise"))
+    // The session's own path: it knows the scenario's objects and routes the exercise names.
+    exercise = &s.add_exercise(rec.header["exercise"]);
+  const json summary = s.run();
+  probe.finish();
+  json events = std::move(probe.events());
+  if (exercise) scoring = scoring_json(exercise->scoring_events());
+  for (auto& e : scoring) events.push_back(std::move(e));
+  sort_events(events);
+  const auto limit = exercise_speed_limit(rec.header);
+  json out = {{"name", file.filename().string()},
+              {"scenario", s.scenario().title},
+              {"vehicle", s.vehicle().def().name},
+              {"duration_s", summary.value("sim_time_s", 0.0)},
+              {"complete", rec.complete},
+              {"damage", rec.damage},
+              {"cancelled", cancel && cancel->load()},
+              {"sample_interval_s", o.sample_interval_s},
+              {"columns", kColumns},
+              {"samples", std::move(probe.samples())},
+              {"events", std::move(events)},
+              {"speed_limit_mps", limit ? json(*limit) : json(nullptr)},
+              {"default_speed_limit_mps", o.default_speed_limit_mps},
+              {"surface_names", surfaces}};
+  if (exercise) out["exercise"] = {{"score", exercise->score()}, {"passed", exercise->passed()}};
+  return out;
+}
+
+json speeding_events(const json& review, double limit_mps, double min_event_s) {
+  json events = json::array();
+  IntervalMark mark{"speeding", min_event_s};
+  const auto& samples = review.at("samples");
+  double peak = 0.0, last_t = 0.0;
+  const std::string what_prefix = "over " + fixed(limit_mps * 3.6, 0) + " km/h";
+  for (const auto& row : samples) {
+    const double t = row[0].get<double>();
+    const double v = row[4].is_number() ? std::fabs(row[4].get<double>()) : 0.0;
+    const bool over = v > limit_mps;
+    if (over && !mark.on) peak = 0.0;
+    if (over) peak = std::max(peak, v);
+    mark.update(over, t, row[1].is_number() ? row[1].get<double>() : 0.0, row[2].is_number() ? row[2].get<double>() : 0.0,
+                what_prefix + ", up to " + fixed(peak * 3.6, 0) + " km/h", events);
+    last_t = t;
+  }
+  mark.close(last_t, what_prefix + ", up to " + fixed(peak * 3.6, 0) + " km/h", events);
+  return events;
+}
+
+ReviewService::ReviewService(fs::path dir, ReviewOptions options) : dir_(std::move(dir)), options_(options) {
+  worker_ = std::thread([this] { work(); });
+}
+
+ReviewService::~ReviewService() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  cancel_.store(true);
+  wake_.notify_all();
+  if (worker_.joinable()) worker_.join();
+}
+
+ReviewService::Answer ReviewService::request(std::string_view name, double speed_limit_mps) {
+  const auto file = recording_path(dir_, name);
+  if (!file) return {400, {{"error", "not a recording's name (a plain file name ending .cbrec)"}}};
+  std::error_code ec;
+  if (dir_.empty() || !fs::is_regular_file(*file, ec)) return {404, {{"error", "no recording '" + std::string(name) + "'"}}};
+  const auto modified = fs::last_write_time(*file, ec);
+  const auto bytes = fs::file_size(*file, ec);
+  std::lock_guard<std::mutex> lock(mutex_);
+  Entry& e = entries_[std::string(name)];
+  e.used = ++uses_;
+  if ((e.modified != modified || e.bytes != bytes) && !e.pending) {  // new, or changed since: (re)review it
+    e.modified = modified;
+    e.bytes = bytes;
+    e.pending = true;
+    e.progress->store(0.0);
+    queue_.emplace_back(name);
+    wake_.notify_one();
+  }
+  if (!e.has_result) return {202, {{"status", "running"}, {"progress", e.progress->load()}}};
+  if (e.failed) return {e.error_status, e.result};
+  json body = e.result;
+  const double limit =
+      speed_limit_mps > 0 ? speed_limit_mps
+                          : (body["speed_limit_mps"].is_number() ? body["speed_limit_mps"].get<double>() : options_.default_speed_limit_mps);
+  for (auto& s : speeding_events(body, limit, options_.min_event_s)) body["events"].push_back(std::move(s));
+  sort_events(body["events"]);
+  body["speed_limit_used_mps"] = limit;
+  body["status"] = "done";
+  body["stale"] = e.pending;  // a newer version of the file is being reviewed
+  return {200, std::move(body)};
+}
+
+void ReviewService::work() {
+  for (;;) {
+    std::string name;
+    std::shared_ptr<std::atomic<double>> progress;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      name = queue_.front();
+      queue_.pop_front();
+      progress = entries_[name].progress;
+    }
+    json result;
+    int status = 200;
+    try {
+      result = review_recording(dir_ / name, options_, &cancel_, progress.get());
+    } catch (const InputError& e) {
+      result = {{"error", e.what()}};
+      status = 422;
+    } catch (const std::exception& e) {
+      result = {{"error", std::string("review failed: ") + e.what()}};
+      status = 500;
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopping_) return;
+    Entry& e = entries_[name];
+    e.result = std::move(result);
+    e.failed = status != 200;
+    e.error_status = status;
+    e.has_result = true;
+    e.pending = false;
+    forget_old();
+  }
+}
+
+void ReviewService::forget_old() {
+  while (entries_.size() > kMaxKept) {
+    auto oldest = entries_.end();
+    for (auto it = entries_.begin(); it != entries_.end(); ++it)
+      if (!it->second.pending && (oldest == entries_.end() || it->second.used < oldest->second.used)) oldest = it;
+    if (oldest == entries_.end()) return;
+    entries_.erase(oldest);
+  }
+}
+
+}  // namespace cabsim::console

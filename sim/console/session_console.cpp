@@ -1,0 +1,81 @@
+#include "sim/console/session_console.hpp"
+
+#include "sim/console/console_component.hpp"
+#include "sim/console/console_map.hpp"
+#include "sim/session/session.hpp"
+
+namespace cabsim::console {
+
+SessionConsole::SessionConsole(ConsoleOptions options, std::filesystem::path scenarios_dir,
+                               std::vector<EditableConfig> extra_configs) {
+  CommandSink sink;
+  sink.set = [this](const std::string& name, double v) {
+    if (auto* s = current_.load()) s->request_set(name, v);
+  };
+  sink.stop = [this] {
+    if (auto* s = current_.load()) s->request_stop();
+  };
+  sink.reset = [this] {
+    reset_.store(true);
+    if (auto* s = current_.load()) s->request_stop();
+  };
+  sink.scenario = [this](const std::filesystem::path& file) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      next_scenario_ = file;
+    }
+    reset_.store(true);
+    if (auto* s = current_.load()) s->request_stop();
+  };
+  sink.scenarios_dir = std::move(scenarios_dir);
+  sink.configs.push_back(vehicle_config([this] { return vehicle_file(); }, [this] { request_reload(); }));
+  for (EditableConfig& c : extra_configs) {
+    auto apply = std::move(c.apply);
+    c.apply = [this, apply](const std::string& text) {
+      apply(text);
+      request_reload();
+    };
+    sink.configs.push_back(std::move(c));
+  }
+  server_ = std::make_unique<ConsoleServer>(std::move(options), std::move(sink));
+  server_->start();
+}
+
+SessionConsole::~SessionConsole() {
+  current_.store(nullptr);
+  server_->stop();  // no I/O-thread call reaches this object after here
+}
+
+void SessionConsole::attach(session::Session& s) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    vehicle_file_ = s.scenario().vehicle_file;
+  }
+  server_->set_map_json(terrain_map_json(s.terrain()).dump());
+  const std::string file = s.recording_header()["scenario"].value("file", std::string());
+  server_->set_session_info({{"scenario", std::filesystem::path(file).stem().string()},
+                             {"title", s.scenario().title},
+                             {"vehicle", s.vehicle().def().name}});
+  s.manager().add_component<ConsoleComponent>(s.signals(), *server_);
+  current_.store(&s);
+}
+
+void SessionConsole::detach() { current_.store(nullptr); }
+
+std::optional<std::filesystem::path> SessionConsole::take_scenario() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto next = std::move(next_scenario_);
+  next_scenario_.reset();
+  return next;
+}
+
+void SessionConsole::request_reload() {
+  if (auto* s = current_.load()) s->request_reload();
+}
+
+std::filesystem::path SessionConsole::vehicle_file() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return vehicle_file_;
+}
+
+}  // namespace cabsim::console
