@@ -2,6 +2,17 @@
 // Frame export: every N external steps, the driver's view through every screen of the cab,
 // one PNG per channel: DIR/frame_NNNNNN_<screen>.png, NNNNNN the export's frame number (0, 1,
 // 2, ...; frame k is taken at external step (k+1)*N). Rendered offscreen on EGL.
+// Video export: every M external steps the channels side by side, encoded into one file
+// (video_writer.hpp) whose frame k is shown at the simulation time it was taken: the video keeps
+// the simulation's time scale however slowly it renders. One renderer serves both.
+//
+// Views (views.hpp): "driver" (the cab's channels), one screen of the cab by its name, or "chase",
+// "fixed", "free" (one 2x-channel-size camera with the instrument overlay). The overlay (HUD) on
+// the driver's channels with `hud`. Instruments read vehicle/speed, engine/rpm, driveline/gear and
+// the lamps as $CABOUT builds them (input/buttons, brakes/abs_active, engine/oil_pressure_low,
+// engine/fault, motion/state); missing ones show 0. The free camera reads view/free/x, y, z, yaw,
+// pitch (declare_free_view_signals(): writable settings the console and scripts move). The fog
+// follows weather/visibility_m when the session has it (else the scene settings' visibility).
 //
 // Reads vehicle/x, vehicle/y, vehicle/z (world: x east, y north, z up) and vehicle/roll,
 // vehicle/pitch, vehicle/yaw (ISO 8855 vehicle frame, R = Rz(yaw) Ry(pitch) Rx(roll), yaw from
@@ -13,6 +24,8 @@
 
 #include "calibration/cab.hpp"
 #include "render/offscreen_renderer.hpp"
+#include "render/video_writer.hpp"
+#include "render/views.hpp"
 #include "sim/core/game_manager.hpp"
 #include "sim/core/signals.hpp"
 #include "sim/terrain/heightmap.hpp"
@@ -24,32 +37,64 @@ struct FrameExportOptions {
   VehicleBody body;
   SceneSettings scene;
   bool mosaic = false;  // true: one DIR/frame_NNNNNN.png with the channels side by side instead
+  // Video: `file` empty for none; a frame every `every` external steps of external_step_s.
+  std::filesystem::path video_file;
+  int video_every = 1;
+  double external_step_s = 0.01;
+  std::string view = "driver";  // driver | chase | fixed | free | a screen's name
+  bool hud = false;              // overlay on the driver's channels (always on in the other views)
+  HudSettings hud_settings;
+  ViewRig rig;
 };
 
 class FrameExportComponent : public cabsim::Component {
 public:
-  // Throws InputError when a vehicle signal is missing or frame_every < 1; RuntimeFailure when
-  // there is no GL context or the directory cannot be made.
+  // out_dir empty: no PNGs (a video only). Throws InputError when a vehicle signal is missing,
+  // frame_every < 1 or the video settings are bad; RuntimeFailure when there is no GL context,
+  // the directory cannot be made or the video cannot be opened.
   FrameExportComponent(const SignalTable& signals, const terrain::Heightmap& heightmap,
                        const calibration::CabDef& cab, std::filesystem::path out_dir, int frame_every, int width,
                        int height, const Eigen::Vector3d& eye_offset, const FrameExportOptions& options = {});
   ~FrameExportComponent() override;
 
   void on_external_step(const StepContext& ctx) override;
+  // The free camera's pose as writable signals (metres, radians), placed 40 m up at the origin
+  // looking east and down: call before building a component with view "free".
+  static void declare_free_view_signals(SignalTable& signals);
 
   std::int64_t frames_written() const { return frames_; }
+  std::int64_t video_frames_written() const { return video_ ? video_->frames_written() : 0; }
+  // Flushes and closes the video (also done on destruction); throws what the encoder reports.
+  void finish_video();
   const OffscreenRenderer& renderer() const { return *renderer_; }
   // The path of channel `screen` of frame `frame` (mosaic: screen is ignored).
   std::filesystem::path frame_path(std::int64_t frame, const std::string& screen) const;
 
 private:
+  void open_video(const FrameExportOptions& o);
+  void draw(const Pose& pose);
+  Instruments read_instruments() const;
+  const ChannelImage& exported_image();  // what the video and a one-image PNG show
+  double read(const std::optional<SignalId>& id) const { return id ? signals_.value(*id) : 0.0; }
+
   const SignalTable& signals_;
   std::filesystem::path out_dir_;
   int frame_every_;
   Eigen::Vector3d eye_offset_;
   bool mosaic_;
   SignalId x_, y_, z_, roll_, pitch_, yaw_;
+  ViewKind view_ = ViewKind::driver;
+  int screen_ = -1;  // a single screen of the cab, or -1
+  ViewRig rig_;
+  VehicleBody body_;
+  std::optional<Eigen::Vector3d> fixed_post_;
+  std::optional<SignalId> speed_, rpm_, gear_, buttons_, abs_, oil_, fault_, motion_state_, visibility_;
+  std::array<SignalId, 5> free_{};
+  ChannelImage mosaic_image_;
   std::unique_ptr<OffscreenRenderer> renderer_;
+  std::unique_ptr<VideoWriter> video_;
+  int video_every_ = 1;
+  Seconds video_period_;
   std::int64_t steps_ = 0;
   std::int64_t frames_ = 0;
 };

@@ -1,6 +1,7 @@
 #include "render/offscreen_renderer.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -19,6 +20,8 @@
 #include <osgViewer/Viewer>
 
 #include "render/egl_window.hpp"
+#include "render/hud.hpp"
+#include "render/roam_terrain.hpp"
 #include "sim/core/error.hpp"
 
 #ifndef CABSIM_SHADER_DIR
@@ -123,181 +126,9 @@ osg::ref_ptr<osg::Geometry> make_box(const Eigen::Vector3d& size, const std::arr
   return g;
 }
 
-}  // namespace
-
-Eigen::Isometry3d world_from_vehicle(const Pose& p) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translate(Eigen::Vector3d(p.x, p.y, p.z));
-  t.rotate(Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(p.pitch, Eigen::Vector3d::UnitY()) *
-           Eigen::AngleAxisd(p.roll, Eigen::Vector3d::UnitX()));
-  return t;
-}
-
-struct OffscreenRenderer::Impl {
-  calibration::CabDef cab;
-  std::vector<calibration::ScreenFrustum> frusta;
-  int width = 0, height = 0;
-  SceneSettings settings;
-  EglContext egl;
-  osg::ref_ptr<EglGraphicsWindow> window;
-  osg::ref_ptr<osgViewer::Viewer> viewer;
-  std::vector<osg::ref_ptr<osg::Camera>> cameras;
-  std::vector<osg::ref_ptr<osg::Image>> targets;
-  std::vector<ChannelImage> images;
-
-  osg::ref_ptr<osg::Group> root;
-  osg::ref_ptr<osg::MatrixTransform> sky;
-  osg::ref_ptr<osg::Group> terrain;      // the heightmap mesh
-  osg::ref_ptr<osg::Geode> grid_ground;  // pattern mode
-  osg::ref_ptr<osg::MatrixTransform> vehicle;
-  osg::ref_ptr<osg::Geode> vehicle_geode;
-  VehicleBody body;
-  std::size_t terrain_tris = 0;
-
-  osg::ref_ptr<osg::Program> lit, sky_program;
-  osg::ref_ptr<osg::Uniform> u_eye, u_grid, u_vehicle_model;
-  std::string renderer_text;
-  bool pattern = false;
-
-  ~Impl() {
-    // Release every GL object of the scene and the cameras while this context is current: OSG
-    // reuses context ids, and a later renderer must not inherit names of a dead context.
-    if (window && window->makeCurrent()) {
-      osg::State* state = window->getState();
-      if (root) root->releaseGLObjects(state);
-      for (auto& cam : cameras) cam->releaseGLObjects(state);
-      osg::flushAllDeletedGLObjects(state->getContextID());
-      window->releaseContext();
-    }
-    root = nullptr;
-    sky = nullptr;
-    terrain = nullptr;
-    grid_ground = nullptr;
-    vehicle = nullptr;
-    vehicle_geode = nullptr;
-    lit = nullptr;
-    sky_program = nullptr;
-    cameras.clear();
-    viewer = nullptr;  // closes the window (its remaining GL objects) while the EGL context exists
-    window = nullptr;
-    destroy_egl_context(egl);
-  }
-};
-
-OffscreenRenderer::OffscreenRenderer(const calibration::CabDef& cab, int width, int height,
-                                     const SceneSettings& settings)
-    : impl_(std::make_unique<Impl>()) {
-  if (width < 16 || height < 16 || width > 8192 || height > 8192)
-    throw InputError("channel size " + std::to_string(width) + "x" + std::to_string(height) +
-                     " is out of range; allowed 16..8192 each way");
-  Impl& m = *impl_;
-  m.cab = cab;
-  m.frusta = calibration::compute_frusta(cab);
-  m.width = width;
-  m.height = height;
-  m.settings = settings;
-  m.egl = create_egl_context();
-
-  osg::ref_ptr<osg::GraphicsContext::Traits> traits = new osg::GraphicsContext::Traits;
-  traits->x = 0;
-  traits->y = 0;
-  traits->width = width;
-  traits->height = height;
-  traits->doubleBuffer = false;
-  traits->windowDecoration = false;
-  m.window = new EglGraphicsWindow(traits.get(), m.egl);
-
-  m.viewer = new osgViewer::Viewer;
-  m.viewer->setThreadingModel(osgViewer::Viewer::SingleThreaded);
-  m.viewer->setKeyEventSetsDone(0);
-  m.viewer->setQuitEventSetsDone(false);
-  m.viewer->getCamera()->setComputeNearFarMode(osg::CullSettings::DO_NOT_COMPUTE_NEAR_FAR);
-  m.viewer->getCamera()->setCullingMode(osg::CullSettings::VIEW_FRUSTUM_CULLING);
-
-  // The scene.
-  m.root = new osg::Group;
-  osg::StateSet* rs = m.root->getOrCreateStateSet();
-  const osg::Vec3 sun = vec3(settings.sun_direction) / vec3(settings.sun_direction).length();
-  const double density = std::sqrt(-std::log(0.05)) / std::max(settings.visibility_m, 1.0);
-  m.u_eye = new osg::Uniform("u_eye", osg::Vec3(0, 0, 0));
-  m.u_grid = new osg::Uniform("u_grid", 0);
-  rs->addUniform(new osg::Uniform("u_sun_dir", sun));
-  rs->addUniform(m.u_eye);
-  rs->addUniform(m.u_grid);
-  rs->addUniform(new osg::Uniform("u_fog_color", vec3(settings.sky_horizon)));
-  rs->addUniform(new osg::Uniform("u_fog_density", static_cast<float>(density)));
-  rs->addUniform(new osg::Uniform("u_zenith", vec3(settings.sky_zenith)));
-  rs->addUniform(new osg::Uniform("u_horizon", vec3(settings.sky_horizon)));
-  rs->addUniform(new osg::Uniform("u_textured", 0));
-  rs->addUniform(new osg::Uniform("u_model", osg::Matrixf::identity()));
-  rs->addUniform(new osg::Uniform("u_material", 0));
-  rs->addUniform(new osg::Uniform("u_extent", osg::Vec4(0, 0, 1, 1)));
-  rs->setMode(GL_DEPTH_TEST, osg::StateAttribute::ON);
-  rs->setMode(GL_LIGHTING, osg::StateAttribute::OFF | osg::StateAttribute::PROTECTED);
-  m.lit = make_program("lit.vert", "lit.frag");
-  m.sky_program = make_program("sky.vert", "sky.frag");
-  rs->setAttributeAndModes(m.lit.get());
-
-  m.sky = new osg::MatrixTransform;
-  {
-    osg::ref_ptr<osg::Geode> g = new osg::Geode;
-    g->addDrawable(make_sky_dome(static_cast<float>(std::max(2.0 * cab.near, std::min(0.5 * cab.far, 2000.0)))));
-    osg::StateSet* ss = g->getOrCreateStateSet();
-    ss->setAttributeAndModes(m.sky_program.get());
-    ss->setRenderBinDetails(-1, "RenderBin");
-    ss->setAttributeAndModes(new osg::Depth(osg::Depth::ALWAYS, 0.0, 1.0, false));
-    ss->setMode(GL_CULL_FACE, osg::StateAttribute::OFF);
-    m.sky->addChild(g);
-    m.sky->setCullingActive(false);
-  }
-  m.root->addChild(m.sky);
-  m.terrain = new osg::Group;
-  m.root->addChild(m.terrain);
-  m.vehicle = new osg::MatrixTransform;
-  m.u_vehicle_model = new osg::Uniform("u_model", osg::Matrixf::identity());
-  m.vehicle->getOrCreateStateSet()->addUniform(m.u_vehicle_model);
-  // Back faces culled: the driver inside the body looks out through it, others see it.
-  m.vehicle->getOrCreateStateSet()->setAttributeAndModes(new osg::CullFace(osg::CullFace::BACK));
-  m.root->addChild(m.vehicle);
-  set_vehicle_body(VehicleBody{});
-
-  // One slave camera per screen, each into an FBO read back into an image.
-  for (const auto& f : m.frusta) {
-    osg::ref_ptr<osg::Camera> cam = new osg::Camera;
-    cam->setGraphicsContext(m.window.get());
-    cam->setViewport(0, 0, width, height);
-    cam->setRenderTargetImplementation(osg::Camera::FRAME_BUFFER_OBJECT);
-    cam->setReferenceFrame(osg::Transform::ABSOLUTE_RF);
-    cam->setComputeNearFarMode(osg::CullSettings::DO_NOT_COMPUTE_NEAR_FAR);
-    cam->setClearMask(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    cam->setClearColor(osg::Vec4(vec3(settings.sky_horizon), 1.0f));
-    cam->setProjectionMatrix(to_osg(f.projection));
-    osg::ref_ptr<osg::Image> image = new osg::Image;
-    image->allocateImage(width, height, 1, GL_RGB, GL_UNSIGNED_BYTE);
-    cam->attach(osg::Camera::COLOR_BUFFER, image.get());
-    cam->attach(osg::Camera::DEPTH_BUFFER, GL_DEPTH_COMPONENT24);
-    m.viewer->addSlave(cam.get(), true);
-    m.cameras.push_back(cam);
-    m.targets.push_back(image);
-    ChannelImage ci;
-    ci.name = f.name;
-    ci.width = width;
-    ci.height = height;
-    ci.rgb.resize(static_cast<std::size_t>(width) * height * 3);
-    m.images.push_back(std::move(ci));
-  }
-  m.viewer->setSceneData(m.root.get());
-  m.viewer->realize();
-}
-
-OffscreenRenderer::~OffscreenRenderer() = default;
-
-void OffscreenRenderer::set_terrain(const terrain::Heightmap& hm, const terrain::RgbImage* colors) {
-  Impl& m = *impl_;
-  m.terrain->removeChildren(0, m.terrain->getNumChildren());
-  m.terrain_tris = 0;
-  if (hm.columns() < 2 || hm.rows() < 2) return;
-  const int limit = std::max(2, m.settings.max_terrain_grid);
+// The whole map as a grid of every k-th height (maps ROAM cannot take), in tiles.
+osg::ref_ptr<osg::Geode> grid_geode(const terrain::Heightmap& hm, int max_grid, std::size_t& triangles) {
+  const int limit = std::max(2, max_grid);
   const int stride = std::max(1, (std::max(hm.columns(), hm.rows()) - 2) / (limit - 1) + 1);
   std::vector<int> cols, rows;
   for (int c = 0; c < hm.columns(); c += stride) cols.push_back(c);
@@ -339,7 +170,7 @@ void OffscreenRenderer::set_terrain(const terrain::Heightmap& hm, const terrain:
           const unsigned a = i * w + j, b = a + 1, d = a + w, e = d + 1;
           for (unsigned k : {a, b, e, a, e, d}) tris->push_back(k);
         }
-      m.terrain_tris += tris->size() / 3;
+      triangles += tris->size() / 3;
       osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
       g->setVertexArray(v);
       g->setNormalArray(n, osg::Array::BIND_PER_VERTEX);
@@ -349,6 +180,253 @@ void OffscreenRenderer::set_terrain(const terrain::Heightmap& hm, const terrain:
       g->setUseVertexBufferObjects(true);
       geode->addDrawable(g);
     }
+  return geode;
+}
+
+}  // namespace
+
+Eigen::Isometry3d world_from_vehicle(const Pose& p) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translate(Eigen::Vector3d(p.x, p.y, p.z));
+  t.rotate(Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(p.pitch, Eigen::Vector3d::UnitY()) *
+           Eigen::AngleAxisd(p.roll, Eigen::Vector3d::UnitX()));
+  return t;
+}
+
+struct OffscreenRenderer::Impl {
+  calibration::CabDef cab;
+  std::vector<calibration::ScreenFrustum> frusta;
+  int width = 0, height = 0;
+  SceneSettings settings;
+  EglContext egl;
+  osg::ref_ptr<EglGraphicsWindow> window;
+  osg::ref_ptr<osgViewer::Viewer> viewer;
+  std::vector<osg::ref_ptr<osg::Camera>> cameras;
+  std::vector<osg::ref_ptr<osg::Image>> targets;
+  std::vector<ChannelImage> images;
+
+  osg::ref_ptr<osg::Group> root;
+  osg::ref_ptr<osg::MatrixTransform> sky;
+  osg::ref_ptr<osg::Group> terrain;      // the heightmap mesh
+  osg::ref_ptr<osg::Geode> grid_ground;  // pattern mode
+  osg::ref_ptr<osg::MatrixTransform> vehicle;
+  osg::ref_ptr<osg::Geode> vehicle_geode;
+  VehicleBody body;
+  std::size_t terrain_tris = 0;
+
+  osg::ref_ptr<osg::Program> lit, sky_program, hud_program;
+  osg::ref_ptr<osg::Uniform> u_eye, u_grid, u_vehicle_model, u_fog_density;
+  std::string renderer_text;
+  bool pattern = false;
+
+  bool single = false;  // one CameraView instead of the cab's channels
+  std::vector<Eigen::Matrix4d> projections;  // per camera, eye -> clip
+  double pixel_rad = 1e-3;                   // angle of one pixel of the finest camera
+  std::unique_ptr<RoamTerrain> roam;
+  std::unique_ptr<HudLayer> hud;
+  std::size_t hud_index = 0;
+  FrameTimes times;
+
+  void create_context(int w, int h);
+  void build_scene(double near_m, double far_m);
+  void add_camera(const std::string& name, int w, int h, const Eigen::Matrix4d& projection);
+  void finish_setup();
+  // Sets every camera's view (world -> eye) and draws; eye = the viewpoint in the world.
+  void draw(const std::vector<Eigen::Matrix4d>& views, const Eigen::Vector3d& eye, const Eigen::Isometry3d& world_from_body);
+  void update_terrain_lod(const std::vector<Eigen::Matrix4d>& views, const Eigen::Vector3d& eye);
+
+  ~Impl() {
+    // Release every GL object of the scene and the cameras while this context is current: OSG
+    // reuses context ids, and a later renderer must not inherit names of a dead context.
+    if (window && window->makeCurrent()) {
+      osg::State* state = window->getState();
+      if (root) root->releaseGLObjects(state);
+      for (auto& cam : cameras) cam->releaseGLObjects(state);
+      osg::flushAllDeletedGLObjects(state->getContextID());
+      window->releaseContext();
+    }
+    hud = nullptr;
+    roam = nullptr;
+    root = nullptr;
+    sky = nullptr;
+    terrain = nullptr;
+    grid_ground = nullptr;
+    vehicle = nullptr;
+    vehicle_geode = nullptr;
+    lit = nullptr;
+    sky_program = nullptr;
+    hud_program = nullptr;
+    cameras.clear();
+    viewer = nullptr;  // closes the window (its remaining GL objects) while the EGL context exists
+    window = nullptr;
+    destroy_egl_context(egl);
+  }
+};
+
+void OffscreenRenderer::Impl::create_context(int w, int h) {
+  egl = create_egl_context();
+  osg::ref_ptr<osg::GraphicsContext::Traits> traits = new osg::GraphicsContext::Traits;
+  traits->x = 0;
+  traits->y = 0;
+  traits->width = w;
+  traits->height = h;
+  traits->doubleBuffer = false;
+  traits->windowDecoration = false;
+  window = new EglGraphicsWindow(traits.get(), egl);
+
+  viewer = new osgViewer::Viewer;
+  viewer->setThreadingModel(osgViewer::Viewer::SingleThreaded);
+  viewer->setKeyEventSetsDone(0);
+  viewer->setQuitEventSetsDone(false);
+  viewer->getCamera()->setComputeNearFarMode(osg::CullSettings::DO_NOT_COMPUTE_NEAR_FAR);
+  viewer->getCamera()->setCullingMode(osg::CullSettings::VIEW_FRUSTUM_CULLING);
+}
+
+void OffscreenRenderer::Impl::build_scene(double near_m, double far_m) {
+  root = new osg::Group;
+  osg::StateSet* rs = root->getOrCreateStateSet();
+  const osg::Vec3 sun = vec3(settings.sun_direction) / vec3(settings.sun_direction).length();
+  const double density = std::sqrt(-std::log(0.05)) / std::max(settings.visibility_m, 1.0);
+  u_eye = new osg::Uniform("u_eye", osg::Vec3(0, 0, 0));
+  u_grid = new osg::Uniform("u_grid", 0);
+  rs->addUniform(new osg::Uniform("u_sun_dir", sun));
+  rs->addUniform(u_eye);
+  rs->addUniform(u_grid);
+  rs->addUniform(new osg::Uniform("u_fog_color", vec3(settings.sky_horizon)));
+  u_fog_density = new osg::Uniform("u_fog_density", static_cast<float>(density));
+  rs->addUniform(u_fog_density);
+  rs->addUniform(new osg::Uniform("u_zenith", vec3(settings.sky_zenith)));
+  rs->addUniform(new osg::Uniform("u_horizon", vec3(settings.sky_horizon)));
+  rs->addUniform(new osg::Uniform("u_textured", 0));
+  rs->addUniform(new osg::Uniform("u_model", osg::Matrixf::identity()));
+  rs->addUniform(new osg::Uniform("u_material", 0));
+  rs->addUniform(new osg::Uniform("u_extent", osg::Vec4(0, 0, 1, 1)));
+  rs->setMode(GL_DEPTH_TEST, osg::StateAttribute::ON);
+  rs->setMode(GL_LIGHTING, osg::StateAttribute::OFF | osg::StateAttribute::PROTECTED);
+  lit = make_program("lit.vert", "lit.frag");
+  sky_program = make_program("sky.vert", "sky.frag");
+  hud_program = make_program("hud.vert", "hud.frag");
+  rs->setAttributeAndModes(lit.get());
+
+  sky = new osg::MatrixTransform;
+  {
+    osg::ref_ptr<osg::Geode> g = new osg::Geode;
+    g->addDrawable(make_sky_dome(static_cast<float>(std::max(2.0 * near_m, std::min(0.5 * far_m, 2000.0)))));
+    osg::StateSet* ss = g->getOrCreateStateSet();
+    ss->setAttributeAndModes(sky_program.get());
+    ss->setRenderBinDetails(-1, "RenderBin");
+    ss->setAttributeAndModes(new osg::Depth(osg::Depth::ALWAYS, 0.0, 1.0, false));
+    ss->setMode(GL_CULL_FACE, osg::StateAttribute::OFF);
+    sky->addChild(g);
+    sky->setCullingActive(false);
+  }
+  root->addChild(sky);
+  terrain = new osg::Group;
+  root->addChild(terrain);
+  vehicle = new osg::MatrixTransform;
+  u_vehicle_model = new osg::Uniform("u_model", osg::Matrixf::identity());
+  vehicle->getOrCreateStateSet()->addUniform(u_vehicle_model);
+  // Back faces culled: the driver inside the body looks out through it, others see it.
+  vehicle->getOrCreateStateSet()->setAttributeAndModes(new osg::CullFace(osg::CullFace::BACK));
+  root->addChild(vehicle);
+}
+
+// A camera rendering into an FBO read back into an image.
+void OffscreenRenderer::Impl::add_camera(const std::string& name, int w, int h, const Eigen::Matrix4d& projection) {
+  osg::ref_ptr<osg::Camera> cam = new osg::Camera;
+  cam->setGraphicsContext(window.get());
+  cam->setViewport(0, 0, w, h);
+  cam->setRenderTargetImplementation(osg::Camera::FRAME_BUFFER_OBJECT);
+  cam->setReferenceFrame(osg::Transform::ABSOLUTE_RF);
+  cam->setComputeNearFarMode(osg::CullSettings::DO_NOT_COMPUTE_NEAR_FAR);
+  cam->setClearMask(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  cam->setClearColor(osg::Vec4(vec3(settings.sky_horizon), 1.0f));
+  cam->setProjectionMatrix(to_osg(projection));
+  osg::ref_ptr<osg::Image> image = new osg::Image;
+  image->allocateImage(w, h, 1, GL_RGB, GL_UNSIGNED_BYTE);
+  cam->attach(osg::Camera::COLOR_BUFFER, image.get());
+  cam->attach(osg::Camera::DEPTH_BUFFER, GL_DEPTH_COMPONENT24);
+  viewer->addSlave(cam.get(), true);
+  cameras.push_back(cam);
+  targets.push_back(image);
+  projections.push_back(projection);
+  ChannelImage ci;
+  ci.name = name;
+  ci.width = w;
+  ci.height = h;
+  ci.rgb.resize(static_cast<std::size_t>(w) * h * 3);
+  images.push_back(std::move(ci));
+}
+
+void OffscreenRenderer::Impl::finish_setup() {
+  viewer->setSceneData(root.get());
+  viewer->realize();
+}
+
+OffscreenRenderer::OffscreenRenderer(const calibration::CabDef& cab, int width, int height,
+                                     const SceneSettings& settings)
+    : impl_(std::make_unique<Impl>()) {
+  if (width < 16 || height < 16 || width > 8192 || height > 8192)
+    throw InputError("channel size " + std::to_string(width) + "x" + std::to_string(height) +
+                     " is out of range; allowed 16..8192 each way");
+  Impl& m = *impl_;
+  m.cab = cab;
+  m.frusta = calibration::compute_frusta(cab);
+  m.width = width;
+  m.height = height;
+  m.settings = settings;
+  m.create_context(width, height);
+  m.build_scene(cab.near, cab.far);
+  set_vehicle_body(VehicleBody{});
+  m.pixel_rad = 1e9;
+  for (const auto& f : m.frusta) {
+    m.add_camera(f.name, width, height, f.projection);
+    // The angle of a pixel at the screen's centre: the finest one sets the terrain's error.
+    m.pixel_rad = std::min(m.pixel_rad, (f.right - f.left) / f.near / width);
+  }
+  m.finish_setup();
+}
+
+OffscreenRenderer::OffscreenRenderer(const CameraView& view, const SceneSettings& settings)
+    : impl_(std::make_unique<Impl>()) {
+  if (view.width < 16 || view.height < 16 || view.width > 8192 || view.height > 8192)
+    throw InputError("view size " + std::to_string(view.width) + "x" + std::to_string(view.height) +
+                     " is out of range; allowed 16..8192 each way");
+  if (!(view.vertical_fov_deg > 1.0 && view.vertical_fov_deg < 170.0))
+    throw InputError("view field of view " + std::to_string(view.vertical_fov_deg) + " deg is out of range; allowed 1..170");
+  if (!(view.near_m > 0.0 && view.far_m > view.near_m)) throw InputError("view near/far planes must satisfy 0 < near < far");
+  Impl& m = *impl_;
+  m.single = true;
+  m.width = view.width;
+  m.height = view.height;
+  m.settings = settings;
+  m.create_context(view.width, view.height);
+  m.build_scene(view.near_m, view.far_m);
+  set_vehicle_body(VehicleBody{});
+  const double t = view.near_m * std::tan(view.vertical_fov_deg * M_PI / 360.0), r = t * view.width / view.height;
+  m.add_camera(view.name, view.width, view.height, calibration::frustum_matrix(-r, r, -t, t, view.near_m, view.far_m));
+  m.pixel_rad = 2.0 * t / view.near_m / view.height;
+  m.finish_setup();
+}
+
+OffscreenRenderer::~OffscreenRenderer() = default;
+
+void OffscreenRenderer::set_terrain(const terrain::Heightmap& hm, const terrain::RgbImage* colors) {
+  Impl& m = *impl_;
+  m.terrain->removeChildren(0, m.terrain->getNumChildren());
+  m.terrain_tris = 0;
+  if (hm.columns() < 2 || hm.rows() < 2) return;
+  m.roam = nullptr;
+  osg::ref_ptr<osg::Geode> geode;
+  if (m.settings.use_roam && RoamTerrain::roam_applicable(hm)) {
+    terrain::RoamSettings rs;
+    rs.max_triangles = std::max<std::size_t>(2, m.settings.roam_max_triangles);
+    rs.max_error_rad = std::max(1e-6, m.settings.terrain_error_px * m.pixel_rad);
+    m.roam = std::make_unique<RoamTerrain>(hm, rs);
+    geode = m.roam->geode();
+  } else {
+    geode = grid_geode(hm, m.settings.max_terrain_grid, m.terrain_tris);
+  }
   if (!(colors && colors->width > 0 && colors->height > 0)) {
     // No material colours: a 1x1 white texture keeps unit 0 complete for the sampler.
     osg::ref_ptr<osg::Image> white = new osg::Image;
@@ -427,35 +505,116 @@ void OffscreenRenderer::set_vehicle_body(const VehicleBody& body) {
   m.vehicle->addChild(m.vehicle_geode);
 }
 
-void OffscreenRenderer::render(const Eigen::Isometry3d& world_from_cab, const Eigen::Isometry3d& world_from_body) {
-  Impl& m = *impl_;
-  const Eigen::Matrix4d cab_from_world = world_from_cab.inverse().matrix();
-  for (std::size_t i = 0; i < m.cameras.size(); ++i)
-    m.cameras[i]->setViewMatrix(to_osg(m.frusta[i].view * cab_from_world));
-  const Eigen::Vector3d eye = world_from_cab * m.cab.eye;
-  m.sky->setMatrix(osg::Matrixd::translate(eye.x(), eye.y(), eye.z()));
-  m.u_eye->set(osg::Vec3(static_cast<float>(eye.x()), static_cast<float>(eye.y()), static_cast<float>(eye.z())));
+namespace {
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The six planes (inside: n.p + d >= 0) of clip = m * p: -w <= x, y, z <= w (Gribb & Hartmann).
+terrain::Frustum frustum_planes(const Eigen::Matrix4d& m) {
+  terrain::Frustum f;
+  for (int k = 0; k < 3; ++k)
+    for (int sign = 0; sign < 2; ++sign) {
+      const Eigen::Vector4d row = m.row(3) + (sign ? -1.0 : 1.0) * m.row(k);
+      terrain::Plane& p = f.planes[2 * k + sign];
+      p.n[0] = row[0];
+      p.n[1] = row[1];
+      p.n[2] = row[2];
+      p.d = row[3];
+    }
+  return f;
+}
+}  // namespace
+
+void OffscreenRenderer::Impl::update_terrain_lod(const std::vector<Eigen::Matrix4d>& views, const Eigen::Vector3d& eye) {
+  if (!roam || pattern) return;
+  terrain::RoamView view;
+  view.eye = {eye.x(), eye.y(), eye.z()};
+  for (std::size_t i = 0; i < views.size(); ++i) view.frusta.push_back(frustum_planes(projections[i] * views[i]));
+  roam->update(view);
+  terrain_tris = roam->triangles();
+}
+
+void OffscreenRenderer::Impl::draw(const std::vector<Eigen::Matrix4d>& views, const Eigen::Vector3d& eye,
+                                   const Eigen::Isometry3d& world_from_body) {
+  auto t0 = std::chrono::steady_clock::now();
+  update_terrain_lod(views, eye);
+  times.lod_ms = ms_since(t0);
+  for (std::size_t i = 0; i < cameras.size(); ++i) cameras[i]->setViewMatrix(to_osg(views[i]));
+  sky->setMatrix(osg::Matrixd::translate(eye.x(), eye.y(), eye.z()));
+  u_eye->set(osg::Vec3(static_cast<float>(eye.x()), static_cast<float>(eye.y()), static_cast<float>(eye.z())));
   Eigen::Isometry3d box = world_from_body;
-  box.translate(m.body.center);
-  m.vehicle->setMatrix(to_osg(box.matrix()));
-  m.u_vehicle_model->set(to_osgf(box.matrix()));
-  m.vehicle->setNodeMask(m.body.visible && !m.pattern ? ~0u : 0u);
+  box.translate(body.center);
+  vehicle->setMatrix(to_osg(box.matrix()));
+  u_vehicle_model->set(to_osgf(box.matrix()));
+  vehicle->setNodeMask(body.visible && !pattern ? ~0u : 0u);
 
-  m.viewer->frame();
+  t0 = std::chrono::steady_clock::now();
+  viewer->frame();
+  times.frame_ms = ms_since(t0);
 
-  if (m.renderer_text.empty() && m.window->makeCurrent()) {
+  if (renderer_text.empty() && window->makeCurrent()) {
     const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
     const char* v = reinterpret_cast<const char*>(glGetString(GL_VERSION));
-    m.renderer_text = std::string(r ? r : "?") + " | " + (v ? v : "?") + " | EGL " + m.egl.platform;
-    m.window->releaseContext();
+    renderer_text = std::string(r ? r : "?") + " | " + (v ? v : "?") + " | EGL " + egl.platform;
+    window->releaseContext();
   }
-  const std::size_t row_bytes = static_cast<std::size_t>(m.width) * 3;
-  for (std::size_t i = 0; i < m.targets.size(); ++i) {
-    const osg::Image& src = *m.targets[i];
-    for (int r = 0; r < m.height; ++r)  // GL rows go up; ours go down
-      std::copy_n(src.data(0, m.height - 1 - r), row_bytes, &m.images[i].rgb[r * row_bytes]);
+  t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    const osg::Image& src = *targets[i];
+    const int w = images[i].width, h = images[i].height;
+    const std::size_t row_bytes = static_cast<std::size_t>(w) * 3;
+    for (int r = 0; r < h; ++r)  // GL rows go up; ours go down
+      std::copy_n(src.data(0, h - 1 - r), row_bytes, &images[i].rgb[r * row_bytes]);
   }
+  times.copy_ms = ms_since(t0);
 }
+
+void OffscreenRenderer::render(const Eigen::Isometry3d& world_from_cab, const Eigen::Isometry3d& world_from_body) {
+  Impl& m = *impl_;
+  if (m.single) throw InputError("this renderer has one camera: use render_camera()");
+  const Eigen::Matrix4d cab_from_world = world_from_cab.inverse().matrix();
+  std::vector<Eigen::Matrix4d> views;
+  for (const auto& f : m.frusta) views.push_back(f.view * cab_from_world);
+  m.draw(views, world_from_cab * m.cab.eye, world_from_body);
+}
+
+void OffscreenRenderer::render_camera(const Eigen::Isometry3d& world_from_camera, const Eigen::Isometry3d& world_from_body) {
+  Impl& m = *impl_;
+  if (!m.single) throw InputError("this renderer draws the cab's channels: use render() or render_vehicle()");
+  // Camera frame (x forward, y left, z up) to OpenGL eye coordinates (x right, y up, z back).
+  Eigen::Matrix4d gl_from_camera;
+  gl_from_camera << 0, -1, 0, 0, 0, 0, 1, 0, -1, 0, 0, 0, 0, 0, 0, 1;
+  m.draw({gl_from_camera * world_from_camera.inverse().matrix()}, world_from_camera.translation(), world_from_body);
+}
+
+void OffscreenRenderer::set_hud(bool on, const HudSettings& settings) {
+  Impl& m = *impl_;
+  if (m.hud) m.cameras[m.hud_index]->removeChild(m.hud->camera());
+  m.hud = nullptr;
+  if (!on) return;
+  m.hud_index = 0;
+  for (std::size_t i = 1; i < m.frusta.size(); ++i)
+    if (std::abs(m.frusta[i].heading_deg) < std::abs(m.frusta[m.hud_index].heading_deg) - 1e-9) m.hud_index = i;
+  const ChannelImage& img = m.images[m.hud_index];
+  m.hud = std::make_unique<HudLayer>(static_cast<double>(img.width) / img.height, settings, m.hud_program.get());
+  // A child of that channel's camera only (the scene is the camera's other child).
+  m.cameras[m.hud_index]->addChild(m.hud->camera());
+}
+
+void OffscreenRenderer::set_instruments(const Instruments& instruments) {
+  if (impl_->hud) impl_->hud->set(instruments);
+}
+
+void OffscreenRenderer::set_visibility(double visibility_m) {
+  // lit.frag's fog is exp(-(density d)^2): 5 % contrast at d = visibility.
+  const double v = std::isfinite(visibility_m) ? std::max(visibility_m, 1.0) : 1.0;
+  impl_->u_fog_density->set(static_cast<float>(std::sqrt(-std::log(0.05)) / v));
+}
+
+std::size_t OffscreenRenderer::hud_channel() const { return impl_->hud_index; }
+bool OffscreenRenderer::terrain_from_roam() const { return impl_->roam != nullptr; }
+OffscreenRenderer::FrameTimes OffscreenRenderer::last_frame_times() const { return impl_->times; }
 
 void OffscreenRenderer::render_vehicle(const Pose& pose, const Eigen::Vector3d& eye_offset) {
   const Eigen::Isometry3d wv = world_from_vehicle(pose);
@@ -473,10 +632,10 @@ ChannelImage OffscreenRenderer::mosaic() const {
   const auto& imgs = impl_->images;
   ChannelImage out;
   out.name = "mosaic";
-  out.width = impl_->width * static_cast<int>(imgs.size());
-  out.height = impl_->height;
+  out.width = imgs[0].width * static_cast<int>(imgs.size());
+  out.height = imgs[0].height;
   out.rgb.resize(static_cast<std::size_t>(out.width) * out.height * 3);
-  const std::size_t row_bytes = static_cast<std::size_t>(impl_->width) * 3;
+  const std::size_t row_bytes = static_cast<std::size_t>(imgs[0].width) * 3;
   for (std::size_t i = 0; i < imgs.size(); ++i)
     for (int r = 0; r < out.height; ++r)
       std::copy_n(&imgs[i].rgb[r * row_bytes], row_bytes, &out.rgb[(static_cast<std::size_t>(r) * out.width) * 3 + i * row_bytes]);

@@ -42,7 +42,37 @@ struct SceneSettings {
   std::array<float, 3> sun_direction = {0.35f, -0.45f, 0.82f};  // toward the sun, world frame
   std::array<float, 3> sky_zenith = {0.22f, 0.42f, 0.78f};
   std::array<float, 3> sky_horizon = {0.70f, 0.80f, 0.92f};
-  int max_terrain_grid = 513;    // the mesh takes every k-th height so that a side has at most this many
+  // Terrain mesh. A (2^n+1)^2 heightmap is drawn from the ROAM mesh (roam_terrain.hpp), refined
+  // for the eye and every channel's frustum to an angular error of terrain_error_px pixels (of the
+  // finest channel) within roam_max_triangles; any other map as a grid of every k-th height, so
+  // that a side has at most max_terrain_grid samples.
+  bool use_roam = true;
+  double terrain_error_px = 1.5;
+  std::size_t roam_max_triangles = 20000;
+  int max_terrain_grid = 513;
+};
+
+// One ordinary camera instead of the cab's channels (chase, fixed and free views): a symmetric
+// perspective of this size and vertical field of view; camera frame x forward, y left, z up.
+struct CameraView {
+  std::string name = "view";
+  int width = 1280, height = 720;
+  double vertical_fov_deg = 45.0;
+  double near_m = 0.3, far_m = 5000.0;
+};
+
+// What the instrument overlay shows (signals vehicle/speed, engine/rpm, driveline/gear and the
+// $CABOUT lamp bits of CONTRACT: 0 indicator left, 1 right, 2 handbrake, 3 ABS, 4 low oil
+// pressure, 5 engine fault, 6 motion engaged).
+struct Instruments {
+  double speed_mps = 0.0;
+  double rpm = 0.0;
+  int gear = 0;  // -1 reverse, 0 neutral, 1.. forward
+  unsigned lamps = 0;
+};
+struct HudSettings {
+  double speed_max_kmh = 160.0;
+  double rpm_max = 5000.0;
 };
 
 struct ChannelImage {
@@ -58,6 +88,8 @@ public:
   // Creates the EGL context and one offscreen channel per screen; throws RuntimeFailure when no
   // GL context can be had.
   OffscreenRenderer(const calibration::CabDef& cab, int width, int height, const SceneSettings& settings = {});
+  // One camera (CameraView); render with render_camera().
+  explicit OffscreenRenderer(const CameraView& view, const SceneSettings& settings = {});
   ~OffscreenRenderer();
   OffscreenRenderer(const OffscreenRenderer&) = delete;
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
@@ -74,6 +106,19 @@ public:
   // The usual case: the cab rigid in the vehicle, the cab's eye at eye_offset (vehicle frame,
   // from the CG).
   void render_vehicle(const Pose& pose, const Eigen::Vector3d& eye_offset);
+  // The single camera placed by world_from_camera (x forward, y left, z up). Channel renderers
+  // refuse it (InputError).
+  void render_camera(const Eigen::Isometry3d& world_from_camera, const Eigen::Isometry3d& world_from_vehicle_body);
+
+  // The instrument overlay: on the single camera, or on the cab channel whose heading is nearest
+  // straight ahead (the first of equals). Values are shown from the next frame on.
+  void set_hud(bool on, const HudSettings& settings = {});
+  void set_instruments(const Instruments& instruments);
+  // Meteorological visibility (m, the distance where contrast falls to 5 %) of the fog from the
+  // next frame on; non-finite or below 1 m is taken as 1 m.
+  void set_visibility(double visibility_m);
+  // Index of the channel the overlay is drawn on.
+  std::size_t hud_channel() const;
 
   const std::vector<ChannelImage>& images() const;
   const std::vector<calibration::ScreenFrustum>& frusta() const;
@@ -81,6 +126,13 @@ public:
   ChannelImage mosaic() const;
   std::string gl_renderer() const;  // GL_RENDERER, GL_VERSION and EGL platform, after a frame
   std::size_t terrain_triangles() const;
+  bool terrain_from_roam() const;
+  // Wall time of the last frame's parts (ms): terrain LOD update, OSG frame (cull, draw and read
+  // back of every channel), copy of the images.
+  struct FrameTimes {
+    double lod_ms = 0, frame_ms = 0, copy_ms = 0;
+  };
+  FrameTimes last_frame_times() const;
 
 private:
   struct Impl;

@@ -4,8 +4,8 @@ target_link_libraries(render_screen_tests PRIVATE cabsim_calibration GTest::gtes
 gtest_discover_tests(render_screen_tests)
 
 # Renders through EGL (Mesa's surfaceless platform without a GPU).
-add_executable(render_tests test_offscreen.cpp)
-target_link_libraries(render_tests PRIVATE cabsim_render GTest::gtest_main)
+add_executable(render_tests test_offscreen.cpp test_video.cpp test_views.cpp)
+target_link_libraries(render_tests PRIVATE cabsim_render PkgConfig::LIBAV GTest::gtest_main)
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60)
 
 # Benchmark, not a test: prints render_frame_ms for the four channels.

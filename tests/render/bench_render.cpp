@@ -1,8 +1,14 @@
 // Benchmark (not a test): four channels of the default cab over a real terrain, rendered and
-// read back offscreen through EGL. Prints JSON with render_frame_ms (mean), p50/p99/max.
-// Usage: bench_render [--width 640] [--height 360] [--frames 60] [--grid 257] [--heightmap PNG] [--body 0|1] [--png FILE]
+// read back offscreen through EGL. Prints one JSON line per terrain mode with render_frame_ms
+// (mean wall time), p50/p99/max, cpu_ms (mean CPU time of the process a frame) and the mean of each part of the frame (terrain LOD update, OSG frame = cull,
+// draw and read-back, copy into the images).
+// --roam both (default) measures the grid mesh (every k-th height, at most --grid a side, the
+// renderer before ROAM) and the ROAM mesh in the same run, on the same path.
+// Usage: bench_render [--width 640] [--height 360] [--frames 60] [--grid 513] [--roam 0|1|both]
+//                     [--budget TRIANGLES] [--error-px PX] [--heightmap PNG] [--body 0|1] [--png FILE]
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -17,8 +23,19 @@
 
 using namespace cabsim;
 
+// CPU time of the whole process (all of llvmpipe's threads): on a shared machine it varies far
+// less than wall time.
+static double process_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
 int main(int argc, char** argv) {
-  int width = 640, height = 360, frames = 60, grid = 257, body = 1;
+  int width = 640, height = 360, frames = 60, grid = 513, body = 1;
+  std::string roam = "both";
+  int budget = 0;        // ROAM triangle budget; 0: the renderer's default
+  double error_px = 0;   // ROAM error threshold in pixels; 0: the renderer's default
   std::string png;  // --png FILE: the last frame as a mosaic, to look at
   std::string heightmap = std::string(CABSIM_SHARED_DATA) + "/heightmaps/ps_height_1k.png";
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -30,6 +47,9 @@ int main(int argc, char** argv) {
     else if (k == "--heightmap") heightmap = argv[i + 1];
     else if (k == "--body") body = std::atoi(argv[i + 1]);
     else if (k == "--png") png = argv[i + 1];
+    else if (k == "--roam") roam = argv[i + 1];
+    else if (k == "--budget") budget = std::atoi(argv[i + 1]);
+    else if (k == "--error-px") error_px = std::atof(argv[i + 1]);
     else {
       std::cerr << "bench_render: unknown option " << k << "\n";
       return 2;
@@ -41,14 +61,20 @@ int main(int argc, char** argv) {
     def.cell_m = 2.0;
     def.height_scale_m = 120.0;
     const terrain::Heightmap hm = terrain::load_heightmap_png(heightmap, def);
+    for (const int use_roam : {0, 1}) {
+    if ((roam == "0" && use_roam) || (roam == "1" && !use_roam)) continue;
     render::SceneSettings settings;
     settings.max_terrain_grid = grid;
+    settings.use_roam = use_roam != 0;
+    if (budget > 0) settings.roam_max_triangles = static_cast<std::size_t>(budget);
+    if (error_px > 0) settings.terrain_error_px = error_px;
     render::OffscreenRenderer renderer(cab, width, height, settings);
     renderer.set_terrain(hm);
     render::VehicleBody vb;
     vb.visible = body != 0;
     renderer.set_vehicle_body(vb);
     std::vector<double> ms;
+    double lod = 0, osg_frame = 0, copy = 0, cpu = 0;
     const double cx = hm.size_x_m() / 2, cy = hm.size_y_m() / 2;
     for (int f = 0; f < frames + 3; ++f) {
       // Drive a circle over the terrain, 2 m above it.
@@ -59,19 +85,28 @@ int main(int argc, char** argv) {
       p.z = hm.height(p.x, p.y) + 0.8;
       p.yaw = a + 1.5707963;
       const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = process_cpu_ms();
       renderer.render_vehicle(p, Eigen::Vector3d(0.5, 0.4, 1.2));
+      const double c1 = process_cpu_ms();
       const auto t1 = std::chrono::steady_clock::now();
-      if (f >= 3) ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());  // 3 warm-up frames
+      if (f < 3) continue;  // 3 warm-up frames
+      ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      lod += renderer.last_frame_times().lod_ms / frames;
+      osg_frame += renderer.last_frame_times().frame_ms / frames;
+      copy += renderer.last_frame_times().copy_ms / frames;
+      cpu += (c1 - c0) / frames;
     }
     if (!png.empty()) render::write_png(png, renderer.mosaic());
     std::vector<double> sorted = ms;
     std::sort(sorted.begin(), sorted.end());
     const double mean = std::accumulate(ms.begin(), ms.end(), 0.0) / ms.size();
     auto pct = [&](double q) { return sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(q * sorted.size()))]; };
-    std::cout << "{\"channels\": " << renderer.images().size() << ", \"width\": " << width << ", \"height\": " << height
+    std::cout << "{\"terrain\": \"" << (renderer.terrain_from_roam() ? "roam" : "grid") << "\", \"channels\": " << renderer.images().size() << ", \"width\": " << width << ", \"height\": " << height
               << ", \"frames\": " << ms.size() << ", \"terrain_triangles\": " << renderer.terrain_triangles()
               << ", \"render_frame_ms\": " << mean << ", \"p50_ms\": " << pct(0.5) << ", \"p99_ms\": " << pct(0.99)
-              << ", \"max_ms\": " << sorted.back() << ", \"renderer\": \"" << renderer.gl_renderer() << "\"}\n";
+              << ", \"max_ms\": " << sorted.back() << ", \"lod_ms\": " << lod
+              << ", \"osg_frame_ms\": " << osg_frame << ", \"copy_ms\": " << copy << ", \"cpu_ms\": " << cpu << ", \"renderer\": \"" << renderer.gl_renderer() << "\"}\n";
+    }
   } catch (const std::exception& e) {
     std::cerr << "bench_render: error: " << e.what() << "\n";
     return 1;

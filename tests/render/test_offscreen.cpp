@@ -18,7 +18,15 @@ using Eigen::Vector3d;
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-// Flat ground, 400 m square centred on the origin, 2 m cells, at z = 0.
+// Flat ground, 400 m square centred on the origin, at z = 0: 257 x 257 samples (drawn from the
+// ROAM mesh), or 201 x 201 (not 2^n + 1: drawn as a grid).
+terrain::Heightmap flat_roam_ground() {
+  terrain::HeightmapDef def;
+  def.cell_m = 400.0 / 256;
+  def.origin_x_m = -200.0;
+  def.origin_y_m = -200.0;
+  return terrain::Heightmap(257, 257, std::vector<float>(257 * 257, 0.0f), def);
+}
 terrain::Heightmap flat_ground() {
   terrain::HeightmapDef def;
   def.cell_m = 2.0;
@@ -114,7 +122,8 @@ TEST(Offscreen, SkyAboveGroundBelowObjectInItsChannelAndLinesContinueAcrossJoint
                                        {px, py, std::cos(a2), std::sin(a2), 4.0, 0.75}};
   const terrain::RgbImage paint = painted_ground(stripes);
   OffscreenRenderer renderer(cab, W, H);
-  renderer.set_terrain(flat_ground(), &paint);
+  renderer.set_terrain(flat_roam_ground(), &paint);
+  EXPECT_TRUE(renderer.terrain_from_roam());
   renderer.set_vehicle_body(red_body());
   renderer.render_vehicle(kPose, kEyeOffset);
   std::cout << "renderer: " << renderer.gl_renderer() << "\n";
