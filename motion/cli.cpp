@@ -62,13 +62,10 @@ void washout(const Options& o) {
   if (!(o.dt > 0.0005 && o.dt <= 0.1)) throw InputError("--dt: allowed range [0.0005, 0.1] s");
   if (!(o.duration > 0 && o.duration <= 36000)) throw InputError("--duration: allowed range (0, 36000] s");
   const auto samples = o.in.empty() ? synthetic_profile(o.profile, o.duration, o.dt) : read_input_csv(o.in);
-  if (!o.plot.empty()) {
-    const std::string ext = std::filesystem::path(o.plot).extension().string();
-    if (ext != ".svg") throw InputError("--plot " + o.plot + ": only .svg is written (PNG output is not available)");
-  }
+  if (!o.plot.empty()) plot_format(o.plot);  // a bad extension is refused before the run
   const OfflineRun run = run_offline(s, samples, o.dt);
   if (!o.out.empty()) write_output_csv(o.out, run);
-  if (!o.plot.empty()) write_plot_svg(o.plot, run, s);
+  if (!o.plot.empty()) write_plot(o.plot, run, s);
   // A short summary on stdout, so a run without --out still says something useful.
   double max_tilt_rate = 0, max_stroke = 0, min_stroke = 1;
   const auto& g = s.geometry;
@@ -129,7 +126,7 @@ void register_motion_commands(CLI::App& app) {
   w->add_option("--duration", o->duration, "synthetic profile length, s")->capture_default_str();
   w->add_option("--dt", o->dt, "step, s")->capture_default_str();
   w->add_option("--out", o->out, "output CSV");
-  w->add_option("--plot", o->plot, "SVG plot (vehicle vs felt force, tilt vs threshold, stroke used)");
+  w->add_option("--plot", o->plot, "plot, .svg or .png by the extension (vehicle vs felt force, tilt vs threshold, stroke used)");
   w->callback([o]() { washout(*o); });
 
   CLI::App* ps = app.add_subcommand("platform-sim", "motion-computer emulator: listen on a link and check every datagram");

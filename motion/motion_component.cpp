@@ -32,6 +32,7 @@ MotionComponent::MotionComponent(SignalTable& signals, const MotionSettings& set
   safe_state_ = input(signals, "session/safe_state",
                       SignalSpec{.unit = "bool", .kind = SignalKind::integer, .access = SignalAccess::writable,
                                  .min = 0, .max = 1, .description = "1: lost link, e-stop or physics failure"});
+  buttons_ = signals.find("input/buttons");
   command_ = signals.add("motion/command", SignalSpec{.unit = "index", .kind = SignalKind::integer,
                                                       .access = SignalAccess::writable, .min = 0, .max = 4,
                                                       .description = "1 engage, 2 park, 3 e-stop, 4 reset"});
@@ -66,9 +67,17 @@ void MotionComponent::on_external_step(const StepContext& ctx) {
   }
   SafetyEnvelope& env = cue_->envelope();
   const bool safe_state = signals_.value(safe_state_) != 0.0;
-  if (!started_ && settings_.safety.engage_on_start && !safe_state) env.engage();
+  // engage_on_start: at the first step out of the safe state — a session with a cab link
+  // starts in it until the cab's first lines arrive. A command before then takes precedence.
+  if (!started_) auto_engage_ = settings_.safety.engage_on_start;
   started_ = true;
-  switch (static_cast<int>(command_.get())) {
+  const int command = static_cast<int>(command_.get());
+  if (command != 0) auto_engage_ = false;
+  if (auto_engage_ && !safe_state) {
+    env.engage();
+    auto_engage_ = false;
+  }
+  switch (command) {
     case 1: if (!safe_state) env.engage(); break;
     case 2: env.park(); break;
     case 3: env.estop(); break;
@@ -76,6 +85,11 @@ void MotionComponent::on_external_step(const StepContext& ctx) {
     default: break;
   }
   command_.set(0.0);
+  constexpr double kEmergencyStopBit = 1 << 9;  // CONTRACT's cab buttons
+  if (buttons_ && std::fmod(std::floor(signals_.value(*buttons_) / kEmergencyStopBit), 2.0) == 1.0) {
+    env.estop();
+    auto_engage_ = false;
+  }
   if (safe_state) env.park();
   if (link_ && link_->is_moog()) {
     const PlatformLink::MoogStatus m = link_->moog_status();

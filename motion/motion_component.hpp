@@ -6,7 +6,9 @@
 //
 // Reads: driver/fx, driver/fy, driver/fz (m/s², vehicle frame, (0, 0, +9.81) at rest),
 // vehicle/p, vehicle/q, vehicle/r (rad/s), session/safe_state (1: go to neutral and park),
-// motion/command (writable: 1 engage, 2 park, 3 e-stop, 4 reset; consumed and set back to 0).
+// motion/command (writable: 1 engage, 2 park, 3 e-stop, 4 reset; consumed and set back to 0),
+// input/buttons where the table has it (bit 9, the cab's emergency-stop button, CONTRACT:
+// e-stop, latched until a reset).
 // Inputs missing from the table are declared here, writable, at rest values.
 // Publishes: motion/x, y, z, roll, pitch, yaw, motion/actuator/N/length and /velocity (N 0..5),
 // motion/state (CONTRACT numbering), motion/felt/fx, fy, fz, p, q, r; with a Moog link also
@@ -14,6 +16,7 @@
 // word). A Moog base that stops answering after it had answered e-stops the platform.
 #include <array>
 #include <memory>
+#include <optional>
 
 #include "motion/cueing.hpp"
 #include "sim/core/game_manager.hpp"
@@ -48,6 +51,7 @@ private:
   std::unique_ptr<PlatformLink> link_;
   std::array<SignalId, 6> in_{};  // fx, fy, fz, p, q, r
   SignalId safe_state_{};
+  std::optional<SignalId> buttons_;
   Signal command_;
   std::array<Signal, 6> pose_{};
   std::array<Signal, 6> length_{}, velocity_{};
@@ -56,6 +60,7 @@ private:
   Signal link_ok_, moog_state_, moog_faults_;  // bound only with a Moog link
   bool moog_answered_ = false;
   bool started_ = false;
+  bool auto_engage_ = false;  // engage_on_start not yet done (waiting for the safe state to end)
 };
 
 }  // namespace cabsim::motion

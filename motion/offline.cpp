@@ -1,11 +1,14 @@
 #include "motion/offline.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <numbers>
 #include <sstream>
 
+#include "motion/png_plot.hpp"
 #include "motion/svg_plot.hpp"
 #include "sim/core/error.hpp"
 
@@ -168,9 +171,11 @@ void write_output_csv(const std::filesystem::path& path, const OfflineRun& run) 
   if (!out) throw RuntimeFailure("writing " + path.string() + " failed");
 }
 
-void write_plot_svg(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings) {
+namespace {
+// The three panels of the washout plot: vehicle vs felt specific force; tilt angle and rate
+// against the threshold; each actuator's use of its stroke.
+std::vector<PlotPanel> washout_panels(const OfflineRun& run, const MotionSettings& settings, std::vector<double>& t) {
   constexpr double kDeg = 180.0 / std::numbers::pi;
-  std::vector<double> t;
   PlotPanel force{"Specific force, vehicle vs felt", "m/s^2", {}};
   PlotPanel tilt{"Platform roll and pitch (tilt) and their rate vs the threshold", "deg, deg/s", {}};
   PlotPanel stroke{"Actuator stroke used", "0 = retracted, 1 = extended", {}};
@@ -205,10 +210,36 @@ void write_plot_svg(const std::filesystem::path& path, const OfflineRun& run, co
   force.series = {vx, fx, vy, fy};
   tilt.series = {roll, pitch, roll_rate, pitch_rate, hi, lo};
   stroke.series = legs;
+  return {force, tilt, stroke};
+}
+}  // namespace
+
+void write_plot_svg(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings) {
+  std::vector<double> t;
+  const std::vector<PlotPanel> panels = washout_panels(run, settings, t);
   std::ofstream out(path);
   if (!out) throw InputError(path.string(), 0, 0, "cannot write file");
-  out << svg_plot("cabsim washout", t, {force, tilt, stroke});
+  out << svg_plot("cabsim washout", t, panels);
   if (!out) throw RuntimeFailure("writing " + path.string() + " failed");
+}
+
+void write_plot_png(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings) {
+  std::vector<double> t;
+  const std::vector<PlotPanel> panels = washout_panels(run, settings, t);
+  write_png(path, raster_plot("cabsim washout", t, panels));
+}
+
+void write_plot(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings) {
+  if (plot_format(path) == PlotFormat::png) write_plot_png(path, run, settings);
+  else write_plot_svg(path, run, settings);
+}
+
+PlotFormat plot_format(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext == ".svg") return PlotFormat::svg;
+  if (ext == ".png") return PlotFormat::png;
+  throw InputError("--plot " + path.string() + ": the picture's format is chosen by its extension: .svg or .png");
 }
 
 }  // namespace cabsim::motion

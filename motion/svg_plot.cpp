@@ -8,13 +8,9 @@
 namespace cabsim::motion {
 
 namespace {
-constexpr double kWidth = 1000, kPanelHeight = 220, kLeft = 80, kRight = 200, kTop = 40, kGap = 50;
+constexpr double kWidth = PlotLayout::width, kPanelHeight = PlotLayout::panel_height, kLeft = PlotLayout::left;
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
+std::string num(double v) { return plot_number(v); }
 
 std::string escape(const std::string& s) {
   std::string out;
@@ -28,9 +24,28 @@ std::string escape(const std::string& s) {
 }
 }  // namespace
 
+std::string plot_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+PlotRange panel_range(const PlotPanel& panel) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& series : panel.series)
+    for (double v : series.y)
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  if (!std::isfinite(lo)) lo = -1, hi = 1;
+  if (hi - lo < 1e-12) lo -= 0.5, hi += 0.5;
+  const double pad = 0.05 * (hi - lo);
+  return {lo - pad, hi + pad};
+}
+
+std::size_t plot_stride(std::size_t points) { return std::max<std::size_t>(1, points / 2000); }
+
 std::string svg_plot(const std::string& title, const std::vector<double>& t, const std::vector<PlotPanel>& panels) {
-  const double height = kTop + static_cast<double>(panels.size()) * (kPanelHeight + kGap);
-  const double plot_w = kWidth - kLeft - kRight;
+  const double height = PlotLayout::height(panels.size());
+  const double plot_w = PlotLayout::plot_width;
   const double t0 = t.empty() ? 0.0 : t.front();
   const double t1 = t.empty() ? 1.0 : std::max(t.back(), t0 + 1e-9);
   std::ostringstream s;
@@ -39,16 +54,9 @@ std::string svg_plot(const std::string& title, const std::vector<double>& t, con
     << "<text x=\"" << kWidth / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"16\">" << escape(title) << "</text>\n";
   for (std::size_t p = 0; p < panels.size(); ++p) {
     const PlotPanel& panel = panels[p];
-    const double top = kTop + static_cast<double>(p) * (kPanelHeight + kGap) + 20;
-    double lo = INFINITY, hi = -INFINITY;
-    for (const auto& series : panel.series)
-      for (double v : series.y)
-        if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-    if (!std::isfinite(lo)) lo = -1, hi = 1;
-    if (hi - lo < 1e-12) lo -= 0.5, hi += 0.5;
-    const double pad = 0.05 * (hi - lo);
-    lo -= pad;
-    hi += pad;
+    const double top = PlotLayout::panel_top(p);
+    const PlotRange range = panel_range(panel);
+    const double lo = range.lo, hi = range.hi;
     const auto x_of = [&](double tt) { return kLeft + (tt - t0) / (t1 - t0) * plot_w; };
     const auto y_of = [&](double v) { return top + (hi - v) / (hi - lo) * kPanelHeight; };
     s << "<text x=\"" << kLeft << "\" y=\"" << top - 6 << "\" font-weight=\"bold\">" << escape(panel.title) << " ["
@@ -70,9 +78,8 @@ std::string svg_plot(const std::string& title, const std::vector<double>& t, con
       const PlotSeries& series = panel.series[k];
       s << "<polyline fill=\"none\" stroke=\"" << series.colour << "\" stroke-width=\"1.5\""
         << (series.dashed ? " stroke-dasharray=\"6,4\"" : "") << " points=\"";
-      // At most ~2000 points a line: a 10 ms log of an hour stays a readable file.
       const std::size_t n = std::min(series.y.size(), t.size());
-      const std::size_t stride = std::max<std::size_t>(1, n / 2000);
+      const std::size_t stride = plot_stride(n);
       for (std::size_t i = 0; i < n; i += stride)
         if (std::isfinite(series.y[i])) s << num(x_of(t[i])) << "," << num(y_of(series.y[i])) << " ";
       s << "\"/>\n";

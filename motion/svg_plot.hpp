@@ -1,5 +1,7 @@
 #pragma once
-// A small SVG writer for engineers' plots: stacked panels of time series, written as text.
+// Engineers' plots: stacked panels of time series over a shared time axis, written as SVG text
+// or rasterised to PNG (motion/png_plot.hpp). Both writers draw the same layout, below.
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,27 @@ struct PlotPanel {
   std::string unit;
   std::vector<PlotSeries> series;
 };
+
+// The picture's layout in pixels (y down): panels stacked under the title, the legend to the
+// right of each panel.
+struct PlotLayout {
+  static constexpr double width = 1000, panel_height = 220, left = 80, right = 200, top = 40, gap = 50;
+  static constexpr double plot_width = width - left - right;
+  static double height(std::size_t panels) { return top + static_cast<double>(panels) * (panel_height + gap); }
+  static double panel_top(std::size_t index) { return top + static_cast<double>(index) * (panel_height + gap) + 20; }
+};
+
+// A panel's value range: its finite values, padded 5 % each side ([-1, 1] when it has none).
+struct PlotRange {
+  double lo = -1, hi = 1;
+};
+PlotRange panel_range(const PlotPanel& panel);
+
+// At most ~2000 points a line: a 10 ms log of an hour stays a readable picture.
+std::size_t plot_stride(std::size_t points);
+
+// Tick labels: 4 significant digits.
+std::string plot_number(double v);
 
 // Panels share the time axis `t`. Returns the whole SVG document.
 std::string svg_plot(const std::string& title, const std::vector<double>& t, const std::vector<PlotPanel>& panels);

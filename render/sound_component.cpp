@@ -4,10 +4,17 @@
 #include <AL/alc.h>
 #include <AL/alext.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <numbers>
+#include <optional>
+#include <sstream>
 
 #include "render/sound_wav.hpp"
 #include "sim/core/error.hpp"
@@ -56,6 +63,59 @@ std::array<float, 3> to_al(const std::array<double, 3>& p, const std::array<doub
   return {static_cast<float>(-y), static_cast<float>(z), static_cast<float>(-x)};
 }
 
+// OpenAL Soft 1.19 reads its configuration files once, at the process's first OpenAL call;
+// whoever makes that call first (a loopback or a live device) sets this.
+std::atomic<bool> g_openal_started{false};
+
+const char* alsoft_channels(SpeakerLayout layout) {
+  switch (layout) {
+    case SpeakerLayout::quad: return "quad";
+    case SpeakerLayout::surround51: return "surround51";  // FL FR FC LFE SL SR
+    case SpeakerLayout::stereo: break;
+  }
+  return "stereo";
+}
+
+// While it lives, ALSOFT_CONF names a file that holds the user's own ALSOFT_CONF file (so its
+// other keys stay) and then `[general] channels = ...` (later keys win); then the variable is
+// put back and the file removed. The system's and the user's usual files (/etc/openal/alsoft.conf,
+// ~/.alsoftrc) are still read before it, so only `channels` is overridden. Rejected: writing
+// ~/.alsoftrc (the user's own file, and the change would outlive the session).
+class AlsoftLayoutConfig {
+public:
+  explicit AlsoftLayoutConfig(SpeakerLayout layout) {
+    if (const char* old = std::getenv("ALSOFT_CONF")) previous_ = std::string(old);
+    file_ = std::filesystem::temp_directory_path() /
+            ("cabsim-alsoft-" + std::to_string(static_cast<long>(::getpid())) + ".conf");
+    std::ofstream out(file_);
+    if (previous_) {
+      std::ifstream user(*previous_);
+      std::ostringstream text;  // through a string: an empty file must not fail `out`
+      if (user) text << user.rdbuf();
+      out << text.str() << "\n";
+    }
+    out << "# written by cabsim for this session (calibration/sound.toml: layout)\n[general]\nchannels = "
+        << alsoft_channels(layout) << "\n";
+    if (!out) return;  // cannot write: OpenAL keeps its own configuration's layout
+    ::setenv("ALSOFT_CONF", file_.string().c_str(), 1);
+    written_ = true;
+  }
+  ~AlsoftLayoutConfig() {
+    if (previous_) ::setenv("ALSOFT_CONF", previous_->c_str(), 1);
+    else ::unsetenv("ALSOFT_CONF");
+    std::error_code ec;
+    std::filesystem::remove(file_, ec);
+  }
+  AlsoftLayoutConfig(const AlsoftLayoutConfig&) = delete;
+  AlsoftLayoutConfig& operator=(const AlsoftLayoutConfig&) = delete;
+  bool written() const { return written_; }
+
+private:
+  std::optional<std::string> previous_;
+  std::filesystem::path file_;
+  bool written_ = false;
+};
+
 constexpr std::uint16_t kIgnitionBit = 1u << 1;
 constexpr std::uint16_t kStarterBit = 1u << 2;
 
@@ -85,7 +145,7 @@ struct SoundComponent::Impl {
   std::vector<ALuint> buffers;
   std::vector<ALuint> all_sources;
   std::vector<Source> engine, exhaust;
-  Source starter, stall, wind;
+  Source starter, stall, wind, whine;
   std::array<Source, 2> impact;
   int next_impact = 0;
   struct Wheel {
@@ -155,6 +215,7 @@ struct SoundComponent::Impl {
     bank = load_sound_bank(sounds_dir);
     channels = channel_count(settings.layout);
     if (output.kind == SoundOutput::Kind::wav_file) {
+      g_openal_started = true;
       if (alcIsExtensionPresent(nullptr, "ALC_SOFT_loopback") != ALC_TRUE)
         throw RuntimeFailure("this OpenAL has no ALC_SOFT_loopback: cannot render sound to a file");
       auto open_loopback =
@@ -180,7 +241,14 @@ struct SoundComponent::Impl {
       writer = WavWriter(output.wav, settings.sample_rate, channels);
       note = "rendering " + std::string(layout_name(settings.layout)) + " to " + output.wav.string();
     } else {
-      device = alcOpenDevice(settings.device.empty() ? nullptr : settings.device.c_str());
+      std::string layout_note = std::string("speaker layout ") + layout_name(settings.layout);
+      {
+        std::optional<AlsoftLayoutConfig> layout_config;
+        if (!g_openal_started.exchange(true)) layout_config.emplace(settings.layout);
+        if (!layout_config || !layout_config->written())
+          layout_note = "speaker layout from OpenAL's own configuration (it was read before this device opened)";
+        device = alcOpenDevice(settings.device.empty() ? nullptr : settings.device.c_str());
+      }
       if (device == nullptr) {
         note = "no sound device" + (settings.device.empty() ? std::string() : " '" + settings.device + "'") +
                ": the session is silent";
@@ -195,8 +263,7 @@ struct SoundComponent::Impl {
         return;
       }
       const char* name = alcGetString(device, ALC_DEVICE_SPECIFIER);
-      note = std::string("playing on ") + (name ? name : "the default device") +
-             " (speaker layout from OpenAL's configuration)";
+      note = std::string("playing on ") + (name ? name : "the default device") + " (" + layout_note + ")";
     }
     if (alcIsExtensionPresent(device, "ALC_EXT_thread_local_context") == ALC_TRUE)
       set_thread_context = reinterpret_cast<ALCboolean(ALC_APIENTRY*)(ALCcontext*)>(
@@ -227,6 +294,7 @@ struct SoundComponent::Impl {
     starter = make_source(starter_b, vehicle.engine, true);
     stall = make_source(stall_b, vehicle.engine, false);
     wind = make_source(wind_b, vehicle.body, true);
+    whine = make_source(load_buffer(bank.whine), vehicle.driveline, true);
     for (auto& s : impact) s = make_source(impact_b, vehicle.body, false);
     const std::size_t n_wheels = vehicle.wheels.size();
     for (std::size_t w = 0; w < n_wheels; ++w) {
@@ -388,6 +456,8 @@ struct SoundComponent::Impl {
       levels.rolling[w] = rolling;
     }
 
+    update_whine();
+
     // Wind by airspeed.
     const double air = std::sqrt(vx.get() * vx.get() + vy.get() * vy.get() + vz.get() * vz.get());
     const double a = std::min(air / settings.wind_full_speed_mps, 1.5);
@@ -408,6 +478,21 @@ struct SoundComponent::Impl {
       ++levels.impacts;
     }
     if (process_updates != nullptr) process_updates();
+  }
+
+  // Gear whine: the pinion meshes teeth times each propshaft revolution; the propshaft turns
+  // with the mean wheel speed through the hub and final drive.
+  void update_whine() {
+    double omega = 0.0;
+    for (const Wheel& wh : wheels) omega += std::fabs(wh.omega.get());
+    if (!wheels.empty()) omega /= static_cast<double>(wheels.size());
+    const double mesh_hz = settings.whine_teeth * omega * vehicle.shaft_per_wheel / (2.0 * std::numbers::pi);
+    const double load = clamp01(std::fabs(torque.get()) / vehicle.full_load_torque_nm);
+    const double level = (0.2 + 0.8 * load) * smoothstep(settings.whine_fade_in_hz, settings.whine_full_hz, mesh_hz);
+    whine.set(static_cast<float>(settings.gains.whine * level),
+              static_cast<float>(std::clamp(mesh_hz / bank.whine_base_hz, 0.01, 8.0)));
+    levels.whine = level;
+    levels.whine_hz = mesh_hz;
   }
 
   void render(const StepContext& ctx) {

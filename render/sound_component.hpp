@@ -9,6 +9,9 @@
 //   stall    a one-shot when the engine stops with the ignition still on.
 //   tyres    per wheel: squeal from combined slip on surfaces that squeal (asphalt), scaled by
 //            load and sliding speed; rolling noise of the wheel's surface by wheel speed.
+//   whine    the final-drive pinion's gear mesh: a tone at teeth x propshaft rev/s (the mean
+//            wheel speed through hub and final drive; teeth from sound.toml), from the rear
+//            differential, gain with engine torque, faded in over the lowest mesh frequencies.
 //   wind     by airspeed (|vehicle/vx, vy, vz|: still air).
 //   impact   a one-shot by `vehicle/impact_impulse_ns` (the collision impulse of the step).
 //
@@ -16,7 +19,11 @@
 // of its dt (rounded on the running total, so any dt keeps the file's length true) and appends
 // them: deterministic (same signals, same samples) and as fast as the mixer runs; or the live
 // device (OpenAL's default or a named one), where no device means no sound and one note on stderr,
-// never an error. Paused (session/paused) is silent; an e-stopped session keeps its sound.
+// never an error. The live device plays sound.toml's speaker layout: OpenAL Soft 1.19 takes a
+// playback device's channels from its configuration only (ALC_FORMAT_CHANNELS_SOFT is the
+// loopback device's), read once when the library starts, so before the process's first OpenAL
+// call a configuration file is written — the user's own ALSOFT_CONF copied first, then
+// `channels = stereo|quad|surround51` — and ALSOFT_CONF points at it while the device opens. Paused (session/paused) is silent; an e-stopped session keeps its sound.
 //
 // Every input signal is optional: one the table lacks reads as 0 (input/buttons as "ignition on").
 // The signals are resolved once, at construction; each step reads them through their slots.
@@ -44,6 +51,7 @@ struct SoundOutput {
 // What one step asked of the mixer, for tests and the console: the targets before smoothing.
 struct SoundLevels {
   double engine = 0.0, exhaust = 0.0, starter = 0.0, wind = 0.0;
+  double whine = 0.0, whine_hz = 0.0;  // level, and the mesh frequency it is pitched to
   std::vector<double> squeal;   // per wheel
   std::vector<double> rolling;  // per wheel
   bool paused = false;

@@ -41,6 +41,7 @@ SoundSettings parse_sound_settings(const TomlDocument& doc) {
     d.rolling = g->real("rolling", r, d.rolling);
     d.wind = g->real("wind", r, d.wind);
     d.impact = g->real("impact", r, d.impact);
+    d.whine = g->real("whine", r, d.whine);
     g->finish();
   }
   if (const auto t = root.table_if("squeal")) {
@@ -63,6 +64,13 @@ SoundSettings parse_sound_settings(const TomlDocument& doc) {
     s.impact_full_ns = t->real("full_ns", Range::positive(), s.impact_full_ns);
     s.impact_retrigger_s = t->real("retrigger_s", Range::non_negative(), s.impact_retrigger_s);
     if (s.impact_full_ns <= s.impact_min_ns) t->fail("full_ns", "must be greater than min_ns");
+    t->finish();
+  }
+  if (const auto t = root.table_if("whine")) {
+    s.whine_teeth = static_cast<int>(t->integer("teeth", 1, 200, s.whine_teeth));
+    s.whine_fade_in_hz = t->real("fade_in_hz", Range::non_negative(), s.whine_fade_in_hz);
+    s.whine_full_hz = t->real("full_hz", Range::positive(), s.whine_full_hz);
+    if (s.whine_full_hz <= s.whine_fade_in_hz) t->fail("full_hz", "must be greater than fade_in_hz");
     t->finish();
   }
   root.finish();
@@ -88,6 +96,12 @@ SoundBankDef parse_sound_bank(const TomlDocument& doc) {
   b.squeal = root.path("squeal");
   b.wind = root.path("wind");
   b.impact = root.path("impact");
+  {
+    const ConfigTable w = root.table("whine");
+    b.whine = w.path("file");
+    b.whine_base_hz = w.real("base_hz", Range::between(20.0, 5000.0));
+    w.finish();
+  }
   for (const ConfigTable& t : root.tables("rolling")) {
     b.rolling.emplace_back(t.string("name"), t.path("file"));
     t.finish();

@@ -25,6 +25,7 @@ struct SoundGains {
   double rolling = 0.6;
   double wind = 0.5;
   double impact = 1.0;
+  double whine = 0.35;
 };
 
 struct SoundSettings {
@@ -42,6 +43,10 @@ struct SoundSettings {
   double impact_min_ns = 50.0;         // an impulse below this is not heard
   double impact_full_ns = 5000.0;      // ... at and above this at full gain
   double impact_retrigger_s = 0.06;
+  // Gear whine: the mesh of the final-drive pinion, at teeth x propshaft rev/s.
+  int whine_teeth = 13;                // a 40:13 (3.08) axle's pinion
+  double whine_fade_in_hz = 40.0;      // the tone fades in between this mesh frequency...
+  double whine_full_hz = 150.0;        // ... and this
 };
 
 // Reads calibration/sound.toml; unknown keys are errors naming the nearest key.
@@ -62,6 +67,8 @@ struct SurfaceSoundDef {
 struct SoundBankDef {
   std::vector<EngineLoopDef> engine_loops;  // ascending rpm
   std::filesystem::path starter, stall, squeal, wind, impact;
+  std::filesystem::path whine;  // a looped tone, pitched to the mesh frequency
+  double whine_base_hz = 500.0; // the tone's frequency in its file
   std::vector<std::pair<std::string, std::filesystem::path>> rolling;  // name, file
   std::map<std::string, SurfaceSoundDef> surfaces;                      // by surface name
 };
@@ -75,12 +82,14 @@ struct SoundVehicle {
   std::array<double, 3> engine = {1.9, 0.0, 0.2};
   std::array<double, 3> exhaust = {-2.2, -0.6, -0.4};
   std::array<double, 3> body = {0.9, 0.0, 0.9};       // wind and impacts: the windscreen
+  std::array<double, 3> driveline = {-1.689, 0.0, -0.45};  // gear whine: the rear axle's differential
   std::vector<std::array<double, 3>> wheels = {
       {1.689, 0.91, -0.45}, {1.689, -0.91, -0.45}, {-1.689, 0.91, -0.45}, {-1.689, -0.91, -0.45}};
   double wheel_radius_m = 0.47;
   double idle_rpm = 800.0;
   double full_load_torque_nm = 800.0;  // the engine's peak torque: load = torque / this
   double static_wheel_load_n = 6000.0;
+  double shaft_per_wheel = 5.91;       // propshaft rev per wheel rev: final drive x hub ratio
 };
 
 // The surface names in the order of the signal wheel/N/surface (CONTRACT's table).

@@ -11,8 +11,9 @@ namespace cabsim::sound {
 
 // Wheels in the signal order (axle by axle, left then right), at the wheel centres at rest; the
 // engine over the front axle, the exhaust out at the rear right, the body source at the
-// windscreen in front of the driver's head. `wheel_radius_m`: the tyre's unloaded radius where the
-// caller knows it (the vehicle's tyre model), else the simple tyre's.
+// windscreen in front of the driver's head, the gear whine at the rearmost axle's differential.
+// `wheel_radius_m`: the tyre's unloaded radius where the caller knows it (the vehicle's tyre
+// model), else the simple tyre's.
 inline SoundVehicle sound_vehicle_from(const vehicle::VehicleDef& def, double wheel_radius_m = 0.0) {
   SoundVehicle v;
   const auto& c = def.chassis;
@@ -35,6 +36,10 @@ inline SoundVehicle sound_vehicle_from(const vehicle::VehicleDef& def, double wh
   v.engine = {front_x - 0.1, 0.0, c.body_offset_m[2] + 0.1};
   v.exhaust = {std::min(rear_x - 0.5, -0.5 * c.body_size_m[0] + 0.3), -0.5 * rear_track + 0.1, hub_z + 0.1};
   v.body = {c.driver_head_m[0] + 0.6, 0.0, c.driver_head_m[2] + 0.1};
+  v.driveline = {rear_x, 0.0, hub_z};
+  // The pinion turns with the propshaft: wheel speed through the hub reduction and the final
+  // drive (the transfer case sits before the propshaft, so its range does not change this).
+  v.shaft_per_wheel = def.transmission.final_drive_ratio * def.transmission.hub_ratio;
   v.wheel_radius_m = wheel_radius_m > 0.0 ? wheel_radius_m : def.tyre.simple.radius_m;
   v.idle_rpm = def.engine.idle_rpm;
   const auto& torque = def.engine.full_load_torque_nm.y;

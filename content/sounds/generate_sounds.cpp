@@ -315,6 +315,22 @@ Buffer impact(Rng& rng) {
   return b;
 }
 
+// Gear whine: the mesh tone at 500 Hz with its second and third harmonics (the tooth profile's
+// error repeats each tooth) and a slow beat (shaft run-out); 1 s holds whole periods of each.
+// No noise: the whine is a tone; the rolling noise already carries the broadband part.
+Buffer gear_whine() {
+  const std::size_t n = kRate;
+  Buffer b(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / kRate;
+    const double beat = 1.0 + 0.15 * std::sin(2 * kPi * 6.0 * t);
+    b[i] = beat * (std::sin(2 * kPi * 500.0 * t) + 0.25 * std::sin(2 * kPi * 1000.0 * t + 0.4) +
+                   0.08 * std::sin(2 * kPi * 1500.0 * t + 1.1));
+  }
+  scale_to_rms(b, 0.2);
+  return b;
+}
+
 void save(const std::filesystem::path& dir, const std::string& name, const Buffer& b) {
   std::vector<float> f(b.size());
   for (std::size_t i = 0; i < b.size(); ++i) f[i] = static_cast<float>(b[i]);
@@ -349,6 +365,7 @@ int main(int argc, char** argv) {
     save(dir, "rolling_mud.wav", rolling_mud(rng));
     save(dir, "wind.wav", wind(rng));
     save(dir, "impact.wav", impact(rng));
+    save(dir, "gear_whine.wav", gear_whine());
   } catch (const std::exception& e) {
     std::cerr << "generate_sounds: " << e.what() << "\n";
     return 1;

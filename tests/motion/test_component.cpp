@@ -76,6 +76,48 @@ TEST(MotionSettingsFiles, BadFilesGiveOneClearError) {
   for (std::size_t i = 0; i < 6; ++i) EXPECT_LT((radial.base_joints[i] - shipped.base_joints[i]).norm(), 1e-5);
 }
 
+TEST(MotionComponentTest, EngagesOnStartOnceTheSafeStateEnds) {
+  // A session with a cab link starts in the safe state until the cab's first lines arrive.
+  SignalTable t;
+  const Signal safe = t.add("session/safe_state", {.unit = "bool", .kind = SignalKind::integer, .initial = 1});
+  MotionComponent m(t, load_motion_settings(kPlatform, kWashout), nullptr);
+  const SignalId state = t.resolve("motion/state");
+  std::int64_t step = 0;
+  run_steps(m, 30, step);
+  EXPECT_EQ(t.value(state), 0.0);  // parked while the link is not up
+  safe.set(0);
+  run_steps(m, 1, step);
+  EXPECT_EQ(t.value(state), 1.0);  // engaging by itself
+  // Once engaged and parked again by the safe state, it stays parked: engage_on_start is once.
+  run_steps(m, 1500, step);
+  ASSERT_EQ(t.value(state), 2.0);
+  safe.set(1);
+  run_steps(m, 3000, step);
+  safe.set(0);
+  run_steps(m, 10, step);
+  EXPECT_EQ(t.value(state), 0.0);
+}
+
+TEST(MotionComponentTest, TheCabsEmergencyStopButtonEStopsThePlatform) {
+  SignalTable t;
+  const Signal buttons = t.add("input/buttons", {.unit = "bits", .kind = SignalKind::integer});
+  MotionComponent m(t, load_motion_settings(kPlatform, kWashout), nullptr);
+  const SignalId state = t.resolve("motion/state");
+  std::int64_t step = 0;
+  buttons.set(0x2 | 0x100);  // ignition, low range: not the e-stop
+  run_steps(m, 1500, step);
+  ASSERT_EQ(t.value(state), 2.0);
+  buttons.set(0x2 | 0x200);  // the e-stop button
+  run_steps(m, 1, step);
+  EXPECT_EQ(t.value(state), 4.0);
+  buttons.set(0x2);  // released: still e-stopped (latched) until a reset
+  run_steps(m, 1000, step);
+  EXPECT_EQ(t.value(state), 4.0);
+  ASSERT_EQ(t.try_set(t.resolve("motion/command"), 4), "");
+  run_steps(m, 1, step);
+  EXPECT_NE(t.value(state), 4.0);
+}
+
 TEST(MotionComponentTest, EngagesCuesAndParksOnSafeState) {
   SignalTable t;
   MotionComponent m(t, load_motion_settings(kPlatform, kWashout), nullptr);

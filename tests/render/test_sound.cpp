@@ -379,4 +379,84 @@ TEST(Sound, SourcesSitWhereTheVehicleDefinitionPutsThem) {
   EXPECT_DOUBLE_EQ(v.idle_rpm, 750.0);
   EXPECT_NEAR(v.static_wheel_load_n, 2400.0 * 9.81 / 4.0, 1e-9);
   EXPECT_DOUBLE_EQ(v.wheel_radius_m, 0.47);
+  EXPECT_DOUBLE_EQ(v.driveline[0], -1.7);  // the rear differential
+  EXPECT_DOUBLE_EQ(v.shaft_per_wheel, def.transmission.final_drive_ratio * def.transmission.hub_ratio);
+}
+
+namespace {
+// The strongest spectral line in [lo_hz, hi_hz]: one Hann-windowed FFT of 16384 samples
+// (2.9 Hz bins at 48 kHz), refined by a parabola through the log magnitudes around the peak.
+double spectral_peak_hz(const std::vector<double>& x, int rate, double lo_hz, double hi_hz) {
+  constexpr std::size_t n = 16384;
+  std::vector<std::complex<double>> a(n);
+  for (std::size_t i = 0; i < n && i < x.size(); ++i)
+    a[i] = x[i] * (0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * static_cast<double>(i) / (n - 1)));
+  fft(a);
+  const double bin = static_cast<double>(rate) / n;
+  std::size_t best = 0;
+  for (std::size_t k = static_cast<std::size_t>(lo_hz / bin); k <= static_cast<std::size_t>(hi_hz / bin); ++k)
+    if (best == 0 || std::norm(a[k]) > std::norm(a[best])) best = k;
+  const double l = std::log(std::norm(a[best - 1]) + 1e-30), c = std::log(std::norm(a[best]) + 1e-30),
+               r = std::log(std::norm(a[best + 1]) + 1e-30);
+  const double d = l - 2.0 * c + r;
+  return (static_cast<double>(best) + (d != 0.0 ? 0.5 * (l - r) / d : 0.0)) * bin;
+}
+
+struct WhineRun {
+  double expected_hz, peak_hz, band_energy, band_energy_silent;
+};
+
+// Driving at `speed` with the engine pulling `torque`; the rolling and wind noise off, so the
+// band holds the whine and the engine. The same run with the whine's gain at 0 is the reference.
+// peak_hz: the strongest line of what the whine added; band energies of the two mixes at the
+// expected frequency +-3 %.
+WhineRun whine_at(double speed, double torque) {
+  SoundSettings s = test_settings();
+  s.gains.rolling = 0.0;
+  s.gains.wind = 0.0;
+  const SoundVehicle v;
+  const double expected = s.whine_teeth * (speed / 0.47) * v.shaft_per_wheel / (2.0 * std::numbers::pi);
+  auto render = [&](const SoundSettings& settings, const std::string& name) {
+    Rig rig;
+    rig.engine(1400.0, 0.5);
+    rig.torque.set(torque);
+    rig.drive(speed, 0);
+    const auto wav = temp_wav(name);
+    auto sound = make_sound(rig, wav, settings, v);
+    rig.run(*sound, 0.6);
+    EXPECT_NEAR(sound->levels().whine_hz, expected, 1e-9);
+    sound->finish();
+    return channel(read_wav(wav), -1, 0.2, 0.6);
+  };
+  const auto x = render(s, "whine_" + std::to_string(static_cast<int>(speed)));
+  SoundSettings quiet = s;
+  quiet.gains.whine = 0.0;
+  const auto y = render(quiet, "nowhine_" + std::to_string(static_cast<int>(speed)));
+  // The mix is linear (no limiter, no dither): the difference of the two runs is what the whine
+  // added. Its strongest line, searched over more than an octave, is the mesh frequency (the
+  // engine's harmonics, louder than the whine in the mix, cancel out here).
+  std::vector<double> added(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) added[i] = x[i] - y[i];
+  return {expected, spectral_peak_hz(added, 48000, 0.5 * expected, 1.6 * expected),
+          band_energy(x, 48000, 0.97 * expected, 1.03 * expected), band_energy(y, 48000, 0.97 * expected, 1.03 * expected)};
+}
+}  // namespace
+
+TEST(Sound, GearWhineIsAToneAtTheMeshFrequencyThatMovesWithSpeed) {
+  const WhineRun slow = whine_at(8.0, 700.0), fast = whine_at(16.0, 700.0);
+  std::printf("gear whine: %.1f Hz expected, %.1f Hz found at 8 m/s; %.1f Hz expected, %.1f Hz found at 16 m/s\n",
+              slow.expected_hz, slow.peak_hz, fast.expected_hz, fast.peak_hz);
+  // teeth x propshaft rev/s: 13 x (8 / 0.47 rad/s x 5.91 / 2 pi) = 208 Hz
+  EXPECT_NEAR(slow.expected_hz, 208.1, 0.5);
+  EXPECT_NEAR(slow.peak_hz, slow.expected_hz, 0.01 * slow.expected_hz);
+  EXPECT_NEAR(fast.peak_hz, fast.expected_hz, 0.01 * fast.expected_hz);
+  EXPECT_NEAR(fast.peak_hz / slow.peak_hz, 2.0, 0.03);  // twice the speed, twice the pitch
+  EXPECT_GT(slow.band_energy, 10.0 * slow.band_energy_silent);
+  EXPECT_GT(fast.band_energy, 10.0 * fast.band_energy_silent);
+}
+
+TEST(Sound, GearWhineGrowsWithTorque) {
+  const WhineRun coasting = whine_at(12.0, 0.0), pulling = whine_at(12.0, 800.0);
+  EXPECT_GT(pulling.band_energy, 5.0 * coasting.band_energy);
+  EXPECT_GT(coasting.band_energy, 2.0 * coasting.band_energy_silent);  // a coasting axle still sings, softly
 }
