@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "cab_io/cab_tools.hpp"
+#include "cab_io/controller_tools.hpp"
 #include "sim/core/paths.hpp"
 
 namespace cabsim {
@@ -32,8 +33,8 @@ void add_cab_sim(CLI::App& app) {
   });
 }
 
-void add_calibrate_inputs(CLI::App& app) {
-  // `calibrate` is shared with the calibration room (`calibrate pattern`): join it if it exists.
+// `calibrate` is shared with the calibration room (`calibrate pattern`): join it if it exists.
+CLI::App* calibrate_command(CLI::App& app) {
   CLI::App* calibrate = nullptr;
   const auto found = app.get_subcommands([](CLI::App* a) { return a->get_name() == "calibrate"; });
   if (!found.empty()) {
@@ -42,6 +43,11 @@ void add_calibrate_inputs(CLI::App& app) {
     calibrate = app.add_subcommand("calibrate", "Engineer tools for setting up an installation");
     calibrate->require_subcommand(1);
   }
+  return calibrate;
+}
+
+void add_calibrate_inputs(CLI::App& app) {
+  CLI::App* calibrate = calibrate_command(app);
   auto options = std::make_shared<cab::CalibrateInputsOptions>();
   auto file = std::make_shared<std::string>(cab::kDefaultCabInputsFile);
   CLI::App* sub = calibrate->add_subcommand(
@@ -56,11 +62,29 @@ void add_calibrate_inputs(CLI::App& app) {
   });
 }
 
+void add_calibrate_controller(CLI::App& app) {
+  CLI::App* calibrate = calibrate_command(app);
+  auto options = std::make_shared<cab::CalibrateControllerOptions>();
+  auto file = std::make_shared<std::string>(cab::kDefaultControllersFile);
+  CLI::App* sub = calibrate->add_subcommand(
+      "controller", "Game controllers and wheels SDL sees, then live raw axes/buttons/hats and the mapped driver input");
+  sub->add_option("--mapping", *file, "controller mapping file")->capture_default_str();
+  sub->add_flag("--list", options->list_only, "list the devices and stop");
+  sub->add_flag("!--no-window", options->allow_window, "no keyboard window (keys are not read)");
+  sub->add_option("--rate", options->rate_hz, "printed lines per second")->capture_default_str();
+  sub->add_option("--duration", options->duration_s, "seconds to run, 0 until interrupted")->capture_default_str();
+  sub->callback([options, file] {
+    options->mapping = resolve_content_path(*file);
+    cab::run_calibrate_controller(*options, std::cout);
+  });
+}
+
 }  // namespace
 
 void register_cab_io_commands(CLI::App& app) {
   add_cab_sim(app);
   add_calibrate_inputs(app);
+  add_calibrate_controller(app);
 }
 
 }  // namespace cabsim

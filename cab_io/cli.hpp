@@ -1,5 +1,5 @@
 #pragma once
-// cab_io's subcommands: `cabsim cab-sim` and `cabsim calibrate inputs`.
+// cab_io's subcommands: `cabsim cab-sim`, `cabsim calibrate inputs` and `cabsim calibrate controller`.
 #include <CLI/CLI.hpp>
 
 namespace cabsim {

@@ -47,3 +47,12 @@ if(CABSIM_CLANGXX AND CABSIM_CLANG_HAS_LIBFUZZER)
     COMMAND ${fuzz_bin} -max_total_time=20 -rss_limit_mb=512 -timeout=5 -max_len=4096
             ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus)
 endif()
+
+# The desk's controllers and keyboard: the mapping without a device, and the SDL link end to end
+# with SDL's virtual joystick (no hardware) and the dummy video driver for the keyboard window.
+find_package(SDL2 REQUIRED CONFIG)
+add_executable(cab_io_controller_tests test_controller_mapping.cpp test_controller_sdl.cpp)
+target_link_libraries(cab_io_controller_tests PRIVATE cabsim_cab_io SDL2::SDL2 GTest::gtest_main)
+target_compile_definitions(cab_io_controller_tests PRIVATE
+  CABSIM_CALIBRATION_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../calibration")
+gtest_discover_tests(cab_io_controller_tests PROPERTIES ENVIRONMENT "SDL_VIDEODRIVER=dummy;SDL_AUDIODRIVER=dummy")
