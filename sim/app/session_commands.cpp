@@ -1,5 +1,6 @@
 #include "sim/app/session_commands.hpp"
 
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -18,6 +20,7 @@
 #include "sim/core/paths.hpp"
 #include "sim/session/exercise.hpp"
 #include "sim/session/exercise_report.hpp"
+#include "sim/session/report_files.hpp"
 #include "sim/session/recording.hpp"
 #include "sim/session/scenario.hpp"
 #include "sim/session/session.hpp"
@@ -26,11 +29,14 @@
 #ifdef CABSIM_WITH_MOTION
 #include "motion/motion_component.hpp"
 #include "motion/settings.hpp"
+#include "motion/outsim_component.hpp"
 #endif
 #ifdef CABSIM_WITH_CAB_IO
 #include "cab_io/cab_input_source.hpp"
 #include "cab_io/cab_link.hpp"
 #include "cab_io/cab_output_component.hpp"
+#include "cab_io/controller_feedback.hpp"
+#include "cab_io/controller_input_source.hpp"
 #include "cab_io/input_calibration.hpp"
 #include "cab_io/link_transport.hpp"
 #endif
@@ -39,9 +45,7 @@
 #include "render/frame_export.hpp"
 #endif
 #ifdef CABSIM_WITH_CONSOLE
-#include "sim/console/console_component.hpp"
-#include "sim/console/console_map.hpp"
-#include "sim/console/console_server.hpp"
+#include "sim/console/session_console.hpp"
 #endif
 #ifdef CABSIM_WITH_SOUND
 #include "render/sound_component.hpp"
@@ -59,15 +63,27 @@ volatile std::sig_atomic_t g_reload = 0;
 extern "C" void on_stop_signal(int) { g_stop = 1; }
 extern "C" void on_reload_signal(int) { g_reload = 1; }
 
+// Rendered outputs besides --frames (render/frame_export.hpp), the same for run and replay.
+struct ViewOutputs {
+  std::string video;
+  double video_fps = 25.0;
+  std::string view = "driver";  // driver | chase | fixed | free | a screen's name
+  bool hud = false;
+};
+
 struct RunOptions {
   std::string scenario = "content/scenarios/default.toml";
   double duration_s = -1.0;
   bool fast = false;
   bool headless = false;
   std::string inputs, log, record, summary, frames, audio_out, motion, cab_input, console_token;
+  std::string controller;  // --controller: mapping file, "" = none
+  std::string outsim;  // LFS OutSim for motion software: udp:HOST:PORT
   std::string console_bind = "127.0.0.1";
+  std::string console_recordings;
   std::string exercise;
   int frame_every = 1;
+  ViewOutputs views;
   int console_port = 0;
 };
 
@@ -147,6 +163,7 @@ nlohmann::json run_with_signals(session::Session& s) {
 struct SessionExtras {
 #ifdef CABSIM_WITH_CAB_IO
   std::unique_ptr<cab::CabLink> cab_link;
+  std::unique_ptr<cab::ControllerLink> controller;
 #endif
 };
 
@@ -183,6 +200,17 @@ void add_motion(session::Session& s, const std::string& uri, bool enabled, const
 #endif
 }
 
+// OutSim: the vehicle's motion each external step, for motion software with its own washout.
+void add_outsim(session::Session& s, const std::string& uri) {
+  if (uri.empty()) return;
+#ifdef CABSIM_WITH_MOTION
+  s.manager().add_component<motion::OutSimComponent>(s.signals(), uri, s.manager().clock().external_step_s());
+#else
+  (void)s;
+  not_in_this_build("--outsim");
+#endif
+}
+
 void add_cab(session::Session& s, SessionExtras& extras, const std::string& uri) {
   if (uri.empty()) return;
 #ifdef CABSIM_WITH_CAB_IO
@@ -198,17 +226,61 @@ void add_cab(session::Session& s, SessionExtras& extras, const std::string& uri)
 #endif
 }
 
-void add_frames(session::Session& s, const std::string& dir, int every) {
-  if (dir.empty()) return;
+// The desk setup: a game controller / wheel and the keyboard through SDL, in the cab link's place
+// (same safe state when the device goes), with force feedback from the wheel torque.
+void add_controller(session::Session& s, SessionExtras& extras, const std::string& mapping_file, bool headless) {
+  if (mapping_file.empty()) return;
+#ifdef CABSIM_WITH_CAB_IO
+  const cab::ControllerMapping mapping = cab::load_controller_mapping(resolve_content_path(mapping_file));
+  cab::ControllerLinkDef link_def;
+  link_def.allow_window = !headless;
+  extras.controller = std::make_unique<cab::ControllerLink>(mapping, link_def);
+  // Not the cab link (no cab/link_ok); its health is controller/connected and the session's safe state.
+  s.set_input_source(std::make_unique<cab::ControllerInputSource>(*extras.controller, mapping), false);
+  s.manager().add_component<cab::ControllerFeedbackComponent>(s.signals(), *extras.controller, mapping.feedback);
+  for (const char* name : {"controller/connected", "controller/ffb_level"}) s.record_external(name);
+#else
+  (void)s;
+  (void)extras;
+  (void)headless;
+  not_in_this_build("--controller");
+#endif
+}
+
+void add_view_options(CLI::App* cmd, ViewOutputs& v) {
+  cmd->add_option("--video", v.video, "Encode the rendered channels side by side into this .mp4 or .mkv (H.264)");
+  cmd->add_option("--video-fps", v.video_fps, "Video frames per second of simulation time (a whole number of external steps)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--view", v.view, "View for --frames/--video: driver, chase, fixed, free (signals view/free/*) or a screen's name")
+      ->capture_default_str();
+  cmd->add_flag("--hud", v.hud, "Instruments overlay on the driver's channels (always shown in the other views)");
+}
+
+void add_frames(session::Session& s, const std::string& dir, int every, const ViewOutputs& views = {}) {
+  if (dir.empty() && views.video.empty()) return;
 #ifdef CABSIM_WITH_RENDER
   const calibration::CabDef cab = calibration::load_cab(resolve_content_path("calibration/cab.toml"));
   const auto& head = s.vehicle().def().chassis.driver_head_m;
+  render::FrameExportOptions options;
+  if (!views.video.empty()) {
+    // Frames at exact multiples of the external step, so the video's clock is the simulation's.
+    const double step = s.manager().clock().external_step_s(), steps = 1.0 / (views.video_fps * step);
+    if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1)
+      throw InputError((std::ostringstream() << "--video-fps " << views.video_fps << ": a frame must last a whole number of external steps ("
+                        << step << " s); allowed " << 1.0 / step << " / N, e.g. " << 1.0 / (4 * step)).str());
+    options.video_file = views.video;
+    options.video_every = static_cast<int>(std::round(steps));
+    options.external_step_s = step;
+  }
+  options.view = views.view;
+  options.hud = views.hud;
+  if (views.view == "free") render::FrameExportComponent::declare_free_view_signals(s.signals());
   s.manager().add_component<render::FrameExportComponent>(s.signals(), s.terrain().heightmap(), cab, dir, every, 640,
-                                                          360, Eigen::Vector3d(head[0], head[1], head[2]));
+                                                          360, Eigen::Vector3d(head[0], head[1], head[2]), options);
 #else
   (void)s;
   (void)every;
-  not_in_this_build("--frames");
+  not_in_this_build(dir.empty() ? "--video" : "--frames");
 #endif
 }
 
@@ -229,51 +301,75 @@ void add_sound(session::Session& s, const std::string& audio_out) {
 #endif
 }
 
-// The instructor console outlives the sessions it serves: a reset from the console ends the
-// running session and starts the scenario again under the same server and token.
+// The instructor console outlives the sessions it serves (console::SessionConsole): a reset or
+// a scenario chosen in the console ends the running session and the loop below starts the next
+// under the same server and token. The application adds what the console room cannot include:
+// the washout form (the motion room's loader) and the window thumbnails (the frames render/
+// exports to --frames).
 class Console {
 public:
-  Console(const RunOptions& r, const terrain::Terrain& terrain) {
+  Console(const RunOptions& r, const fs::path& record_file) {
 #ifdef CABSIM_WITH_CONSOLE
     console::ConsoleOptions co;
     co.port = static_cast<unsigned short>(r.console_port);
     co.token = r.console_token;
     co.bind_address = r.console_bind;
-    co.map_json = console::terrain_map_json(terrain).dump();
-    console::CommandSink sink;
-    sink.set = [this](const std::string& name, double v) {
-      if (auto* s = current_.load()) s->request_set(name, v);
-    };
-    sink.stop = [this] {
-      if (auto* s = current_.load()) s->request_stop();
-    };
-    sink.reset = [this] {
-      reset_.store(true);
-      if (auto* s = current_.load()) s->request_stop();
-    };
-    server_ = std::make_unique<console::ConsoleServer>(co, sink);
-    server_->start();
-    std::cout << "cabsim: console at " << server_->url() << "\n" << std::flush;
+    co.recordings_dir = r.console_recordings.empty() ? record_file.parent_path() : fs::path(r.console_recordings);
+    std::vector<console::EditableConfig> configs;
+#ifdef CABSIM_WITH_MOTION
+    if (!r.motion.empty())
+      configs.push_back(console::toml_file_config(
+          "washout", [] { return resolve_content_path("calibration/washout.toml"); },
+          [](const TomlDocument& doc) {
+            (void)motion::read_motion_settings(read_toml_file(resolve_content_path("calibration/platform.toml")), doc);
+          },
+          nullptr));
+#endif
+#ifdef CABSIM_WITH_RENDER
+    if (!r.frames.empty()) {
+      std::vector<std::string> screens;
+      for (const auto& sc : calibration::load_cab(resolve_content_path("calibration/cab.toml")).screens) screens.push_back(sc.name);
+      co.thumbnails = console::frame_folder_thumbnails(r.frames, screens, r.frame_every);
+    }
+#endif
+    impl_ = std::make_unique<console::SessionConsole>(co, resolve_content_path("content/scenarios"), std::move(configs));
+    std::cout << "cabsim: console at " << impl_->server().url() << "\n" << std::flush;
 #else
     (void)r;
-    (void)terrain;
+    (void)record_file;
     not_in_this_build("--console");
 #endif
   }
   void attach(session::Session& s) {
-    current_.store(&s);
 #ifdef CABSIM_WITH_CONSOLE
-    s.manager().add_component<console::ConsoleComponent>(s.signals(), *server_);
+    impl_->attach(s);
+#else
+    (void)s;
 #endif
   }
-  void detach() { current_.store(nullptr); }
-  bool take_reset() { return reset_.exchange(false); }
+  void detach() {
+#ifdef CABSIM_WITH_CONSOLE
+    impl_->detach();
+#endif
+  }
+  bool take_reset() {
+#ifdef CABSIM_WITH_CONSOLE
+    return impl_->take_reset();
+#else
+    return false;
+#endif
+  }
+  std::optional<fs::path> take_scenario() {
+#ifdef CABSIM_WITH_CONSOLE
+    return impl_->take_scenario();
+#else
+    return std::nullopt;
+#endif
+  }
 
 private:
-  std::atomic<session::Session*> current_{nullptr};
-  std::atomic<bool> reset_{false};
 #ifdef CABSIM_WITH_CONSOLE
-  std::unique_ptr<console::ConsoleServer> server_;
+  std::unique_ptr<console::SessionConsole> impl_;
 #endif
 };
 
@@ -308,17 +404,16 @@ void run_command(const RunOptions& r) {
     session::Session s(o);
     SessionExtras extras;
     add_cab(s, extras, r.cab_input);
+    add_controller(s, extras, r.controller, r.headless || !has_display());
     add_motion(s, r.motion, !r.motion.empty());
-    add_frames(s, r.frames, r.frame_every);
+    add_outsim(s, r.outsim);
+    add_frames(s, r.frames, r.frame_every, r.views);
     add_sound(s, r.audio_out);
     session::ExerciseComponent* exercise = nullptr;
     if (exercise_doc) {
-      exercise = &s.manager().add_component<session::ExerciseComponent>(
-          session::load_exercise_def(*exercise_doc), s.signals(),
-          [&s](const std::string& name, double v) { s.request_set(name, v); }, [&s] { s.request_stop(); }, &std::cout);
-      s.annotate_recording("exercise", session::document_json(*exercise_doc));
+      exercise = &s.add_exercise(session::document_json(*exercise_doc), &std::cout);
     }
-    if (r.console_port != 0 && !console) console = std::make_unique<Console>(r, s.terrain());
+    if (r.console_port != 0 && !console) console = std::make_unique<Console>(r, base.record_file);
     if (console) console->attach(s);
     nlohmann::json summary = run_with_signals(s);
     if (exercise) {
@@ -329,12 +424,19 @@ void run_command(const RunOptions& r) {
     if (console) console->detach();
     print_outputs(summary, o);
     if (!console || !console->take_reset()) break;
-    std::cout << "cabsim: reset from the console: the scenario starts again\n";
+    if (auto next = console->take_scenario()) {  // a scenario chosen in the console: its own, no exercise
+      base.scenario_file = *next;
+      exercise_doc.reset();
+      std::cout << "cabsim: scenario from the console: " << next->string() << "\n";
+    } else {
+      std::cout << "cabsim: reset from the console: the scenario starts again\n";
+    }
   }
 }
 
 void replay_command(const std::string& file, const std::string& log, const std::string& summary_file,
-                    const std::string& frames, int frame_every, const std::string& audio_out, bool realtime) {
+                    const std::string& frames, int frame_every, const std::string& audio_out, bool realtime,
+                    const ViewOutputs& views) {
   const session::Recording rec = session::read_recording(file);
   session::SessionOptions o;
   o.fast = !realtime;
@@ -344,13 +446,11 @@ void replay_command(const std::string& file, const std::string& log, const std::
   // The same components as the recorded session (without its links), so the log has the same
   // columns and values.
   if (rec.header.contains("motion")) add_motion(s, "", true, &rec.header["motion"]);
-  add_frames(s, frames, frame_every);
+  add_frames(s, frames, frame_every, views);
   add_sound(s, audio_out);
   session::ExerciseComponent* exercise = nullptr;
   if (rec.header.contains("exercise"))  // re-scored from the recorded exercise file
-    exercise = &s.manager().add_component<session::ExerciseComponent>(
-        session::load_exercise_from_json(rec.header["exercise"]), s.signals(),
-        [&s](const std::string& n, double v) { s.request_set(n, v); }, std::function<void()>{}, &std::cout);
+    exercise = &s.add_exercise(rec.header["exercise"], &std::cout);
   nlohmann::json summary = run_with_signals(s);
   if (exercise) {
     summary["exercise"] = exercise->result_json();
@@ -363,22 +463,11 @@ void replay_command(const std::string& file, const std::string& log, const std::
   }
 }
 
-void report_command(const std::string& file, const std::string& out_html) {
-  const session::Recording rec = session::read_recording(file);
-  if (!rec.header.contains("exercise"))
-    throw InputError(file + ": this recording has no exercise (record it with cabsim run --exercise FILE)");
-  session::SessionOptions o;
-  o.fast = true;
-  o.quiet = true;
-  session::Session s(rec, o);
-  auto& ex = s.manager().add_component<session::ExerciseComponent>(session::load_exercise_from_json(rec.header["exercise"]),
-                                                                    s.signals(), session::SetSignalFn{});
-  auto& track = s.manager().add_component<session::TrackRecorder>(s.signals(), 10);
-  s.run();
-  std::ofstream out(out_html);
-  if (!out) throw RuntimeFailure("cannot write " + out_html);
-  out << session::exercise_report_html(ex.result_json(), track.samples(), s.scenario().title);
-  std::cout << "cabsim: report " << out_html << "\n";
+void report_command(const std::string& file, const std::string& out_file) {
+  const session::ReportFiles files = session::write_exercise_report(file, out_file);
+  std::cout << "cabsim: report " << files.html.string() << "\n";
+  if (!files.pdf.empty()) std::cout << "cabsim: report " << files.pdf.string() << "\n";
+  if (!files.note.empty()) std::cerr << "cabsim: note: " << files.note << "\n";
 }
 
 nlohmann::json list_vehicles() {
@@ -435,13 +524,19 @@ void register_session_commands(CLI::App& app) {
   run->add_option("--summary", r->summary, "Summary JSON (default beside the log)");
   run->add_option("--frames", r->frames, "Write rendered frames to this folder");
   run->add_option("--frame-every", r->frame_every, "Write every Nth external step's frame")->check(CLI::PositiveNumber);
+  add_view_options(run, r->views);
   run->add_option("--audio-out", r->audio_out, "Render the session's sound to a WAV file");
   run->add_option("--motion", r->motion, "Motion platform link: udp:HOST:PORT or serial:DEVICE[@BAUD]");
-  run->add_option("--cab-input", r->cab_input, "Cab link: udp:HOST:PORT or serial:DEVICE[@BAUD]");
+  run->add_option("--outsim", r->outsim, "LFS OutSim packets of the vehicle's motion each step to udp:HOST:PORT");
+  auto* cab_opt = run->add_option("--cab-input", r->cab_input, "Cab link: udp:HOST:PORT or serial:DEVICE[@BAUD]");
+  run->add_option("--controller", r->controller, "Desk game controller / wheel and keyboard (SDL2), mapped by this file")
+      ->expected(0, 1)->default_str("calibration/controllers.toml")->excludes(cab_opt);
   run->add_option("--console", r->console_port, "Serve the instructor console on this port")->check(CLI::Range(1, 65535));
   run->add_option("--console-token", r->console_token, "Console access token (default: made and printed)");
   run->add_option("--exercise", r->exercise, "Exercise file (content/exercises/*.toml): its scenario, events and scoring");
   run->add_option("--console-bind", r->console_bind, "Address the console listens on (default 127.0.0.1)")->capture_default_str();
+  run->add_option("--console-recordings", r->console_recordings,
+                  "Folder of recordings the console reviews (default: the --record file's folder)");
   run->callback([r] { run_command(*r); });
 
   auto replay_file = std::make_shared<std::string>();
@@ -451,6 +546,7 @@ void register_session_commands(CLI::App& app) {
   auto replay_frames = std::make_shared<std::string>();
   auto replay_frame_every = std::make_shared<int>(1);
   auto replay_audio = std::make_shared<std::string>();
+  auto replay_views = std::make_shared<ViewOutputs>();
   CLI::App* replay = app.add_subcommand("replay", "Re-simulate a recording");
   replay->add_option("FILE", *replay_file, "Recording")->required();
   replay->add_option("--log", *replay_log, "CSV log of the replay (byte-identical to the recorded session's)");
@@ -459,16 +555,18 @@ void register_session_commands(CLI::App& app) {
   replay->add_option("--frames", *replay_frames, "Write rendered frames to this folder");
   replay->add_option("--frame-every", *replay_frame_every, "Write every Nth external step's frame")->check(CLI::PositiveNumber);
   replay->add_option("--audio-out", *replay_audio, "Render the session's sound to a WAV file");
+  add_view_options(replay, *replay_views);
   replay->callback([=] {
     replay_command(*replay_file, *replay_log, *replay_summary, *replay_frames, *replay_frame_every, *replay_audio,
-                   *replay_realtime);
+                   *replay_realtime, *replay_views);
   });
 
   auto report_file = std::make_shared<std::string>();
   auto report_out = std::make_shared<std::string>("report.html");
   CLI::App* report = app.add_subcommand("report", "Write the trainee's report (self-contained HTML) of a recorded exercise");
   report->add_option("RECORDING", *report_file, "Recording of a session run with --exercise")->required();
-  report->add_option("--out", *report_out, "HTML file")->capture_default_str();
+  report->add_option("--out", *report_out, "HTML file, or FILE.pdf for a PDF too (printed by headless Chromium)")
+      ->capture_default_str();
   report->callback([=] { report_command(*report_file, *report_out); });
 
   auto what = std::make_shared<std::string>();
