@@ -7,3 +7,5 @@ target_link_libraries(cabsim_terrain PUBLIC CLI11::CLI11 PRIVATE nlohmann_json::
 find_package(ZLIB REQUIRED)
 target_sources(cabsim_terrain PRIVATE static_surface.cpp import_vrml.cpp import_rdf.cpp import_crg.cpp road_tool.cpp)
 target_link_libraries(cabsim_terrain PRIVATE ZLIB::ZLIB)
+# Linked into the shared C API library (libcabsim_vehicle_c.so), so built position-independent.
+set_target_properties(cabsim_terrain PROPERTIES POSITION_INDEPENDENT_CODE ON)

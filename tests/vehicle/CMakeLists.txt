@@ -11,3 +11,11 @@ find_package(benchmark REQUIRED)
 add_executable(bench_tyre bench_tyre.cpp)
 target_link_libraries(bench_tyre PRIVATE cabsim_vehicle benchmark::benchmark)
 target_compile_definitions(bench_tyre PRIVATE CABSIM_SHARED_DATA="${CABSIM_SHARED_DATA}")
+
+# The C API from plain C (C11), linked to the shared library alone: what an outside tool sees.
+add_executable(test_c_api test_c_api.c)
+set_target_properties(test_c_api PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_link_libraries(test_c_api PRIVATE cabsim_vehicle_c m)
+target_compile_definitions(test_c_api PRIVATE CABSIM_SOURCE_DIR="${CABSIM_SOURCE_DIR}")
+add_test(NAME vehicle.c_api COMMAND test_c_api)
+set_tests_properties(vehicle.c_api PROPERTIES TIMEOUT 120)
