@@ -83,6 +83,20 @@ const char* object_kind_name(ObjectKind k) {
   return "?";
 }
 
+RoadSurfaceDef load_road_surface(const ConfigTable& t) {
+  RoadSurfaceDef r;
+  r.file = t.path("file");
+  if (t.has("offset_m")) {
+    const auto o = t.reals("offset_m", Range::between(-1e6, 1e6), 3, 3);
+    r.offset_m = {o[0], o[1], o[2]};
+  }
+  r.surface = t.string("surface", r.surface);
+  r.vrml_up_axis = t.choice("vrml_up_axis", {"y", "z"}, r.vrml_up_axis);
+  r.rdf_2d_width_m = t.real("rdf_2d_width_m", Range{0.0, 1000.0, true}, r.rdf_2d_width_m);
+  t.finish();
+  return r;
+}
+
 ScenarioDef load_scenario_def(const TomlDocument& doc) {
   const ConfigTable root = ConfigTable::root(doc);
   ScenarioDef s;
@@ -124,6 +138,7 @@ ScenarioDef load_scenario_def(const TomlDocument& doc) {
     driver->finish();
   }
   for (const ConfigTable& o : root.tables("object")) s.objects.push_back(load_object(o, s.objects.size(), s.objects));
+  for (const ConfigTable& r : root.tables("road_surface")) s.road_surfaces.push_back(load_road_surface(r));
   if (auto c = root.table_if("conditions")) s.conditions = load_conditions(*c);
   root.finish();
   return s;

@@ -41,6 +41,17 @@ struct ConditionsDef {
   int line = 0;  // of [conditions], for messages
 };
 
+// An imported driving surface laid on the terrain ([[road_surface]]): a VRML terrain, an Adams
+// road file, an OpenCRG road or `cabsim road` output, moved by `offset_m`. Collidable for the
+// wheels and the bodies; replays check the file is unchanged.
+struct RoadSurfaceDef {
+  std::filesystem::path file;
+  std::array<double, 3> offset_m{0.0, 0.0, 0.0};
+  std::string surface = "asphalt_dry";  // surface-table name of its triangles
+  std::string vrml_up_axis = "y";
+  double rdf_2d_width_m = 10.0;
+};
+
 struct ScenarioDef {
   std::string title;
   std::filesystem::path terrain_file;
@@ -54,6 +65,7 @@ struct ScenarioDef {
   bool course_closed = true;
   double target_speed_mps = 10.0;
   std::vector<ObjectDef> objects;  // [[object]]
+  std::vector<RoadSurfaceDef> road_surfaces;  // [[road_surface]]
   ConditionsDef conditions;        // [conditions]
 };
 

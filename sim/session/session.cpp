@@ -18,6 +18,7 @@
 #include "sim/session/exercise.hpp"
 #include "sim/session/scenario_objects.hpp"
 #include "sim/session/scripted_inputs.hpp"
+#include "sim/terrain/static_surface.hpp"
 #include "sim/vehicle/virtual_driver.hpp"
 
 namespace cabsim::session {
@@ -144,6 +145,7 @@ void Session::build(const TomlDocument& scenario_doc, const TomlDocument& vehicl
                        "the terrain's images changed since the session was recorded; the replay would differ");
   }
   terrain_ = std::make_unique<terrain::Terrain>(terrain_def, std::move(surfaces));
+  const nlohmann::json road_crcs = add_road_surfaces();
   manager_ = std::make_unique<GameManager>(scenario_.clock);
   SignalTable& signals = manager_->signals();
   time_signal_ = signals.add("session/time", {.unit = "s"});
@@ -174,7 +176,7 @@ void Session::build(const TomlDocument& scenario_doc, const TomlDocument& vehicl
              {"vehicle", document_json(vehicle_doc)},
              {"terrain", document_json(terrain_doc)},
              {"surfaces", document_json(surfaces_doc)},
-             {"terrain_data", {{"heightmap_crc", height_crc}, {"mask_crc", mask_crc}}},
+             {"terrain_data", {{"heightmap_crc", height_crc}, {"mask_crc", mask_crc}, {"road_surface_crcs", road_crcs}}},
              {"duration_s", options_.duration_s.value_or(scenario_.duration_s)},
              {"driver", "virtual"}};
 
@@ -194,6 +196,30 @@ void Session::build(const TomlDocument& scenario_doc, const TomlDocument& vehicl
   if (vehicle_def.transmission.manual())
     shifter.emplace(vehicle_def, vehicle_->tyre().unloaded_radius_m(), vehicle_->powertrain().state().gear);
   source_ = std::make_unique<PosedVirtualDriver>(driver, signals, std::move(shifter), scenario_.clock.external_step_s);
+}
+
+nlohmann::json Session::add_road_surfaces() {
+  // Before the physics world is made: it turns the terrain's imported surfaces into bodies.
+  nlohmann::json crcs = nlohmann::json::array();
+  for (const RoadSurfaceDef& r : scenario_.road_surfaces) {
+    terrain::StaticSurfaceOptions options;
+    options.surface = r.surface;
+    options.vrml_up_axis = r.vrml_up_axis;
+    options.rdf_2d_width_m = r.rdf_2d_width_m;
+    terrain::SurfaceMesh mesh = terrain::load_surface_mesh(r.file, options);
+    for (auto& v : mesh.vertices)
+      for (int k = 0; k < 3; ++k) v[static_cast<std::size_t>(k)] += r.offset_m[static_cast<std::size_t>(k)];
+    terrain_->add_static_surface(std::make_shared<terrain::StaticSurface>(std::move(mesh)));
+    crcs.push_back(file_crc(r.file));
+  }
+  if (replaying_) {
+    const auto& t = replaying_->header.at("terrain_data");
+    const nlohmann::json recorded = t.contains("road_surface_crcs") ? t.at("road_surface_crcs") : nlohmann::json::array();
+    if (recorded != crcs)
+      throw InputError(scenario_.road_surfaces.empty() ? std::string("scenario") : scenario_.road_surfaces.front().file.string(),
+                       0, 0, "the scenario's road surfaces changed since the session was recorded; the replay would differ");
+  }
+  return crcs;
 }
 
 ExerciseComponent& Session::add_exercise(const nlohmann::json& exercise_document, std::ostream* out) {
