@@ -1,6 +1,5 @@
 #include "sim/session/session.hpp"
 
-#include <optional>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,7 +8,10 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <optional>
 #include <thread>
+
+#include <BulletDynamics/Dynamics/btRigidBody.h>
 
 #include "sim/core/crc32.hpp"
 #include "sim/core/error.hpp"
@@ -196,6 +198,17 @@ void Session::build(const TomlDocument& scenario_doc, const TomlDocument& vehicl
   if (vehicle_def.transmission.manual())
     shifter.emplace(vehicle_def, vehicle_->tyre().unloaded_radius_m(), vehicle_->powertrain().state().gear);
   source_ = std::make_unique<PosedVirtualDriver>(driver, signals, std::move(shifter), scenario_.clock.external_step_s);
+}
+
+void Session::pack_far_ruts(std::int64_t step) {
+  // DEXTER's merge, once a second: rut tiles beyond the driver's view distance are packed (their
+  // heights kept exactly, unpacked when a wheel comes back), so a long drive in mud stays small.
+  constexpr double kFarFromTheEye_m = 150.0;
+  terrain::DeformationLayer* ruts = terrain_->deformation();
+  const std::int64_t every = std::max<std::int64_t>(1, std::llround(1.0 / manager_->clock().external_step_s()));
+  if (!ruts || step % every != 0) return;
+  const btVector3 at = vehicle_->chassis().getWorldTransform().getOrigin();
+  ruts->pack_far_from(static_cast<double>(at.x()), static_cast<double>(at.y()), kFarFromTheEye_m);
 }
 
 nlohmann::json Session::add_road_surfaces() {
@@ -428,6 +441,7 @@ nlohmann::json Session::run() {
     time_signal_.set(ctx.time_s);
     ++steps_;
     ++step;
+    pack_far_ruts(step);
     const double speed = std::fabs(vehicle_->speed_mps());
     distance_m_ += speed * dt;
     max_speed_mps_ = std::max(max_speed_mps_, speed);

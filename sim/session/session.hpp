@@ -96,6 +96,7 @@ private:
   void build(const TomlDocument& scenario_doc, const TomlDocument& vehicle_doc, const TomlDocument& terrain_doc,
              const TomlDocument& surfaces_doc);
   nlohmann::json add_road_surfaces();  // the scenario's [[road_surface]]s; their files' CRCs
+  void pack_far_ruts(std::int64_t step);
   void apply_requests(std::int64_t step);
   void apply_recorded_events(std::int64_t step);
   DriverInput apply_safe_state(DriverInput in, bool link_ok, double dt);

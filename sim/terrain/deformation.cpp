@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <zlib.h>
+
 namespace cabsim::terrain {
 
 namespace {
@@ -30,15 +32,21 @@ std::int16_t* DeformationLayer::cell(std::int64_t i, std::int64_t j, bool create
   const std::int64_t ti = i >= 0 ? i / n : -((-i - 1) / n) - 1, tj = j >= 0 ? j / n : -((-j - 1) / n) - 1;
   const std::uint64_t k = key(ti, tj);
   auto it = tiles_.find(k);
-  if (it == tiles_.end()) {
+  if (it == tiles_.end() || !it->second->packed.empty()) {
     if (!create) return nullptr;
-    if (tiles_.size() >= settings_.max_tiles) {
+    if (live_tiles_ >= settings_.max_tiles) {
       refused = true;
       return nullptr;
     }
-    auto tile = std::make_unique<Tile>();
-    tile->dz.assign(static_cast<std::size_t>(n * n), 0);
-    it = tiles_.emplace(k, std::move(tile)).first;
+    if (it == tiles_.end()) {
+      auto tile = std::make_unique<Tile>();
+      tile->dz.assign(static_cast<std::size_t>(n * n), 0);
+      it = tiles_.emplace(k, std::move(tile)).first;
+    } else {
+      unpack(*it->second);
+      if (cache_key_ == k) cache_key_ = ~0ull;
+    }
+    ++live_tiles_;
   }
   return &it->second->dz[static_cast<std::size_t>((j - tj * n) * n + (i - ti * n))];
 }
@@ -46,9 +54,10 @@ std::int16_t* DeformationLayer::cell(std::int64_t i, std::int64_t j, bool create
 std::int16_t DeformationLayer::cell_value(std::int64_t i, std::int64_t j) const {
   const std::int64_t n = settings_.tile_cells;
   const std::int64_t ti = i >= 0 ? i / n : -((-i - 1) / n) - 1, tj = j >= 0 ? j / n : -((-j - 1) / n) - 1;
-  const auto it = tiles_.find(key(ti, tj));
+  const std::uint64_t k = key(ti, tj);
+  const auto it = tiles_.find(k);
   if (it == tiles_.end()) return 0;
-  return it->second->dz[static_cast<std::size_t>((j - tj * n) * n + (i - ti * n))];
+  return cells_of(k, *it->second)[static_cast<std::size_t>((j - tj * n) * n + (i - ti * n))];
 }
 
 void DeformationLayer::mark(double x, double y) {
@@ -150,8 +159,60 @@ SoilState DeformationLayer::soil_state(double x, double y) const {
 }
 
 std::size_t DeformationLayer::memory_bytes() const {
-  const std::size_t per_tile = sizeof(Tile) + static_cast<std::size_t>(settings_.tile_cells) * settings_.tile_cells * sizeof(std::int16_t);
-  return tiles_.size() * (per_tile + sizeof(std::uint64_t) + 2 * sizeof(void*));
+  const std::size_t cells = static_cast<std::size_t>(settings_.tile_cells) * settings_.tile_cells * sizeof(std::int16_t);
+  std::size_t bytes = cache_.capacity() * sizeof(std::int16_t);
+  for (const auto& [k, tile] : tiles_)
+    bytes += sizeof(Tile) + sizeof(std::uint64_t) + 2 * sizeof(void*) + (tile->packed.empty() ? cells : tile->packed.capacity());
+  return bytes;
+}
+
+void DeformationLayer::unpack(Tile& tile) const {
+  const std::size_t n = static_cast<std::size_t>(settings_.tile_cells) * settings_.tile_cells;
+  std::vector<std::int16_t> dz(n);
+  uLongf size = static_cast<uLongf>(n * sizeof(std::int16_t));
+  if (uncompress(reinterpret_cast<Bytef*>(dz.data()), &size, tile.packed.data(), static_cast<uLong>(tile.packed.size())) != Z_OK ||
+      size != n * sizeof(std::int16_t))
+    throw std::logic_error("deformation layer: a packed tile does not decode (memory corrupted?)");
+  tile.dz = std::move(dz);
+  tile.packed.clear();
+  tile.packed.shrink_to_fit();
+}
+
+const std::int16_t* DeformationLayer::cells_of(std::uint64_t k, const Tile& tile) const {
+  if (tile.packed.empty()) return tile.dz.data();
+  if (cache_key_ != k) {
+    Tile copy;
+    copy.packed = tile.packed;
+    unpack(copy);
+    cache_ = std::move(copy.dz);
+    cache_key_ = k;
+  }
+  return cache_.data();
+}
+
+std::size_t DeformationLayer::pack_far_from(double x, double y, double radius_m) {
+  const double span = settings_.cell_m * settings_.tile_cells;
+  std::size_t packed = 0;
+  for (auto& [k, tile] : tiles_) {
+    if (!tile->packed.empty()) continue;
+    // The key holds the tile indices as two 32-bit halves (see key()).
+    const auto ti = static_cast<std::int32_t>(static_cast<std::uint32_t>(k >> 32));
+    const auto tj = static_cast<std::int32_t>(static_cast<std::uint32_t>(k & 0xffffffffu));
+    const double cx = (ti + 0.5) * span, cy = (tj + 0.5) * span;
+    if (std::hypot(cx - x, cy - y) <= radius_m) continue;
+    const uLong raw = static_cast<uLong>(tile->dz.size() * sizeof(std::int16_t));
+    std::vector<std::uint8_t> out(compressBound(raw));
+    uLongf size = static_cast<uLongf>(out.size());
+    if (compress2(out.data(), &size, reinterpret_cast<const Bytef*>(tile->dz.data()), raw, 1) != Z_OK) continue;
+    out.resize(size);
+    out.shrink_to_fit();
+    tile->packed = std::move(out);
+    tile->dz.clear();
+    tile->dz.shrink_to_fit();
+    --live_tiles_;
+    ++packed;
+  }
+  return packed;
 }
 
 Region DeformationLayer::take_changed() {

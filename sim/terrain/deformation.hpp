@@ -23,7 +23,10 @@ struct DeformationSettings {
   double cell_m = 0.05;
   int tile_cells = 64;              // a tile is tile_cells^2 cells (64 x 5 cm = 3.2 m)
   std::size_t max_tiles = 8192;     // 8192 tiles of 64^2 int16 cells = 64 MiB of heights
-  double max_rate_mps = 0.5;        // fastest a cell may sink or rise
+  // Fastest a cell may sink or rise: the rut reaches the wheel's depth while the patch passes over
+  // it even at 10 m/s (0.12 m in a 30 ms pass needs 4 m/s); the vehicle keeps a wheel from riding
+  // its own rut down (Vehicle::wheel_forces), so this only decides how closely the rut follows.
+  double max_rate_mps = 4.0;
   double berm_fraction = 0.5;       // share of the rut's volume pushed to its sides (the rest compacts)
   double berm_width_ratio = 0.5;    // each berm's width as a fraction of the patch width
 };
@@ -86,13 +89,22 @@ public:
 
   std::size_t tiles() const { return tiles_.size(); }
   std::size_t memory_bytes() const;
+
+  // DEXTER's merge: tiles whose centre is farther than `radius_m` from (x, y) (the eye, or the
+  // vehicle) are packed (zlib) and their fine cells freed; their heights are kept exactly and a
+  // tile is unpacked again when a wheel presses it. Returns the number of tiles packed now.
+  // Reading a packed tile (delta, soil_state) decodes it into a one-tile cache: cheap for the
+  // rare far query, and the values are the same. Not thread-safe (the simulation thread owns it).
+  std::size_t pack_far_from(double x, double y, double radius_m);
+  std::size_t packed_tiles() const { return tiles_.size() - live_tiles_; }
   // World box of everything changed since the last call (for the mesh and the physics to follow).
   Region take_changed();
   const DeformationSettings& settings() const { return settings_; }
 
 private:
   struct Tile {
-    std::vector<std::int16_t> dz;  // tile_cells^2, 0.1 mm units
+    std::vector<std::int16_t> dz;      // tile_cells^2, 0.1 mm units; empty while packed
+    std::vector<std::uint8_t> packed;  // zlib of dz while far from the eye
   };
   static std::uint64_t key(std::int64_t ti, std::int64_t tj);
   std::int16_t* cell(std::int64_t i, std::int64_t j, bool create, bool& refused);
@@ -102,7 +114,12 @@ private:
   DeformationSettings settings_;
   std::function<bool(double, double)> deformable_;
   std::unordered_map<std::uint64_t, std::unique_ptr<Tile>> tiles_;
+  std::size_t live_tiles_ = 0;  // unpacked: what max_tiles limits
   Region changed_;
+  void unpack(Tile& tile) const;
+  const std::int16_t* cells_of(std::uint64_t key, const Tile& tile) const;
+  mutable std::uint64_t cache_key_ = ~0ull;  // the packed tile last decoded for a read
+  mutable std::vector<std::int16_t> cache_;
 };
 
 }  // namespace cabsim::terrain

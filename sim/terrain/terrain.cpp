@@ -82,13 +82,7 @@ void Terrain::make_deformation_layer() {
   if (!any) return;
   // Asked per cell when a wheel presses: the material of the height map there, and not under an
   // imported road (a static surface above the ground is what the wheel stands on).
-  // The rut reaches the wheel's depth while the patch passes over it, even at 10 m/s (0.12 m in
-  // a 30 ms pass needs 4 m/s). The layer's gentle default guards a resting wheel; the vehicle
-  // keeps its own wheel from riding its rut down (Vehicle::wheel_forces), so the rate here only
-  // decides how closely the rut follows the sinkage.
-  DeformationSettings settings;
-  settings.max_rate_mps = 4.0;
-  deformation_ = std::make_unique<DeformationLayer>(settings, [this](double x, double y) {
+  deformation_ = std::make_unique<DeformationLayer>(DeformationSettings{}, [this](double x, double y) {
     if (!surfaces_.at(height_map_surface(x, y)).deformable) return false;
     SurfaceHit hit;
     return statics_.empty() || top_static(x, y, hit) == nullptr;

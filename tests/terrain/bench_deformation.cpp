@@ -26,8 +26,8 @@ struct Result {
 };
 
 // Drives `distance_m`; with `scheduled`, each wheel presses by its RutSchedule (as the vehicle
-// does), else every tick.
-Result drive(const SoilParams& soil, double distance_m, bool scheduled) {
+// does), else every tick; with `pack`, far tiles are packed once a second (as the session does).
+Result drive(const SoilParams& soil, double distance_m, bool scheduled, bool pack = false) {
   DeformationLayer layer({}, [](double, double) { return true; });
   RutSchedule schedule[8];
   double depth_sum = 0.0;
@@ -69,6 +69,8 @@ Result drive(const SoilParams& soil, double distance_m, bool scheduled) {
       ++depth_samples;
     }
     if (t0 > 0.0) worst_tick_s = std::max(worst_tick_s, thread_cpu_s() - t0);
+    // As the session does once a second: tiles beyond 150 m of the vehicle are packed.
+    if (pack && k % 1000 == 999) layer.pack_far_from(cx, cy, 150.0);
   }
   Result r;
   r.cpu_us_per_tick = 1e6 * (thread_cpu_s() - start) / static_cast<double>(ticks);
@@ -95,11 +97,12 @@ int main(int argc, char** argv) {
   // Both on the same first kilometre for the cost comparison, then the scheduled one the whole way.
   const double compare_m = std::min(1000.0, distance_m);
   const Result every = drive(soil, compare_m, false), sched_short = drive(soil, compare_m, true);
-  const Result full = drive(soil, distance_m, true);
+  const Result full = drive(soil, distance_m, true), packed = drive(soil, distance_m, true, true);
   std::printf("{\"bench\": \"deformation\", \"wheels\": 8, \"speed_mps\": 10, \"goal_us_per_tick\": 20, \"goal_memory_mib\": 64,\n");
   print("press_every_tick", compare_m, every, true);
   print("press_scheduled", compare_m, sched_short, true);
-  print("press_scheduled_full", distance_m, full, false);
+  print("press_scheduled_full", distance_m, full, true);
+  print("press_scheduled_full_packed_beyond_150m", distance_m, packed, false);
   std::printf("}\n");
   return 0;
 }

@@ -58,6 +58,7 @@ TEST(Deformation, EditsAreGradualAndBermTakesItsShareOfTheVolume) {
 TEST(Deformation, MemoryIsBoundedByTheTileBudget) {
   DeformationSettings s;
   s.max_tiles = 4;
+  s.max_rate_mps = 0.5;
   DeformationLayer layer(s, [](double, double) { return true; });
   std::size_t refused = 0;
   for (int k = 0; k < 20; ++k) {
@@ -87,4 +88,42 @@ TEST(Deformation, SoilAndRutTogetherMakeTheSecondPassSinkLess) {
   for (int k = 0; k < 1000; ++k) layer.press(p, 0.001);
   const SoilContact second = wheel_on_soil(soft, layer.soil_state(2.0, 2.0), w);
   EXPECT_LT(second.sinkage_m, first.sinkage_m / 5);
+}
+
+// DEXTER's merge: ruts far from the eye are packed away and their memory freed, yet every height
+// reads back exactly, and a wheel pressing a packed tile again deepens the same rut.
+TEST(Deformation, FarTilesArePackedWithoutLosingHeights) {
+  DeformationLayer layer({}, [](double, double) { return true; });
+  WheelPatch near_rut, far_rut;
+  near_rut.depth_m = far_rut.depth_m = 0.06;
+  far_rut.x = 500.0;
+  far_rut.y = -300.0;
+  for (int k = 0; k < 100; ++k) {
+    layer.press(near_rut, 0.001);
+    layer.press(far_rut, 0.001);
+  }
+  std::vector<double> before;
+  for (double d = -0.5; d <= 0.5; d += 0.013) {
+    before.push_back(layer.delta(near_rut.x + d, near_rut.y + 0.7 * d));
+    before.push_back(layer.delta(far_rut.x + d, far_rut.y - 0.4 * d));
+  }
+  const std::size_t memory = layer.memory_bytes(), tiles = layer.tiles();
+  ASSERT_GE(tiles, 5u) << "four tiles meet under the near rut, one holds the far one";
+  const std::size_t packed = layer.pack_far_from(0.0, 0.0, 100.0);
+  EXPECT_GE(packed, 1u);
+  EXPECT_EQ(layer.packed_tiles(), packed);
+  EXPECT_EQ(layer.tiles(), tiles);
+  // Each packed tile frees its 64 x 64 cells (8 KiB) for a few hundred bytes of zlib.
+  EXPECT_LT(layer.memory_bytes(), memory - packed * 7000) << "packing must free the far tiles' cells";
+  std::size_t k = 0;
+  for (double d = -0.5; d <= 0.5; d += 0.013) {
+    EXPECT_EQ(layer.delta(near_rut.x + d, near_rut.y + 0.7 * d), before[k++]);
+    EXPECT_EQ(layer.delta(far_rut.x + d, far_rut.y - 0.4 * d), before[k++]);
+  }
+  EXPECT_NEAR(layer.soil_state(far_rut.x, far_rut.y).compacted_depth_m, 0.06, 1e-3);
+  // Pressing the packed place again unpacks it and deepens the rut there.
+  far_rut.depth_m = 0.09;
+  for (int i = 0; i < 100; ++i) layer.press(far_rut, 0.001);
+  EXPECT_LT(layer.packed_tiles(), tiles);
+  EXPECT_NEAR(layer.delta(far_rut.x, far_rut.y), -0.09, 1e-3);
 }
