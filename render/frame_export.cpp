@@ -62,6 +62,7 @@ FrameExportComponent::FrameExportComponent(const SignalTable& signals, const ter
   fault_ = signals.find("engine/fault");
   motion_state_ = signals.find("motion/state");
   visibility_ = signals.find("weather/visibility_m");
+  time_of_day_ = signals.find("weather/time_of_day_h");
   if (!out_dir_.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(out_dir_, ec);
@@ -77,6 +78,14 @@ FrameExportComponent::FrameExportComponent(const SignalTable& signals, const ter
     renderer_ = std::make_unique<OffscreenRenderer>(v, options.scene);
   }
   renderer_->set_terrain(heightmap, options.material_colors);
+  renderer_->set_deformation(options.deformation);
+  renderer_->set_objects(options.objects);
+  for (std::size_t i = 0; i < options.objects.size(); ++i) {
+    const std::string p = "object/" + std::to_string(i) + "/";
+    auto id = [&](const char* name) { return signals.resolve(p + name); };
+    objects_.push_back({id("x"), id("y"), id("z"), id("yaw"), id("pitch"), id("roll"), id("enabled")});
+  }
+  object_poses_.resize(objects_.size());
   renderer_->set_vehicle_body(options.body);
   if (options.hud || view_ != ViewKind::driver) renderer_->set_hud(true, options.hud_settings);
   if (!options.video_file.empty()) open_video(options);
@@ -131,9 +140,23 @@ Instruments FrameExportComponent::read_instruments() const {
   return in;
 }
 
+void FrameExportComponent::pose_objects() {
+  if (objects_.empty()) return;
+  for (std::size_t i = 0; i < objects_.size(); ++i) {
+    const ObjectSignals& o = objects_[i];
+    ObjectPose& pose = object_poses_[i];
+    pose.pose = {signals_.value(o.x), signals_.value(o.y), signals_.value(o.z),
+                 signals_.value(o.roll), signals_.value(o.pitch), signals_.value(o.yaw)};
+    pose.visible = signals_.value(o.enabled) != 0.0;
+  }
+  renderer_->set_object_poses(object_poses_);
+}
+
 void FrameExportComponent::draw(const Pose& p) {
   renderer_->set_instruments(read_instruments());
+  pose_objects();
   if (visibility_) renderer_->set_visibility(signals_.value(*visibility_));
+  if (time_of_day_) renderer_->set_time_of_day(signals_.value(*time_of_day_));
   if (view_ == ViewKind::driver) {
     renderer_->render_vehicle(p, eye_offset_);
     return;

@@ -12,7 +12,8 @@
 // the lamps as $CABOUT builds them (input/buttons, brakes/abs_active, engine/oil_pressure_low,
 // engine/fault, motion/state); missing ones show 0. The free camera reads view/free/x, y, z, yaw,
 // pitch (declare_free_view_signals(): writable settings the console and scripts move). The fog
-// follows weather/visibility_m when the session has it (else the scene settings' visibility).
+// follows weather/visibility_m when the session has it (else the scene settings' visibility), the
+// sun and sky weather/time_of_day_h (else the scene settings' fixed sun).
 //
 // Reads vehicle/x, vehicle/y, vehicle/z (world: x east, y north, z up) and vehicle/roll,
 // vehicle/pitch, vehicle/yaw (ISO 8855 vehicle frame, R = Rz(yaw) Ry(pitch) Rx(roll), yaw from
@@ -34,6 +35,12 @@ namespace cabsim::render {
 
 struct FrameExportOptions {
   const terrain::RgbImage* material_colors = nullptr;  // colour over the heightmap, or none
+  // The rut layer drawn over the heightmap (Terrain::deformation()), or none; read on the
+  // simulation thread at the external step, where nothing presses it.
+  const terrain::DeformationLayer* deformation = nullptr;
+  // The scenario's objects, posed each frame from object/N/{x,y,z,yaw,pitch,roll} and shown while
+  // object/N/enabled is 1 (N its index here; sim/session/scenario_objects.hpp).
+  std::vector<SceneObject> objects;
   VehicleBody body;
   SceneSettings scene;
   bool mosaic = false;  // true: one DIR/frame_NNNNNN.png with the channels side by side instead
@@ -88,8 +95,14 @@ private:
   ViewRig rig_;
   VehicleBody body_;
   std::optional<Eigen::Vector3d> fixed_post_;
-  std::optional<SignalId> speed_, rpm_, gear_, buttons_, abs_, oil_, fault_, motion_state_, visibility_;
+  std::optional<SignalId> speed_, rpm_, gear_, buttons_, abs_, oil_, fault_, motion_state_, visibility_, time_of_day_;
   std::array<SignalId, 5> free_{};
+  struct ObjectSignals {
+    SignalId x, y, z, yaw, pitch, roll, enabled;
+  };
+  std::vector<ObjectSignals> objects_;
+  std::vector<ObjectPose> object_poses_;
+  void pose_objects();
   ChannelImage mosaic_image_;
   std::unique_ptr<OffscreenRenderer> renderer_;
   std::unique_ptr<VideoWriter> video_;

@@ -22,6 +22,7 @@
 #include "render/egl_window.hpp"
 #include "render/hud.hpp"
 #include "render/roam_terrain.hpp"
+#include "render/rut_patches.hpp"
 #include "sim/core/error.hpp"
 
 #ifndef CABSIM_SHADER_DIR
@@ -56,10 +57,18 @@ std::string read_shader(const std::string& name) {
   return s.str();
 }
 
-osg::ref_ptr<osg::Program> make_program(const std::string& vert, const std::string& frag) {
+// `define` (a name, or empty) is defined in both shaders, on the line after their #version.
+osg::ref_ptr<osg::Program> make_program(const std::string& vert, const std::string& frag, const std::string& define = "") {
+  auto source = [&](const std::string& name) {
+    std::string text = read_shader(name);
+    if (define.empty()) return text;
+    const std::size_t eol = text.rfind("#version", 0) == 0 ? text.find('\n') : std::string::npos;
+    if (eol == std::string::npos) throw RuntimeFailure("shader " + name + " must begin with #version");
+    return text.insert(eol + 1, "#define " + define + " 1\n");
+  };
   osg::ref_ptr<osg::Program> p = new osg::Program;
-  p->addShader(new osg::Shader(osg::Shader::VERTEX, read_shader(vert)));
-  p->addShader(new osg::Shader(osg::Shader::FRAGMENT, read_shader(frag)));
+  p->addShader(new osg::Shader(osg::Shader::VERTEX, source(vert)));
+  p->addShader(new osg::Shader(osg::Shader::FRAGMENT, source(frag)));
   return p;
 }
 
@@ -126,6 +135,77 @@ osg::ref_ptr<osg::Geometry> make_box(const Eigen::Vector3d& size, const std::arr
   return g;
 }
 
+// A cone (top radius 0) or an elliptic cylinder about z from z0 to z1, with its caps; smooth sides.
+osg::ref_ptr<osg::Geometry> make_round(double rx, double ry, double z0, double z1, bool cone, const std::array<float, 3>& color) {
+  constexpr int kSlices = 24;
+  osg::ref_ptr<osg::Vec3Array> v = new osg::Vec3Array;
+  osg::ref_ptr<osg::Vec3Array> n = new osg::Vec3Array;
+  const float fz0 = static_cast<float>(z0), fz1 = static_cast<float>(z1), h = static_cast<float>(z1 - z0);
+  auto rim = [&](int k, double scale) {
+    const double a = 2 * M_PI * k / kSlices;
+    return osg::Vec3(static_cast<float>(scale * rx * std::cos(a)), static_cast<float>(scale * ry * std::sin(a)), 0.0f);
+  };
+  auto side_normal = [&](int k) {
+    const double a = 2 * M_PI * k / kSlices;
+    // Outward normal of the ellipse, tilted up by the cone's slope.
+    osg::Vec3 out(static_cast<float>(std::cos(a) / rx), static_cast<float>(std::sin(a) / ry), 0.0f);
+    out.normalize();
+    if (cone) out.z() = static_cast<float>(std::min(rx, ry) / h);
+    out.normalize();
+    return out;
+  };
+  for (int k = 0; k < kSlices; ++k) {
+    const osg::Vec3 a0 = rim(k, 1) + osg::Vec3(0, 0, fz0), b0 = rim(k + 1, 1) + osg::Vec3(0, 0, fz0);
+    const osg::Vec3 a1 = rim(k, cone ? 0 : 1) + osg::Vec3(0, 0, fz1), b1 = rim(k + 1, cone ? 0 : 1) + osg::Vec3(0, 0, fz1);
+    const osg::Vec3 na = side_normal(k), nb = side_normal(k + 1);
+    for (auto [p, q] : {std::pair{a0, na}, {b0, nb}, {b1, nb}, {a0, na}, {b1, nb}, {a1, na}}) {
+      v->push_back(p);
+      n->push_back(q);
+    }
+    // Caps: the base always, the top of a cylinder.
+    for (const osg::Vec3& p : {osg::Vec3(0, 0, fz0), b0, a0}) {
+      v->push_back(p);
+      n->push_back(osg::Vec3(0, 0, -1));
+    }
+    if (!cone)
+      for (const osg::Vec3& p : {osg::Vec3(0, 0, fz1), a1, b1}) {
+        v->push_back(p);
+        n->push_back(osg::Vec3(0, 0, 1));
+      }
+  }
+  osg::ref_ptr<osg::Vec4Array> c = new osg::Vec4Array;
+  c->push_back(osg::Vec4(color[0], color[1], color[2], 1.0f));
+  osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+  g->setVertexArray(v);
+  g->setNormalArray(n, osg::Array::BIND_PER_VERTEX);
+  g->setColorArray(c, osg::Array::BIND_OVERALL);
+  g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLES, 0, static_cast<int>(v->size())));
+  g->setUseVertexBufferObjects(true);
+  g->setUseDisplayList(false);
+  return g;
+}
+
+// The object's shape about its body origin, in the colours such things have on a test ground.
+osg::ref_ptr<osg::Geometry> make_object(const SceneObject& o) {
+  const Eigen::Vector3d& s = o.size_m;
+  using Shape = SceneObject::Shape;
+  switch (o.shape) {
+    case Shape::cone: {
+      const double r = 0.5 * std::min(s.x(), s.y());
+      return make_round(r, r, -0.25 * s.z(), 0.75 * s.z(), true, {1.0f, 0.42f, 0.0f});  // traffic orange
+    }
+    case Shape::barrel:
+      return make_round(0.5 * s.x(), 0.5 * s.y(), -0.5 * s.z(), 0.5 * s.z(), false, {0.95f, 0.35f, 0.05f});
+    case Shape::post:
+      return make_round(0.5 * s.x(), 0.5 * s.y(), -0.5 * s.z(), 0.5 * s.z(), false, {0.92f, 0.92f, 0.90f});
+    case Shape::barrier:
+      return make_box(s, {0.85f, 0.12f, 0.10f});
+    case Shape::box:
+      break;
+  }
+  return make_box(s, {0.62f, 0.46f, 0.26f});  // cardboard
+}
+
 // The whole map as a grid of every k-th height (maps ROAM cannot take), in tiles.
 osg::ref_ptr<osg::Geode> grid_geode(const terrain::Heightmap& hm, int max_grid, std::size_t& triangles) {
   const int limit = std::max(2, max_grid);
@@ -185,6 +265,12 @@ osg::ref_ptr<osg::Geode> grid_geode(const terrain::Heightmap& hm, int max_grid, 
 
 }  // namespace
 
+Eigen::Vector3d sun_direction(double hours, double latitude_deg, double declination_deg) {
+  const double h = (hours - 12.0) * M_PI / 12.0, phi = latitude_deg * M_PI / 180.0, d = declination_deg * M_PI / 180.0;
+  return {-std::cos(d) * std::sin(h), std::cos(phi) * std::sin(d) - std::sin(phi) * std::cos(d) * std::cos(h),
+          std::sin(phi) * std::sin(d) + std::cos(phi) * std::cos(d) * std::cos(h)};
+}
+
 Eigen::Isometry3d world_from_vehicle(const Pose& p) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.translate(Eigen::Vector3d(p.x, p.y, p.z));
@@ -212,10 +298,14 @@ struct OffscreenRenderer::Impl {
   osg::ref_ptr<osg::MatrixTransform> vehicle;
   osg::ref_ptr<osg::Geode> vehicle_geode;
   VehicleBody body;
+  osg::ref_ptr<osg::Group> objects;  // one MatrixTransform (with its u_model) per object
+  std::vector<osg::ref_ptr<osg::Uniform>> object_models;
   std::size_t terrain_tris = 0;
 
-  osg::ref_ptr<osg::Program> lit, sky_program, hud_program;
+  osg::ref_ptr<osg::Program> lit, lit_rut_masked, lit_rut_shade, sky_program, hud_program;
   osg::ref_ptr<osg::Uniform> u_eye, u_grid, u_vehicle_model, u_fog_density;
+  osg::ref_ptr<osg::Uniform> u_sun_dir, u_sun_light, u_ambient, u_zenith, u_horizon, u_fog_color;
+  double time_of_day_h = -1.0;  // the last one set (-1: never)
   std::string renderer_text;
   bool pattern = false;
 
@@ -223,6 +313,11 @@ struct OffscreenRenderer::Impl {
   std::vector<Eigen::Matrix4d> projections;  // per camera, eye -> clip
   double pixel_rad = 1e-3;                   // angle of one pixel of the finest camera
   std::unique_ptr<RoamTerrain> roam;
+  std::unique_ptr<terrain::Heightmap> grid_map;  // the map drawn as a grid (ROAM keeps its own)
+  osg::ref_ptr<osg::Geode> terrain_geode;
+  const terrain::DeformationLayer* deformation = nullptr;
+  std::unique_ptr<RutPatches> ruts;
+  void attach_ruts();
   std::unique_ptr<HudLayer> hud;
   std::size_t hud_index = 0;
   FrameTimes times;
@@ -234,6 +329,7 @@ struct OffscreenRenderer::Impl {
   // Sets every camera's view (world -> eye) and draws; eye = the viewpoint in the world.
   void draw(const std::vector<Eigen::Matrix4d>& views, const Eigen::Vector3d& eye, const Eigen::Isometry3d& world_from_body);
   void update_terrain_lod(const std::vector<Eigen::Matrix4d>& views, const Eigen::Vector3d& eye);
+  void update_ruts(const Eigen::Vector3d& eye, const Eigen::Isometry3d& world_from_body);
 
   ~Impl() {
     // Release every GL object of the scene and the cameras while this context is current: OSG
@@ -246,6 +342,7 @@ struct OffscreenRenderer::Impl {
       window->releaseContext();
     }
     hud = nullptr;
+    ruts = nullptr;
     roam = nullptr;
     root = nullptr;
     sky = nullptr;
@@ -253,7 +350,11 @@ struct OffscreenRenderer::Impl {
     grid_ground = nullptr;
     vehicle = nullptr;
     vehicle_geode = nullptr;
+    objects = nullptr;
+    object_models.clear();
     lit = nullptr;
+    lit_rut_masked = nullptr;
+    lit_rut_shade = nullptr;
     sky_program = nullptr;
     hud_program = nullptr;
     cameras.clear();
@@ -289,21 +390,30 @@ void OffscreenRenderer::Impl::build_scene(double near_m, double far_m) {
   const double density = std::sqrt(-std::log(0.05)) / std::max(settings.visibility_m, 1.0);
   u_eye = new osg::Uniform("u_eye", osg::Vec3(0, 0, 0));
   u_grid = new osg::Uniform("u_grid", 0);
-  rs->addUniform(new osg::Uniform("u_sun_dir", sun));
+  u_sun_dir = new osg::Uniform("u_sun_dir", sun);
+  u_sun_light = new osg::Uniform("u_sun_light", 0.65f);
+  u_ambient = new osg::Uniform("u_ambient", 0.35f);
+  u_zenith = new osg::Uniform("u_zenith", vec3(settings.sky_zenith));
+  u_horizon = new osg::Uniform("u_horizon", vec3(settings.sky_horizon));
+  u_fog_color = new osg::Uniform("u_fog_color", vec3(settings.sky_horizon));
+  for (osg::Uniform* u : {u_sun_dir.get(), u_sun_light.get(), u_ambient.get(), u_zenith.get(), u_horizon.get(), u_fog_color.get()})
+    rs->addUniform(u);
   rs->addUniform(u_eye);
   rs->addUniform(u_grid);
-  rs->addUniform(new osg::Uniform("u_fog_color", vec3(settings.sky_horizon)));
   u_fog_density = new osg::Uniform("u_fog_density", static_cast<float>(density));
   rs->addUniform(u_fog_density);
-  rs->addUniform(new osg::Uniform("u_zenith", vec3(settings.sky_zenith)));
-  rs->addUniform(new osg::Uniform("u_horizon", vec3(settings.sky_horizon)));
   rs->addUniform(new osg::Uniform("u_textured", 0));
   rs->addUniform(new osg::Uniform("u_model", osg::Matrixf::identity()));
   rs->addUniform(new osg::Uniform("u_material", 0));
   rs->addUniform(new osg::Uniform("u_extent", osg::Vec4(0, 0, 1, 1)));
+  rs->addUniform(new osg::Uniform("u_rut_masked", 0));
+  rs->addUniform(new osg::Uniform("u_rut_mask", 1));
+  rs->addUniform(new osg::Uniform("u_rut_window", osg::Vec4(0, 0, 1, 0)));
   rs->setMode(GL_DEPTH_TEST, osg::StateAttribute::ON);
   rs->setMode(GL_LIGHTING, osg::StateAttribute::OFF | osg::StateAttribute::PROTECTED);
   lit = make_program("lit.vert", "lit.frag");
+  lit_rut_masked = make_program("lit.vert", "lit.frag", "RUT_MASK");
+  lit_rut_shade = make_program("lit.vert", "lit.frag", "RUT_SHADE");
   sky_program = make_program("sky.vert", "sky.frag");
   hud_program = make_program("hud.vert", "hud.frag");
   rs->setAttributeAndModes(lit.get());
@@ -329,6 +439,9 @@ void OffscreenRenderer::Impl::build_scene(double near_m, double far_m) {
   // Back faces culled: the driver inside the body looks out through it, others see it.
   vehicle->getOrCreateStateSet()->setAttributeAndModes(new osg::CullFace(osg::CullFace::BACK));
   root->addChild(vehicle);
+  objects = new osg::Group;
+  objects->getOrCreateStateSet()->setAttributeAndModes(new osg::CullFace(osg::CullFace::BACK));
+  root->addChild(objects);
 }
 
 // A camera rendering into an FBO read back into an image.
@@ -414,9 +527,14 @@ OffscreenRenderer::~OffscreenRenderer() = default;
 void OffscreenRenderer::set_terrain(const terrain::Heightmap& hm, const terrain::RgbImage* colors) {
   Impl& m = *impl_;
   m.terrain->removeChildren(0, m.terrain->getNumChildren());
+  // The material texture and its extent on the group: the terrain and the ruts' meshes share it.
+  m.terrain->setStateSet(new osg::StateSet);
   m.terrain_tris = 0;
+  m.ruts = nullptr;
+  m.terrain_geode = nullptr;
   if (hm.columns() < 2 || hm.rows() < 2) return;
   m.roam = nullptr;
+  m.grid_map = nullptr;
   osg::ref_ptr<osg::Geode> geode;
   if (m.settings.use_roam && RoamTerrain::roam_applicable(hm)) {
     terrain::RoamSettings rs;
@@ -426,13 +544,14 @@ void OffscreenRenderer::set_terrain(const terrain::Heightmap& hm, const terrain:
     geode = m.roam->geode();
   } else {
     geode = grid_geode(hm, m.settings.max_terrain_grid, m.terrain_tris);
+    m.grid_map = std::make_unique<terrain::Heightmap>(hm);
   }
   if (!(colors && colors->width > 0 && colors->height > 0)) {
     // No material colours: a 1x1 white texture keeps unit 0 complete for the sampler.
     osg::ref_ptr<osg::Image> white = new osg::Image;
     white->allocateImage(1, 1, 1, GL_RGB, GL_UNSIGNED_BYTE);
     std::fill_n(white->data(), 3, 255);
-    geode->getOrCreateStateSet()->setTextureAttribute(0, new osg::Texture2D(white));
+    m.terrain->getOrCreateStateSet()->setTextureAttribute(0, new osg::Texture2D(white));
   } else {
     osg::ref_ptr<osg::Image> image = new osg::Image;
     image->allocateImage(colors->width, colors->height, 1, GL_RGB, GL_UNSIGNED_BYTE);
@@ -446,14 +565,39 @@ void OffscreenRenderer::set_terrain(const terrain::Heightmap& hm, const terrain:
     tex->setWrap(osg::Texture::WRAP_S, osg::Texture::CLAMP_TO_EDGE);
     tex->setWrap(osg::Texture::WRAP_T, osg::Texture::CLAMP_TO_EDGE);
     tex->setMaxAnisotropy(8.0f);
-    osg::StateSet* ss = geode->getOrCreateStateSet();
+    osg::StateSet* ss = m.terrain->getOrCreateStateSet();
     ss->setTextureAttribute(0, tex);
     ss->addUniform(new osg::Uniform("u_textured", 1));
     ss->addUniform(new osg::Uniform("u_extent", osg::Vec4(static_cast<float>(hm.x_of(0)), static_cast<float>(hm.y_of(0)),
                                                           static_cast<float>(hm.size_x_m()), static_cast<float>(hm.size_y_m()))));
   }
   m.terrain->addChild(geode);
+  m.terrain_geode = geode;
   m.terrain->setNodeMask(m.pattern ? 0u : ~0u);
+  m.attach_ruts();
+}
+
+void OffscreenRenderer::set_deformation(const terrain::DeformationLayer* layer) {
+  impl_->deformation = layer;
+  impl_->attach_ruts();
+}
+
+void OffscreenRenderer::Impl::attach_ruts() {
+  if (ruts) terrain->removeChild(ruts->geode());
+  ruts = nullptr;
+  if (!terrain_geode) return;
+  osg::StateSet* ts = terrain_geode->getOrCreateStateSet();
+  ts->removeUniform("u_rut_masked");
+  ts->removeUniform("u_rut_window");
+  ts->removeTextureAttribute(1, osg::StateAttribute::TEXTURE);
+  ts->removeAttribute(osg::StateAttribute::PROGRAM);
+  if (!deformation) return;
+  ruts = std::make_unique<RutPatches>(roam ? roam->heightmap() : *grid_map, *deformation);
+  ts->setTextureAttribute(1, ruts->mask());
+  ts->addUniform(new osg::Uniform("u_rut_masked", 1));
+  ts->addUniform(ruts->window_uniform());
+  ruts->geode()->getOrCreateStateSet()->setAttributeAndModes(lit_rut_shade.get());
+  terrain->addChild(ruts->geode());
 }
 
 void OffscreenRenderer::set_pattern(bool on, double ground_z) {
@@ -505,6 +649,43 @@ void OffscreenRenderer::set_vehicle_body(const VehicleBody& body) {
   m.vehicle->addChild(m.vehicle_geode);
 }
 
+void OffscreenRenderer::set_objects(const std::vector<SceneObject>& list) {
+  Impl& m = *impl_;
+  m.objects->removeChildren(0, m.objects->getNumChildren());
+  m.object_models.clear();
+  for (const SceneObject& o : list) {
+    if (!(o.size_m.allFinite() && o.size_m.minCoeff() > 0.0 && o.size_m.maxCoeff() < 1e3))
+      throw InputError("scenario object " + std::to_string(m.object_models.size()) + ": size must be finite, in 0..1000 m");
+    osg::ref_ptr<osg::MatrixTransform> t = new osg::MatrixTransform;
+    osg::ref_ptr<osg::Geode> g = new osg::Geode;
+    g->addDrawable(make_object(o));
+    t->addChild(g);
+    osg::ref_ptr<osg::Uniform> model = new osg::Uniform("u_model", osg::Matrixf::identity());
+    t->getOrCreateStateSet()->addUniform(model);
+    t->setNodeMask(0u);  // not drawn until posed
+    m.objects->addChild(t);
+    m.object_models.push_back(model);
+  }
+}
+
+void OffscreenRenderer::set_object_poses(const std::vector<ObjectPose>& poses) {
+  Impl& m = *impl_;
+  if (poses.size() != m.object_models.size())
+    throw InputError("scenario object poses: " + std::to_string(poses.size()) + " given for " +
+                     std::to_string(m.object_models.size()) + " objects");
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    auto* t = static_cast<osg::MatrixTransform*>(m.objects->getChild(static_cast<unsigned>(i)));
+    const Pose& p = poses[i].pose;
+    const bool finite = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.roll) &&
+                        std::isfinite(p.pitch) && std::isfinite(p.yaw);
+    t->setNodeMask(poses[i].visible && finite ? ~0u : 0u);
+    if (!finite) continue;
+    const Eigen::Matrix4d w = world_from_vehicle(p).matrix();
+    t->setMatrix(to_osg(w));
+    m.object_models[i]->set(to_osgf(w));
+  }
+}
+
 namespace {
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -535,10 +716,29 @@ void OffscreenRenderer::Impl::update_terrain_lod(const std::vector<Eigen::Matrix
   terrain_tris = roam->triangles();
 }
 
+void OffscreenRenderer::Impl::update_ruts(const Eigen::Vector3d& eye, const Eigen::Isometry3d& world_from_body) {
+  if (!ruts || pattern) return;
+  // The circle the wheels stay in: the body's centre and half diagonal, and a metre for tyres
+  // outside the body box.
+  const Eigen::Vector3d centre = world_from_body * body.center;
+  const double radius = 0.5 * std::hypot(body.size.x(), body.size.y()) + 1.0;
+  ruts->update(eye, centre.head<2>(), radius);
+  // The terrain's program that cuts the ruts out, only while there are ruts to cut out.
+  osg::StateSet* ts = terrain_geode->getOrCreateStateSet();
+  const bool masked = ruts->tiles_drawn() > 0;
+  if (masked != (ts->getAttribute(osg::StateAttribute::PROGRAM) != nullptr)) {
+    if (masked)
+      ts->setAttributeAndModes(lit_rut_masked.get());
+    else
+      ts->removeAttribute(osg::StateAttribute::PROGRAM);
+  }
+}
+
 void OffscreenRenderer::Impl::draw(const std::vector<Eigen::Matrix4d>& views, const Eigen::Vector3d& eye,
                                    const Eigen::Isometry3d& world_from_body) {
   auto t0 = std::chrono::steady_clock::now();
   update_terrain_lod(views, eye);
+  update_ruts(eye, world_from_body);
   times.lod_ms = ms_since(t0);
   for (std::size_t i = 0; i < cameras.size(); ++i) cameras[i]->setViewMatrix(to_osg(views[i]));
   sky->setMatrix(osg::Matrixd::translate(eye.x(), eye.y(), eye.z()));
@@ -548,6 +748,7 @@ void OffscreenRenderer::Impl::draw(const std::vector<Eigen::Matrix4d>& views, co
   vehicle->setMatrix(to_osg(box.matrix()));
   u_vehicle_model->set(to_osgf(box.matrix()));
   vehicle->setNodeMask(body.visible && !pattern ? ~0u : 0u);
+  objects->setNodeMask(pattern ? 0u : ~0u);
 
   t0 = std::chrono::steady_clock::now();
   viewer->frame();
@@ -612,6 +813,35 @@ void OffscreenRenderer::set_visibility(double visibility_m) {
   impl_->u_fog_density->set(static_cast<float>(std::sqrt(-std::log(0.05)) / v));
 }
 
+namespace {
+osg::Vec3 mixed(const osg::Vec3& a, const osg::Vec3& b, double t) { return a * static_cast<float>(1.0 - t) + b * static_cast<float>(t); }
+}  // namespace
+
+void OffscreenRenderer::set_time_of_day(double hours) {
+  Impl& m = *impl_;
+  const double h = std::isfinite(hours) ? std::fmod(std::fmod(hours, 24.0) + 24.0, 24.0) : 12.0;
+  if (h == m.time_of_day_h) return;
+  m.time_of_day_h = h;
+  const Eigen::Vector3d s = sun_direction(h, m.settings.latitude_deg, m.settings.solar_declination_deg);
+  const osg::Vec3 sun(static_cast<float>(s.x()), static_cast<float>(s.y()), static_cast<float>(s.z()));
+  const double elevation_sin = sun.z();
+  // Day: 1 with the sun 9 degrees up or more, 0 at the end of civil twilight (6 degrees down).
+  const double day = std::clamp((elevation_sin + 0.10) / 0.26, 0.0, 1.0);
+  // Direct light only while the sun is above the horizon, reddened and weak when it is low.
+  const double direct = std::clamp(elevation_sin / 0.15, 0.0, 1.0);
+  const double low_sun = day * (1.0 - std::clamp(elevation_sin / 0.25, 0.0, 1.0));  // sunrise, sunset
+  m.u_sun_dir->set(sun);
+  m.u_sun_light->set(static_cast<float>(0.65 * direct));
+  m.u_ambient->set(static_cast<float>(0.03 + 0.32 * day));
+  const osg::Vec3 night_zenith(0.005f, 0.008f, 0.025f), night_horizon(0.02f, 0.025f, 0.045f), dusk(0.85f, 0.45f, 0.25f);
+  const osg::Vec3 zenith = mixed(night_zenith, vec3(m.settings.sky_zenith), day);
+  const osg::Vec3 horizon = mixed(mixed(night_horizon, vec3(m.settings.sky_horizon), day), dusk, 0.6 * low_sun);
+  m.u_zenith->set(zenith);
+  m.u_horizon->set(horizon);
+  m.u_fog_color->set(horizon);  // fog takes the horizon's colour, as by day
+  for (auto& cam : m.cameras) cam->setClearColor(osg::Vec4(horizon, 1.0f));
+}
+
 std::size_t OffscreenRenderer::hud_channel() const { return impl_->hud_index; }
 bool OffscreenRenderer::terrain_from_roam() const { return impl_->roam != nullptr; }
 OffscreenRenderer::FrameTimes OffscreenRenderer::last_frame_times() const { return impl_->times; }
@@ -627,6 +857,7 @@ const std::vector<ChannelImage>& OffscreenRenderer::images() const { return impl
 const std::vector<calibration::ScreenFrustum>& OffscreenRenderer::frusta() const { return impl_->frusta; }
 std::string OffscreenRenderer::gl_renderer() const { return impl_->renderer_text; }
 std::size_t OffscreenRenderer::terrain_triangles() const { return impl_->terrain_tris; }
+std::size_t OffscreenRenderer::rut_triangles() const { return impl_->ruts ? impl_->ruts->triangles() : 0; }
 
 ChannelImage OffscreenRenderer::mosaic() const {
   const auto& imgs = impl_->images;

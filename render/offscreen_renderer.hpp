@@ -18,6 +18,7 @@
 #include <Eigen/Geometry>
 
 #include "calibration/cab.hpp"
+#include "sim/terrain/deformation.hpp"
 #include "sim/terrain/heightmap.hpp"
 
 namespace cabsim::render {
@@ -28,6 +29,10 @@ struct Pose {
   double x = 0, y = 0, z = 0, roll = 0, pitch = 0, yaw = 0;
 };
 Eigen::Isometry3d world_from_vehicle(const Pose& pose);
+// The sun's direction (unit, toward it; x east, y north, z up) at local solar time `hours` for a
+// latitude and solar declination (degrees): hour angle 15 degrees an hour from noon, the usual
+// spherical-astronomy formulas (no equation of time, no refraction).
+Eigen::Vector3d sun_direction(double hours, double latitude_deg, double declination_deg);
 
 struct VehicleBody {
   bool visible = true;
@@ -35,6 +40,22 @@ struct VehicleBody {
   Eigen::Vector3d center = Eigen::Vector3d(0.0, 0.0, 0.0);
   Eigen::Vector3d size = Eigen::Vector3d(4.5, 2.0, 1.0);
   std::array<float, 3> color = {0.55f, 0.10f, 0.08f};
+};
+
+// A scenario object (sim/session/scenario.hpp ObjectDef, handed over as plain values so that
+// render/ does not depend on the session). Posed at its body's origin, its centre of mass as the
+// session publishes object/N/{x,y,z,yaw,pitch,roll}: a box's, barrier's, barrel's and post's
+// centre; a cone's axis a quarter of its height above its base.
+struct SceneObject {
+  enum class Shape : std::uint8_t { cone, barrel, barrier, post, box };
+  Shape shape = Shape::cone;
+  // box, barrier: length, width, height; cone, barrel, post: diameter along x and y, height
+  // (a cone's base is round, of the smaller diameter, as its collision shape).
+  Eigen::Vector3d size_m = Eigen::Vector3d(0.3, 0.3, 0.5);
+};
+struct ObjectPose {
+  Pose pose;
+  bool visible = true;  // false: out of the world (object/N/enabled = 0)
 };
 
 struct SceneSettings {
@@ -46,6 +67,9 @@ struct SceneSettings {
   // for the eye and every channel's frustum to an angular error of terrain_error_px pixels (of the
   // finest channel) within roam_max_triangles; any other map as a grid of every k-th height, so
   // that a side has at most max_terrain_grid samples.
+  // Where the sun is for set_time_of_day(): a mid latitude at the equinox (declination 0).
+  double latitude_deg = 48.0;
+  double solar_declination_deg = 0.0;
   bool use_roam = true;
   double terrain_error_px = 1.5;
   std::size_t roam_max_triangles = 20000;
@@ -96,9 +120,17 @@ public:
 
   // The terrain mesh; `colors` (top row north, stretched over the heightmap's extent) or null.
   void set_terrain(const terrain::Heightmap& heightmap, const terrain::RgbImage* colors = nullptr);
+  // The rut layer over that terrain (null: none), read from every frame on (rut_patches.hpp):
+  // near the eye the ground follows it, rut cells darkened. The layer is read, never written;
+  // the caller keeps it alive and changes it only between frames (the simulation thread).
+  void set_deformation(const terrain::DeformationLayer* layer);
   // Pattern mode: flat grid ground at height ground_z instead of the terrain, sky lines.
   void set_pattern(bool on, double ground_z = 0.0);
   void set_vehicle_body(const VehicleBody& body);
+  // The scenario's objects (replacing any before), drawn once posed; then their poses for the
+  // next frames, one per object in the same order (InputError on a count that differs).
+  void set_objects(const std::vector<SceneObject>& objects);
+  void set_object_poses(const std::vector<ObjectPose>& poses);
 
   // Draws one frame for the cab placed in the world by world_from_cab (cab frame as in
   // cab.toml), the vehicle body posed by world_from_vehicle_body; fills images().
@@ -117,6 +149,11 @@ public:
   // Meteorological visibility (m, the distance where contrast falls to 5 %) of the fog from the
   // next frame on; non-finite or below 1 m is taken as 1 m.
   void set_visibility(double visibility_m);
+  // Local solar time (h, 0..24; taken modulo 24, non-finite: noon) from the next frame on: the
+  // sun's direction by the latitude and declination of the scene settings, the sunlight and
+  // the sky's colours fading through twilight to night (the headlights are not drawn). Until
+  // called, the scene settings' fixed sun and sky.
+  void set_time_of_day(double hours);
   // Index of the channel the overlay is drawn on.
   std::size_t hud_channel() const;
 
@@ -126,8 +163,9 @@ public:
   ChannelImage mosaic() const;
   std::string gl_renderer() const;  // GL_RENDERER, GL_VERSION and EGL platform, after a frame
   std::size_t terrain_triangles() const;
+  std::size_t rut_triangles() const;  // of the fine rut meshes now drawn
   bool terrain_from_roam() const;
-  // Wall time of the last frame's parts (ms): terrain LOD update, OSG frame (cull, draw and read
+  // Wall time of the last frame's parts (ms): terrain LOD and rut update, OSG frame (cull, draw and read
   // back of every channel), copy of the images.
   struct FrameTimes {
     double lod_ms = 0, frame_ms = 0, copy_ms = 0;

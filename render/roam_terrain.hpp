@@ -32,6 +32,7 @@ public:
   static bool roam_applicable(const terrain::Heightmap& heightmap);
 
   osg::Geode* geode() const { return geode_.get(); }
+  const terrain::Heightmap& heightmap() const { return *map_; }
   // Adapts the mesh to the view and moves the changes into the tiles' index lists.
   terrain::RoamStats update(const terrain::RoamView& view);
   std::size_t triangles() const { return roam_->triangle_count(); }

@@ -75,6 +75,7 @@ struct RunOptions {
   std::string scenario = "content/scenarios/default.toml";
   double duration_s = -1.0;
   bool fast = false;
+  bool no_sound = false;
   bool headless = false;
   std::string inputs, log, record, summary, frames, audio_out, motion, cab_input, console_token;
   std::string controller;  // --controller: mapping file, "" = none
@@ -274,6 +275,17 @@ void add_frames(session::Session& s, const std::string& dir, int every, const Vi
   }
   options.view = views.view;
   options.hud = views.hud;
+  // The ruts and the scenario's objects drawn (render/ reads them; it does not link the session).
+  options.deformation = s.terrain().deformation();
+  for (const session::ObjectDef& o : s.scenario().objects) {
+    using Shape = render::SceneObject::Shape;
+    const Shape shape = o.kind == session::ObjectKind::cone     ? Shape::cone
+                        : o.kind == session::ObjectKind::barrel ? Shape::barrel
+                        : o.kind == session::ObjectKind::barrier ? Shape::barrier
+                        : o.kind == session::ObjectKind::post   ? Shape::post
+                                                                : Shape::box;
+    options.objects.push_back({shape, Eigen::Vector3d(o.size_m[0], o.size_m[1], o.size_m[2])});
+  }
   if (views.view == "free") render::FrameExportComponent::declare_free_view_signals(s.signals());
   s.manager().add_component<render::FrameExportComponent>(s.signals(), s.terrain().heightmap(), cab, dir, every, 640,
                                                           360, Eigen::Vector3d(head[0], head[1], head[2]), options);
@@ -284,19 +296,40 @@ void add_frames(session::Session& s, const std::string& dir, int every, const Vi
 #endif
 }
 
-void add_sound(session::Session& s, const std::string& audio_out) {
+#ifdef CABSIM_WITH_SOUND
+bool sound_device_present() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists("/dev/snd", ec)) return true;
+  if (std::getenv("PULSE_SERVER")) return true;
+  const char* runtime = std::getenv("XDG_RUNTIME_DIR");
+  return runtime && fs::exists(fs::path(runtime) / "pulse/native", ec);
+}
+#endif
+
+// --audio-out renders to a file; a session paced in real time without it plays through the
+// machine's sound device (the cab's speakers), or stays silent with a note when there is none.
+void add_sound(session::Session& s, const std::string& audio_out, bool live = false) {
 #ifdef CABSIM_WITH_SOUND
   // Declared in every session, so the log's columns do not depend on --audio-out.
   sound::SoundComponent::declare_signals(s.signals());
-  if (audio_out.empty()) return;
+  if (audio_out.empty() && !live) return;
+  if (audio_out.empty() && !sound_device_present()) {
+    // Opening OpenAL's default device here would only fill the terminal with ALSA's complaints.
+    std::cout << "cabsim: note: no sound device (no /dev/snd, no PulseAudio): the session is silent\n";
+    return;
+  }
   std::vector<std::string> surfaces;
   for (int i = 0; i < s.terrain().surfaces().size(); ++i) surfaces.push_back(s.terrain().surfaces().at(i).name);
-  s.manager().add_component<sound::SoundComponent>(
+  auto& sound = s.manager().add_component<sound::SoundComponent>(
       s.signals(), sound::load_sound_settings(resolve_content_path("calibration/sound.toml")),
-      resolve_content_path("content/sounds"), sound::SoundOutput::wav_file(audio_out),
+      resolve_content_path("content/sounds"),
+      audio_out.empty() ? sound::SoundOutput::live() : sound::SoundOutput::wav_file(audio_out),
       sound::sound_vehicle_from(s.vehicle().def()), surfaces);
+  if (audio_out.empty() && sound.active()) std::cout << "cabsim: sound: " << sound.note() << "\n";
 #else
   (void)s;
+  (void)live;
   if (!audio_out.empty()) not_in_this_build("--audio-out");
 #endif
 }
@@ -408,7 +441,7 @@ void run_command(const RunOptions& r) {
     add_motion(s, r.motion, !r.motion.empty());
     add_outsim(s, r.outsim);
     add_frames(s, r.frames, r.frame_every, r.views);
-    add_sound(s, r.audio_out);
+    add_sound(s, r.audio_out, !r.fast && !r.no_sound);
     session::ExerciseComponent* exercise = nullptr;
     if (exercise_doc) {
       exercise = &s.add_exercise(session::document_json(*exercise_doc), &std::cout);
@@ -526,6 +559,7 @@ void register_session_commands(CLI::App& app) {
   run->add_option("--frame-every", r->frame_every, "Write every Nth external step's frame")->check(CLI::PositiveNumber);
   add_view_options(run, r->views);
   run->add_option("--audio-out", r->audio_out, "Render the session's sound to a WAV file");
+  run->add_flag("--no-sound", r->no_sound, "Do not play sound on the sound device (a real-time session plays it by default)");
   run->add_option("--motion", r->motion, "Motion platform link: udp:HOST:PORT or serial:DEVICE[@BAUD]");
   run->add_option("--outsim", r->outsim, "LFS OutSim packets of the vehicle's motion each step to udp:HOST:PORT");
   auto* cab_opt = run->add_option("--cab-input", r->cab_input, "Cab link: udp:HOST:PORT or serial:DEVICE[@BAUD]");

@@ -6,6 +6,10 @@
 // renderer before ROAM) and the ROAM mesh in the same run, on the same path.
 // Usage: bench_render [--width 640] [--height 360] [--frames 60] [--grid 513] [--roam 0|1|both]
 //                     [--budget TRIANGLES] [--error-px PX] [--heightmap PNG] [--body 0|1] [--png FILE]
+//                     [--ruts 0|1] [--cones N]
+// --ruts 1: a deformable ground whose four wheel tracks are pressed along the path before each
+// frame (as a driving vehicle presses them), drawn as the fine rut meshes; --cones N: N cones
+// along the path ahead. Their cost is in render_frame_ms (pressing is not).
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -20,6 +24,7 @@
 #include "calibration/cab.hpp"
 #include "render/offscreen_renderer.hpp"
 #include "sim/core/error.hpp"
+#include "sim/terrain/deformation.hpp"
 
 using namespace cabsim;
 
@@ -35,6 +40,7 @@ int main(int argc, char** argv) {
   int width = 640, height = 360, frames = 60, grid = 513, body = 1;
   std::string roam = "both";
   int budget = 0;        // ROAM triangle budget; 0: the renderer's default
+  int ruts = 0, cones = 0;
   double error_px = 0;   // ROAM error threshold in pixels; 0: the renderer's default
   std::string png;  // --png FILE: the last frame as a mosaic, to look at
   std::string heightmap = std::string(CABSIM_SHARED_DATA) + "/heightmaps/ps_height_1k.png";
@@ -50,6 +56,8 @@ int main(int argc, char** argv) {
     else if (k == "--roam") roam = argv[i + 1];
     else if (k == "--budget") budget = std::atoi(argv[i + 1]);
     else if (k == "--error-px") error_px = std::atof(argv[i + 1]);
+    else if (k == "--ruts") ruts = std::atoi(argv[i + 1]);
+    else if (k == "--cones") cones = std::atoi(argv[i + 1]);
     else {
       std::cerr << "bench_render: unknown option " << k << "\n";
       return 2;
@@ -76,6 +84,18 @@ int main(int argc, char** argv) {
     std::vector<double> ms;
     double lod = 0, osg_frame = 0, copy = 0, cpu = 0;
     const double cx = hm.size_x_m() / 2, cy = hm.size_y_m() / 2;
+    terrain::DeformationLayer layer(terrain::DeformationSettings{}, [](double, double) { return true; });
+    if (ruts) renderer.set_deformation(&layer);
+    std::vector<render::SceneObject> objects(static_cast<std::size_t>(std::max(0, cones)));
+    std::vector<render::ObjectPose> object_poses;
+    for (int k = 0; k < cones; ++k) {  // spread along the path driven, 2 m inside the circle
+      const double a = 0.03 + 0.01 * (frames + 3) * k / cones;
+      render::Pose p{cx + 298 * std::cos(a), cy + 298 * std::sin(a), 0, 0, 0, 0};
+      p.z = hm.height(p.x, p.y) + 0.125;
+      object_poses.push_back({p, true});
+    }
+    renderer.set_objects(objects);
+    if (cones > 0) renderer.set_object_poses(object_poses);
     for (int f = 0; f < frames + 3; ++f) {
       // Drive a circle over the terrain, 2 m above it.
       const double a = 0.01 * f;
@@ -84,6 +104,18 @@ int main(int argc, char** argv) {
       p.y = cy + 300 * std::sin(a);
       p.z = hm.height(p.x, p.y) + 0.8;
       p.yaw = a + 1.5707963;
+      if (ruts)  // the four wheels' tracks over the 3 m since the last frame
+        for (const double side : {-0.8, 0.8})
+          for (const double along : {-1.4, 1.4}) {
+            terrain::WheelPatch w;
+            w.x = p.x + along * std::cos(p.yaw) - side * std::sin(p.yaw) - 1.5 * std::cos(p.yaw);
+            w.y = p.y + along * std::sin(p.yaw) + side * std::cos(p.yaw) - 1.5 * std::sin(p.yaw);
+            w.heading_rad = p.yaw;
+            w.length_m = 3.0;
+            w.width_m = 0.3;
+            w.depth_m = 0.06;
+            layer.press(w, 1.0);
+          }
       const auto t0 = std::chrono::steady_clock::now();
       const double c0 = process_cpu_ms();
       renderer.render_vehicle(p, Eigen::Vector3d(0.5, 0.4, 1.2));
@@ -103,6 +135,7 @@ int main(int argc, char** argv) {
     auto pct = [&](double q) { return sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(q * sorted.size()))]; };
     std::cout << "{\"terrain\": \"" << (renderer.terrain_from_roam() ? "roam" : "grid") << "\", \"channels\": " << renderer.images().size() << ", \"width\": " << width << ", \"height\": " << height
               << ", \"frames\": " << ms.size() << ", \"terrain_triangles\": " << renderer.terrain_triangles()
+              << ", \"rut_triangles\": " << renderer.rut_triangles() << ", \"cones\": " << cones
               << ", \"render_frame_ms\": " << mean << ", \"p50_ms\": " << pct(0.5) << ", \"p99_ms\": " << pct(0.99)
               << ", \"max_ms\": " << sorted.back() << ", \"lod_ms\": " << lod
               << ", \"osg_frame_ms\": " << osg_frame << ", \"copy_ms\": " << copy << ", \"cpu_ms\": " << cpu << ", \"renderer\": \"" << renderer.gl_renderer() << "\"}\n";
