@@ -17,6 +17,13 @@ Heightmap::Heightmap(int columns, int rows, std::vector<float> heights_m, const 
   if (columns < 2 || rows < 2 || heights_.size() != static_cast<std::size_t>(columns) * rows)
     throw InputError("height map needs at least 2x2 samples and one height per sample");
   update_range();
+  cache_cell();
+}
+
+void Heightmap::cache_cell() {
+  int exponent = 0;
+  cell_power_of_two_ = std::isfinite(def_.cell_m) && def_.cell_m > 0.0 && std::frexp(def_.cell_m, &exponent) == 0.5;
+  inverse_cell_ = cell_power_of_two_ ? 1.0 / def_.cell_m : 0.0;
 }
 
 void Heightmap::update_range() {
@@ -31,33 +38,8 @@ bool Heightmap::contains(double x, double y) const {
   return u >= 0.0 && v >= 0.0 && u <= columns_ - 1 && v <= rows_ - 1;
 }
 
-namespace {
-// Cell and local coordinates of a point, clamped into the grid. Each cell is split along the
-// diagonal from (i, j) to (i+1, j+1).
-struct CellPoint {
-  int i, j;
-  double fu, fv;
-};
-CellPoint locate(const Heightmap& h, double x, double y) {
-  double u = (x - h.def().origin_x_m) / h.cell_m();
-  double v = (y - h.def().origin_y_m) / h.cell_m();
-  u = std::clamp(u, 0.0, static_cast<double>(h.columns() - 1));
-  v = std::clamp(v, 0.0, static_cast<double>(h.rows() - 1));
-  int i = std::min(static_cast<int>(u), h.columns() - 2);
-  int j = std::min(static_cast<int>(v), h.rows() - 2);
-  return {i, j, u - i, v - j};
-}
-}  // namespace
-
-double Heightmap::height(double x, double y) const {
-  const CellPoint c = locate(*this, x, y);
-  const double h00 = at(c.i, c.j), h10 = at(c.i + 1, c.j), h01 = at(c.i, c.j + 1), h11 = at(c.i + 1, c.j + 1);
-  if (c.fu >= c.fv) return h00 + (h10 - h00) * c.fu + (h11 - h10) * c.fv;  // lower-right triangle
-  return h00 + (h11 - h01) * c.fu + (h01 - h00) * c.fv;                   // upper-left triangle
-}
-
 void Heightmap::normal(double x, double y, double n[3]) const {
-  const CellPoint c = locate(*this, x, y);
+  const CellPoint c = locate(x, y);
   const double h00 = at(c.i, c.j), h10 = at(c.i + 1, c.j), h01 = at(c.i, c.j + 1), h11 = at(c.i + 1, c.j + 1);
   double dzdx, dzdy;
   if (c.fu >= c.fv) {

@@ -208,7 +208,7 @@ double MagicFormulaTyre::clamp_load(double fz_n) const {
 
 MagicFormulaTyre::Lateral MagicFormulaTyre::pure_lateral(double fz, double dfz, double dpi, double alpha_s,
                                                          double gamma, double lmuy_s, double lmuy_p,
-                                                         double low) const {
+                                                         double low, bool with_force) const {
   const MfCoefficients& c = c_;
   const double fz0p = c.FNOMIN * c.LFZO;
   Lateral r{};
@@ -235,6 +235,7 @@ MagicFormulaTyre::Lateral MagicFormulaTyre::pure_lateral(double fz, double dfz, 
     ey_base = 1.0 + c.PEY5 * gs * gs;
     ey_cam = c.PEY3 + c.PEY4 * gs;
   }
+  if (!with_force) return r;
   const double alpha_y = alpha_s + r.shy;
   r.cy = c.PCY1 * c.LCY;
   r.dy = r.muy * fz;
@@ -244,47 +245,77 @@ MagicFormulaTyre::Lateral MagicFormulaTyre::pure_lateral(double fz, double dfz, 
   return r;
 }
 
+MagicFormulaTyre::LoadTerms MagicFormulaTyre::load_terms(const TyreInput& in) const {
+  const MfCoefficients& c = c_;
+  const bool mf6 = equations_ != MfEquations::mf52;
+  LoadTerms t{};
+  t.fz = clamp_load(in.fz_n);
+  t.load_scale = in.fz_n / t.fz;
+  t.fz0p = c.FNOMIN * c.LFZO;
+  t.dfz = (t.fz - t.fz0p) / t.fz0p;
+  t.dpi = pressure_increment();
+  const double speed = std::fabs(in.vx_mps);
+  t.low = speed >= c.VXLOW ? 1.0 : 0.5 * (1.0 - std::cos(std::numbers::pi * speed / c.VXLOW));
+  const double gamma = in.camber_rad;
+  const double mu = std::max(0.0, in.mu_scale);
+  t.lmux_s = c.LMUX * mu;
+  t.lmuy_s = c.LMUY * mu;
+  constexpr double kA = 10.0;  // MF 6.1 A_mu of the degressive friction scaling LMU'
+  t.lmux_p = mf6 ? kA * t.lmux_s / (1.0 + (kA - 1.0) * t.lmux_s) : t.lmux_s;
+  t.lmuy_p = mf6 ? kA * t.lmuy_s / (1.0 + (kA - 1.0) * t.lmuy_s) : t.lmuy_s;
+  t.gx = mf6 ? gamma : gamma * c.LGAX;
+  t.gs = mf6 ? std::sin(gamma) : 0.0;  // gamma* of MF 6.1
+  t.g_y = mf6 ? t.gs : gamma * c.LGAY;  // the camber the lateral combined terms use
+  t.g_z = mf6 ? gamma : gamma * c.LGAZ;
+  // Longitudinal peak and slip stiffness: load, friction and camber only.
+  t.mux = (c.PDX1 + c.PDX2 * t.dfz) * (1.0 - c.PDX3 * t.gx * t.gx) * t.lmux_s;
+  if (mf6) t.mux *= 1.0 + c.PPX3 * t.dpi + c.PPX4 * t.dpi * t.dpi;
+  t.dx = t.mux * t.fz;
+  t.kxk = t.fz * (c.PKX1 + c.PKX2 * t.dfz) * std::exp(c.PKX3 * t.dfz) * c.LKX;
+  if (mf6) t.kxk *= 1.0 + c.PPX1 * t.dpi + c.PPX2 * t.dpi * t.dpi;
+  return t;
+}
+
+MagicFormulaTyre::ZeroSlip MagicFormulaTyre::zero_slip(double fz_n) const {
+  ZeroSlip z;
+  TyreInput in;
+  in.fz_n = fz_n;
+  in.vx_mps = c_.LONGVL;
+  if (!(in.fz_n > 0.0) || !std::isfinite(in.fz_n)) return z;  // as evaluate(): no force
+  const LoadTerms t = load_terms(in);
+  const Lateral lat = pure_lateral(t.fz, t.dfz, t.dpi, 0.0, in.camber_rad, t.lmuy_s, t.lmuy_p, t.low, false);
+  z.mux = t.mux;
+  z.muy = lat.muy;
+  z.kxk = t.kxk * t.load_scale;
+  z.kya = lat.kya * t.load_scale;
+  return z;
+}
+
 MfDetail MagicFormulaTyre::evaluate(const TyreInput& in) const {
   MfDetail d;
   if (!(in.fz_n > 0.0) || !std::isfinite(in.fz_n)) return d;  // airborne (or nonsense): no force
   const MfCoefficients& c = c_;
   const bool mf6 = equations_ != MfEquations::mf52;
 
-  const double fz = clamp_load(in.fz_n);
-  const double load_scale = in.fz_n / fz;
-  const double fz0p = c.FNOMIN * c.LFZO;
-  const double dfz = (fz - fz0p) / fz0p;
-  const double dpi = pressure_increment();
-  const double speed = std::fabs(in.vx_mps);
-  const double low = speed >= c.VXLOW ? 1.0 : 0.5 * (1.0 - std::cos(std::numbers::pi * speed / c.VXLOW));
+  const LoadTerms t = load_terms(in);
+  const double fz = t.fz, load_scale = t.load_scale, fz0p = t.fz0p, dfz = t.dfz, dpi = t.dpi, low = t.low;
   const double dir = sgn(in.vx_mps);
   const double kappa = in.slip_ratio;
   const double alpha = std::clamp(in.slip_angle_rad, -1.5707, 1.5707);  // tan stays finite
   const double alpha_s = std::tan(alpha);
   const double cos_a = std::cos(alpha);
   const double gamma = in.camber_rad;
-  const double mu = std::max(0.0, in.mu_scale);
-  const double lmux_s = c.LMUX * mu, lmuy_s = c.LMUY * mu;
-  constexpr double kA = 10.0;  // MF 6.1 A_mu of the degressive friction scaling LMU'
-  const double lmux_p = mf6 ? kA * lmux_s / (1.0 + (kA - 1.0) * lmux_s) : lmux_s;
-  const double lmuy_p = mf6 ? kA * lmuy_s / (1.0 + (kA - 1.0) * lmuy_s) : lmuy_s;
-  const double gx = mf6 ? gamma : gamma * c.LGAX;
-  const double gs = mf6 ? std::sin(gamma) : 0.0;  // gamma* of MF 6.1
-  const double g_y = mf6 ? gs : gamma * c.LGAY;   // the camber the lateral combined terms use
-  const double g_z = mf6 ? gamma : gamma * c.LGAZ;
+  const double lmuy_s = t.lmuy_s, lmuy_p = t.lmuy_p;
+  const double gs = t.gs, g_y = t.g_y, g_z = t.g_z;
 
   // Pure longitudinal slip.
   const double shx = (c.PHX1 + c.PHX2 * dfz) * c.LHX * low;
   const double kx = kappa + shx;
   const double cx = c.PCX1 * c.LCX;
-  double mux = (c.PDX1 + c.PDX2 * dfz) * (1.0 - c.PDX3 * gx * gx) * lmux_s;
-  if (mf6) mux *= 1.0 + c.PPX3 * dpi + c.PPX4 * dpi * dpi;
-  const double dx = mux * fz;
+  const double mux = t.mux, dx = t.dx, kxk = t.kxk;
   const double ex = std::min(1.0, (c.PEX1 + c.PEX2 * dfz + c.PEX3 * dfz * dfz) * (1.0 - c.PEX4 * sgn(kx)) * c.LEX);
-  double kxk = fz * (c.PKX1 + c.PKX2 * dfz) * std::exp(c.PKX3 * dfz) * c.LKX;
-  if (mf6) kxk *= 1.0 + c.PPX1 * dpi + c.PPX2 * dpi * dpi;
   const double bx = kxk / (cx * dx + kEps * sgn(dx));
-  const double svx = fz * (c.PVX1 + c.PVX2 * dfz) * c.LVX * lmux_p * low;
+  const double svx = fz * (c.PVX1 + c.PVX2 * dfz) * c.LVX * t.lmux_p * low;
   const double fx0 = magic(kx, bx, cx, dx, ex) + svx;
 
   // Pure lateral slip.
@@ -386,37 +417,40 @@ MfDetail MagicFormulaTyre::evaluate(const TyreInput& in) const {
 
 TyreOutput MagicFormulaTyre::forces(const TyreInput& in) const { return evaluate(in).out; }
 
-double MagicFormulaTyre::peak_mu_x(double fz_n) const {
-  TyreInput in;
-  in.fz_n = std::max(fz_n, 1e-3);
-  in.vx_mps = c_.LONGVL;
-  return std::fabs(evaluate(in).mux);
-}
+double MagicFormulaTyre::peak_mu_x(double fz_n) const { return std::fabs(zero_slip(std::max(fz_n, 1e-3)).mux); }
 
-double MagicFormulaTyre::peak_mu_y(double fz_n) const {
-  TyreInput in;
-  in.fz_n = std::max(fz_n, 1e-3);
-  in.vx_mps = c_.LONGVL;
-  return std::fabs(evaluate(in).muy);
-}
+double MagicFormulaTyre::peak_mu_y(double fz_n) const { return std::fabs(zero_slip(std::max(fz_n, 1e-3)).muy); }
 
 double MagicFormulaTyre::cornering_stiffness(double fz_n) const {
   if (!(fz_n > 0.0)) return 0.0;
-  TyreInput in;
-  in.fz_n = fz_n;
-  in.vx_mps = c_.LONGVL;
-  return std::fabs(evaluate(in).kya);
+  return std::fabs(zero_slip(fz_n).kya);
 }
 
 double MagicFormulaTyre::longitudinal_slip_stiffness(double fz_n) const {
   if (!(fz_n > 0.0)) return 0.0;
-  TyreInput in;
-  in.fz_n = fz_n;
-  in.vx_mps = c_.LONGVL;
-  return std::fabs(evaluate(in).kxk);
+  return std::fabs(zero_slip(fz_n).kxk);
 }
 
-double MagicFormulaTyre::longitudinal_relaxation_m(double fz_n) const {
+TyreLoadResponse MagicFormulaTyre::load_response(double fz_n) const {
+  // At or above 1 mN the four queries all evaluate at fz_n itself; below it (or NaN) they clamp
+  // differently, so they are asked one by one.
+  if (!(fz_n >= 1e-3)) return TyreModel::load_response(fz_n);
+  const ZeroSlip z = zero_slip(fz_n);
+  return {std::fabs(z.mux), std::fabs(z.muy), std::fabs(z.kya), std::fabs(z.kxk)};
+}
+
+double MagicFormulaTyre::longitudinal_relaxation_m(double fz_n) const { return longitudinal_relaxation(fz_n, nullptr); }
+
+double MagicFormulaTyre::lateral_relaxation_m(double fz_n) const { return lateral_relaxation(fz_n, nullptr); }
+
+TyreRelaxation MagicFormulaTyre::relaxation_lengths(double fz_n) const {
+  if (relax_x_ != Relaxation::carcass || relax_y_ != Relaxation::carcass)
+    return {longitudinal_relaxation(fz_n, nullptr), lateral_relaxation(fz_n, nullptr)};
+  const ZeroSlip at_load = zero_slip(clamp_load(std::max(fz_n, 0.0)));
+  return {longitudinal_relaxation(fz_n, &at_load), lateral_relaxation(fz_n, &at_load)};
+}
+
+double MagicFormulaTyre::longitudinal_relaxation(double fz_n, const ZeroSlip* at_load) const {
   const double fz = clamp_load(std::max(fz_n, 0.0));
   const double fz0p = c_.FNOMIN * c_.LFZO;
   const double dfz = (fz - fz0p) / fz0p;
@@ -428,7 +462,9 @@ double MagicFormulaTyre::longitudinal_relaxation_m(double fz_n) const {
     case Relaxation::carcass: {
       const double cx = c_.LONGITUDINAL_STIFFNESS * (1.0 + c_.PCFX1 * dfz + c_.PCFX2 * dfz * dfz) *
                         (1.0 + c_.PCFX3 * pressure_increment());
-      sigma = cx > 0.0 ? longitudinal_slip_stiffness(fz) / cx : sigma;
+      // |kxk| of zero_slip() is longitudinal_slip_stiffness(fz), 0 included (no load, NaN).
+      const double kxk = at_load ? std::fabs(at_load->kxk) : longitudinal_slip_stiffness(fz);
+      sigma = cx > 0.0 ? kxk / cx : sigma;
       break;
     }
     case Relaxation::fallback: break;
@@ -436,7 +472,7 @@ double MagicFormulaTyre::longitudinal_relaxation_m(double fz_n) const {
   return std::max(kMinRelax, std::fabs(sigma));
 }
 
-double MagicFormulaTyre::lateral_relaxation_m(double fz_n) const {
+double MagicFormulaTyre::lateral_relaxation(double fz_n, const ZeroSlip* at_load) const {
   const double fz = clamp_load(std::max(fz_n, 0.0));
   const double fz0p = c_.FNOMIN * c_.LFZO;
   const double dfz = (fz - fz0p) / fz0p;
@@ -448,7 +484,8 @@ double MagicFormulaTyre::lateral_relaxation_m(double fz_n) const {
     case Relaxation::carcass: {
       const double cy = c_.LATERAL_STIFFNESS * (1.0 + c_.PCFY1 * dfz + c_.PCFY2 * dfz * dfz) *
                         (1.0 + c_.PCFY3 * pressure_increment());
-      sigma = cy > 0.0 ? cornering_stiffness(fz) / cy : sigma;
+      const double kya = at_load ? std::fabs(at_load->kya) : cornering_stiffness(fz);
+      sigma = cy > 0.0 ? kya / cy : sigma;
       break;
     }
     case Relaxation::fallback: break;

@@ -103,6 +103,9 @@ public:
   // 2012 §7: relaxation lengths are of the order of the radius). Never below 0.01 m.
   double longitudinal_relaxation_m(double fz_n) const override;
   double lateral_relaxation_m(double fz_n) const override;
+  // From the carcass stiffnesses both need the slip stiffnesses at one load: one zero-slip
+  // evaluation serves the two (the same numbers as the single queries).
+  TyreRelaxation relaxation_lengths(double fz_n) const override;
   // |D|/Fz at zero camber, mu_scale 1 (for C > 1 the curve's peak is D).
   double peak_mu_x(double fz_n) const override;
   double peak_mu_y(double fz_n) const override;
@@ -110,6 +113,11 @@ public:
   double cornering_stiffness(double fz_n) const override;
   // |Kxk| at zero camber (N per unit slip).
   double longitudinal_slip_stiffness(double fz_n) const override;
+  // The four above from one zero-slip evaluation of the load terms only (no pure-slip curves,
+  // no combined slip, no Mz): the same numbers, bit for bit, as the four single queries. (Each
+  // of those was a full evaluation before: four to seven of them per wheel and tick besides the
+  // force itself, 60 % of a 4x4's tick.)
+  TyreLoadResponse load_response(double fz_n) const override;
   // FNOMIN * LFZO, the Fz0' the formulas are normalised by.
   double nominal_load_n() const override { return c_.FNOMIN * c_.LFZO; }
 
@@ -123,8 +131,24 @@ private:
   struct Lateral {  // pure lateral force and what Mz needs from it
     double fy0, muy, kya, by, cy, shy, svy, dy;
   };
+  // with_force false: only shy, svy, kya and muy (what does not depend on the slip angle).
   Lateral pure_lateral(double fz, double dfz, double dpi, double alpha_s, double gamma, double lmuy_s,
-                       double lmuy_p, double low) const;
+                       double lmuy_p, double low, bool with_force = true) const;
+  // What one evaluation derives from load, speed, friction scaling and camber alone: evaluate()
+  // and the zero-slip queries share it, so the wheel's per-tick peak-mu and stiffness queries
+  // give exactly what a full evaluation at zero slip gives without paying for the rest of it.
+  struct LoadTerms {
+    double fz, load_scale, fz0p, dfz, dpi, low, lmux_s, lmuy_s, lmux_p, lmuy_p, gx, gs, g_y, g_z;
+    double mux, dx, kxk;
+  };
+  LoadTerms load_terms(const TyreInput& in) const;
+  struct ZeroSlip {
+    double mux = 0, muy = 0, kxk = 0, kya = 0;  // as MfDetail's (kxk, kya with the load scale)
+  };
+  ZeroSlip zero_slip(double fz_n) const;  // at vx = LONGVL, no camber, mu_scale 1
+  // at_load: zero_slip() at the clamped load, where the caller has it (null: evaluated here).
+  double longitudinal_relaxation(double fz_n, const ZeroSlip* at_load) const;
+  double lateral_relaxation(double fz_n, const ZeroSlip* at_load) const;
   double clamp_load(double fz_n) const;
   double pressure_increment() const;  // dpi = (INFLPRES - NOMPRES) / NOMPRES, MF 6.x only
 

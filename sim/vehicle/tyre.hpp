@@ -20,6 +20,20 @@ struct TyreInput {
   double mu_scale = 1.0;        // surface friction scaling (surface table), 1 = the tyre file's road
 };
 
+// The load-dependent properties the wheel asks for every tick, all at one load.
+struct TyreLoadResponse {
+  double peak_mu_x = 0.0;
+  double peak_mu_y = 0.0;
+  double cornering_stiffness = 0.0;
+  double longitudinal_slip_stiffness = 0.0;
+};
+
+// Both relaxation lengths at one load.
+struct TyreRelaxation {
+  double longitudinal_m = 0.0;
+  double lateral_m = 0.0;
+};
+
 struct TyreOutput {
   double fx_n = 0.0;   // longitudinal force
   double fy_n = 0.0;   // lateral force
@@ -36,6 +50,11 @@ public:
   // force; they keep the tyre stable at walking pace and at standstill.
   virtual double longitudinal_relaxation_m(double fz_n) const = 0;
   virtual double lateral_relaxation_m(double fz_n) const = 0;
+  // The two at one load; a model overrides it where both come from one evaluation (the values
+  // must equal the single queries').
+  virtual TyreRelaxation relaxation_lengths(double fz_n) const {
+    return {longitudinal_relaxation_m(fz_n), lateral_relaxation_m(fz_n)};
+  }
   // Peak longitudinal friction coefficient at a load on the reference surface (mu_scale = 1).
   virtual double peak_mu_x(double fz_n) const = 0;
   virtual double peak_mu_y(double fz_n) const = 0;
@@ -44,6 +63,11 @@ public:
   // Longitudinal slip stiffness dFx/dkappa at zero slip (N per unit slip): with the cornering
   // stiffness it sets the stiffness of the standstill (stick) contact.
   virtual double longitudinal_slip_stiffness(double fz_n) const = 0;
+  // The four above at one load; a model overrides it where one evaluation gives all four (the
+  // values must equal the single queries').
+  virtual TyreLoadResponse load_response(double fz_n) const {
+    return {peak_mu_x(fz_n), peak_mu_y(fz_n), cornering_stiffness(fz_n), longitudinal_slip_stiffness(fz_n)};
+  }
   virtual double nominal_load_n() const = 0;
 };
 

@@ -402,8 +402,9 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
 
   // Tyre deflection states (relaxation): d(u)/dt = slip velocity - |vx|/sigma * u, integrated
   // implicitly so it is stable at any speed; the slip the tyre feels is u / sigma.
-  const double sigma_x = tyre_->longitudinal_relaxation_m(w.fz_n);
-  const double sigma_y = tyre_->lateral_relaxation_m(w.fz_n);
+  const TyreRelaxation relaxation = tyre_->relaxation_lengths(w.fz_n);
+  const double sigma_x = relaxation.longitudinal_m;
+  const double sigma_y = relaxation.lateral_m;
   const double slip_velocity_x = w.omega * radius - vx;
   const double old_u = w.deflection_x_m, old_v = w.deflection_y_m;
   const double hold = standstill_hold(std::fabs(vx));
@@ -423,9 +424,11 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
   // clamp then left no longitudinal capacity at all, and a handbraked vehicle crept downhill.
   const double mu_scale = signals_->value(sig_->mu_scale[static_cast<std::size_t>(w.surface)]);
   const double fz_ref = std::max(w.fz_n, 1.0);
-  const double mu_x = mu_scale * tyre_->peak_mu_x(fz_ref), mu_y = mu_scale * tyre_->peak_mu_y(fz_ref);
-  const double k_x = tyre_->longitudinal_slip_stiffness(fz_ref) / sigma_x;
-  const double k_y = (flat ? kFlatCorneringFraction : 1.0) * tyre_->cornering_stiffness(fz_ref) / sigma_y;
+  // One query for the four load properties (each alone is a tyre evaluation of its own).
+  const TyreLoadResponse at_load = tyre_->load_response(fz_ref);
+  const double mu_x = mu_scale * at_load.peak_mu_x, mu_y = mu_scale * at_load.peak_mu_y;
+  const double k_x = at_load.longitudinal_slip_stiffness / sigma_x;
+  const double k_y = (flat ? kFlatCorneringFraction : 1.0) * at_load.cornering_stiffness / sigma_y;
   double stick_fx = 0.0, stick_fy = 0.0;
   if (hold > 0.0) {
     const double ex = k_x * w.deflection_x_m / (mu_x * w.fz_n + 1e-9);
@@ -474,7 +477,8 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
     const double c_y = 0.5 * 2.0 * std::sqrt(k_y * mass_share);
     w.fx_n = f.fx_n + fade * c_x * slip_velocity_x;
     w.fy_n = f.fy_n - fade * c_y * vy;
-    const double limit = 1.2 * tin.mu_scale * tyre_->peak_mu_x(w.fz_n) * w.fz_n;
+    const double peak_mu_x = w.fz_n == fz_ref ? at_load.peak_mu_x : tyre_->peak_mu_x(w.fz_n);
+    const double limit = 1.2 * tin.mu_scale * peak_mu_x * w.fz_n;
     w.fx_n = std::clamp(w.fx_n, -limit, limit);
     w.fy_n = std::clamp(w.fy_n, -limit, limit);
   } else {

@@ -209,7 +209,9 @@ TEST(ConsoleCommands, ScenarioListHasTheShippedScenariosWithTitles) {
   for (const char* n : {"default", "slalom", "mud_crossing", "brake_to_line", "slope_start"})
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
   for (const auto& s : list)
-    if (s["name"] == "default") EXPECT_EQ(s["title"], "Road loop of the training ground");
+    if (s["name"] == "default") {
+      EXPECT_EQ(s["title"], "Road loop of the training ground");
+    }
   EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
 }
 

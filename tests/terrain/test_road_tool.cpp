@@ -80,7 +80,9 @@ TEST(RoadTool, TerrainPatchLoadsAsATerrain) {
   for (const RoadAxisPoint& p : axis) {
     EXPECT_NEAR(terrain.height(p.x_m, p.y_m), p.z_m, 2 * step + 0.01) << "axis point at line " << p.line;
     // At the road's two ends the nearest sample may lie just beyond the last cross-section.
-    if (&p != &axis.front() && &p != &axis.back()) EXPECT_EQ(terrain.surface(p.x_m, p.y_m), *table.find("asphalt_dry"));
+    if (&p != &axis.front() && &p != &axis.back()) {
+      EXPECT_EQ(terrain.surface(p.x_m, p.y_m), *table.find("asphalt_dry"));
+    }
   }
   EXPECT_EQ(terrain.surface(f.origin_x_m + 0.5, f.origin_y_m + f.rows * o.cell_m - 1.0), *table.find("grass"))
       << "inside the bend, off the road";

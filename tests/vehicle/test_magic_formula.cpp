@@ -332,6 +332,24 @@ TEST_P(RealTyre, CorneringStiffnessIsTheSlopeAtZero) {
   EXPECT_NEAR(kslope / t.longitudinal_slip_stiffness(fz), 1.0, 0.1);
 }
 
+// The wheel asks for its load-dependent properties in one call each tick (load_response,
+// relaxation_lengths): they must be exactly the single queries, bit for bit, at every load —
+// zero, a light and a nominal one, beyond FZMAX, and NaN (which must not turn into a number).
+TEST_P(RealTyre, OneCallLoadQueriesEqualTheSingleOnes) {
+  const auto t = tyre();
+  const auto same = [](double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; };
+  for (double fz : {0.0, 1.0, 800.0, GetParam().load, 3.0 * GetParam().load, 1e6, std::nan("")}) {
+    const cabsim::vehicle::TyreLoadResponse r = t.load_response(fz);
+    EXPECT_PRED2(same, r.peak_mu_x, t.peak_mu_x(fz)) << "fz " << fz;
+    EXPECT_PRED2(same, r.peak_mu_y, t.peak_mu_y(fz)) << "fz " << fz;
+    EXPECT_PRED2(same, r.cornering_stiffness, t.cornering_stiffness(fz)) << "fz " << fz;
+    EXPECT_PRED2(same, r.longitudinal_slip_stiffness, t.longitudinal_slip_stiffness(fz)) << "fz " << fz;
+    const cabsim::vehicle::TyreRelaxation x = t.relaxation_lengths(fz);
+    EXPECT_PRED2(same, x.longitudinal_m, t.longitudinal_relaxation_m(fz)) << "fz " << fz;
+    EXPECT_PRED2(same, x.lateral_m, t.lateral_relaxation_m(fz)) << "fz " << fz;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(AllFiveFiles, RealTyre, ::testing::ValuesIn(kFixtures),
                          [](const ::testing::TestParamInfo<Fixture>& info) {
                            std::string n = info.param.file;
