@@ -101,6 +101,20 @@ osg::ref_ptr<osg::Geometry> make_sky_dome(float radius) {
   return g;
 }
 
+// Triangles with per-vertex normals in one colour, drawn from a vertex buffer.
+osg::ref_ptr<osg::Geometry> one_colour_triangles(osg::Vec3Array* v, osg::Vec3Array* n, const std::array<float, 3>& color) {
+  osg::ref_ptr<osg::Vec4Array> c = new osg::Vec4Array;
+  c->push_back(osg::Vec4(color[0], color[1], color[2], 1.0f));
+  osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+  g->setVertexArray(v);
+  g->setNormalArray(n, osg::Array::BIND_PER_VERTEX);
+  g->setColorArray(c, osg::Array::BIND_OVERALL);
+  g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLES, 0, static_cast<int>(v->size())));
+  g->setUseVertexBufferObjects(true);
+  g->setUseDisplayList(false);
+  return g;
+}
+
 osg::ref_ptr<osg::Geometry> make_box(const Eigen::Vector3d& size, const std::array<float, 3>& color) {
   const float hx = static_cast<float>(size.x() / 2), hy = static_cast<float>(size.y() / 2),
               hz = static_cast<float>(size.z() / 2);
@@ -123,16 +137,7 @@ osg::ref_ptr<osg::Geometry> make_box(const Eigen::Vector3d& size, const std::arr
       n->push_back(f);
     }
   }
-  osg::ref_ptr<osg::Vec4Array> c = new osg::Vec4Array;
-  c->push_back(osg::Vec4(color[0], color[1], color[2], 1.0f));
-  osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
-  g->setVertexArray(v);
-  g->setNormalArray(n, osg::Array::BIND_PER_VERTEX);
-  g->setColorArray(c, osg::Array::BIND_OVERALL);
-  g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLES, 0, static_cast<int>(v->size())));
-  g->setUseVertexBufferObjects(true);
-  g->setUseDisplayList(false);
-  return g;
+  return one_colour_triangles(v, n, color);
 }
 
 // A cone (top radius 0) or an elliptic cylinder about z from z0 to z1, with its caps; smooth sides.
@@ -173,16 +178,7 @@ osg::ref_ptr<osg::Geometry> make_round(double rx, double ry, double z0, double z
         n->push_back(osg::Vec3(0, 0, 1));
       }
   }
-  osg::ref_ptr<osg::Vec4Array> c = new osg::Vec4Array;
-  c->push_back(osg::Vec4(color[0], color[1], color[2], 1.0f));
-  osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
-  g->setVertexArray(v);
-  g->setNormalArray(n, osg::Array::BIND_PER_VERTEX);
-  g->setColorArray(c, osg::Array::BIND_OVERALL);
-  g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLES, 0, static_cast<int>(v->size())));
-  g->setUseVertexBufferObjects(true);
-  g->setUseDisplayList(false);
-  return g;
+  return one_colour_triangles(v, n, color);
 }
 
 // The object's shape about its body origin, in the colours such things have on a test ground.

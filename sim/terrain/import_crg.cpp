@@ -11,16 +11,12 @@
 #include <sstream>
 
 #include "sim/core/error.hpp"
+#include "sim/terrain/text_fields.hpp"
 
 namespace cabsim::terrain {
 
 namespace {
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
-}
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;

@@ -10,17 +10,13 @@
 #include <sstream>
 
 #include "sim/core/error.hpp"
+#include "sim/terrain/text_fields.hpp"
 #include "sim/terrain/heightmap.hpp"
 
 namespace cabsim::terrain {
 
 namespace {
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
-}
 
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
