@@ -61,7 +61,13 @@ PlatformLink::PlatformLink(const std::string& uri_text, double period_s) : io_(s
   Io& io = *io_;
   moog_ = io.moog = uri.kind == LinkUri::Kind::moog;
   if (moog_) period_s = kMoogPeriod;
-  io.period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s * 0.95));
+  // Moog: the base wants its commands at 60 Hz, so its period is kept closely. cabsim's own link
+  // sends each new frame as soon as the 1 ms poll sees it, never closer than half a period: the
+  // simulation publishes once per external step, so the rate is the step's. A gap of 0.95 of the
+  // period was tried first and held frames back: with publishes exactly one period apart and the
+  // sends quantised to the poll, the send's lag behind its publish did a random walk up to a whole
+  // period (end to end p99 16-20 ms instead of one step + 2 ms, tests/motion/bench_end_to_end).
+  io.period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s * (moog_ ? 0.95 : 0.5)));
   boost::system::error_code ec;
   if (uri.kind == LinkUri::Kind::udp || uri.kind == LinkUri::Kind::moog) {
     asio::ip::udp::resolver resolver(io.context);

@@ -1,8 +1,9 @@
 #pragma once
 // The live link to the motion computer. The simulation thread hands each frame over through a
 // LatestMailbox (never waits, never allocates); a Boost.Asio io_context thread takes the latest,
-// numbers it, encodes it and sends it — as a UDP datagram or SLIP-framed on a serial port — at
-// most once per `period_s`, polling the mailbox every millisecond.
+// numbers it, encodes it and sends it — as a UDP datagram or SLIP-framed on a serial port — as
+// soon as a new frame is there (polling the mailbox every millisecond), never closer together
+// than half of `period_s`.
 // With a moog: URI it speaks the Moog 6DOF2000E interface instead: a command every 1/60 s
 // (the latest pose, repeated if no new one came, so the base's watchdog never trips), DOF mode
 // first, then engage / new position / park by cabsim's platform state; the base's responses are
