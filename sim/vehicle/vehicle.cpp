@@ -422,7 +422,9 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
   // pulled back onto the ellipse. Rejected: clamping u and v separately at the slip of peak
   // force and feeding them to the combined-slip formula: a lateral deflection wound up to its
   // clamp then left no longitudinal capacity at all, and a handbraked vehicle crept downhill.
-  const double mu_scale = signals_->value(sig_->mu_scale[static_cast<std::size_t>(w.surface)]);
+  // The surface's friction scaling times the contact's own factor: an imported road's MU per
+  // element (Adams RDF), 1 on the height map.
+  const double mu_scale = signals_->value(sig_->mu_scale[static_cast<std::size_t>(w.surface)]) * hit.friction_factor;
   const double fz_ref = std::max(w.fz_n, 1.0);
   // One query for the four load properties (each alone is a tyre evaluation of its own).
   const TyreLoadResponse at_load = tyre_->load_response(fz_ref);

@@ -4,13 +4,18 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <iostream>
+#include <iterator>
 #include <sstream>
 
 #include <unistd.h>
 
 #include "sim/core/paths.hpp"
 #include "sim/session/session.hpp"
+#include "sim/terrain/import_rdf.hpp"
+#include "sim/terrain/road_tool.hpp"
 #include "sim/terrain/static_surface.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -78,4 +83,46 @@ TEST(RoadSurface, MalformedEntriesAreRefusedWithTheLine) {
   o.scenario_file = write_scenario("unknown.toml", "[[road_surface]]\nfile = \"x.rdf\"\nofset_m = [0, 0, 0]\n");
   const std::string unknown = test::error_of([&] { session::Session s(o); }).what();
   EXPECT_NE(unknown.find("offset_m"), std::string::npos) << unknown;
+}
+
+// The friction of each element of an Adams road (MU) reaches the tyres: the same stop from
+// 15 m/s on a road written with MU 0.3 is more than twice as long as on one with MU 1.
+TEST(RoadSurface, TheRoadsFrictionPerElementReachesTheTyres) {
+  const fs::path dir = fs::temp_directory_path() / ("cabsim_road_mu_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  double stop_m[2] = {0.0, 0.0};
+  const double mu[2] = {1.0, 0.3};
+  for (int k = 0; k < 2; ++k) {
+    // A straight road 200 m east from x = -20 along y = -80, 10 m wide, 0.5 m above the ground.
+    session::SessionOptions probe_options;
+    probe_options.quiet = true;
+    probe_options.scenario_file = write_scenario("probe.toml", "");
+    const double ground = session::Session(probe_options).terrain().height(0.0, -80.0);
+    std::vector<terrain::RoadAxisPoint> axis;
+    for (double x = -20.0; x <= 180.0; x += 5.0) axis.push_back({x, -80.0, ground + 0.5, 0.0, 10.0, mu[k], 0});
+    const fs::path rdf = dir / ("road_mu" + std::to_string(k) + ".rdf");
+    terrain::write_rdf_3d(rdf, terrain::road_mesh(axis), "test road");
+    session::SessionOptions o;
+    o.fast = true;
+    o.quiet = true;
+    o.duration_s = 8.0;
+    // No course: the virtual driver holds the vehicle still, so it brakes from the start speed.
+    o.scenario_file = write_scenario("mu" + std::to_string(k) + ".toml",
+                                     "[[road_surface]]\nfile = \"" + rdf.string() + "\"\nsurface = \"asphalt_dry\"\n");
+    std::string text;
+    {
+      std::ifstream in(o.scenario_file);
+      text.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    const auto at = text.find("[start]\n");
+    text.insert(at + 8, "speed_mps = 15.0\n");
+    std::ofstream(o.scenario_file) << text;
+    session::Session s(o);
+    s.run();
+    stop_m[k] = s.signals().value(s.signals().resolve("vehicle/x"));
+    EXPECT_LT(std::fabs(s.signals().value(s.signals().resolve("vehicle/speed"))), 1.0) << "MU " << mu[k];
+  }
+  EXPECT_GT(stop_m[0], 5.0);
+  EXPECT_GT(stop_m[1], 2.0 * stop_m[0]);
+  std::cout << "[ road mu ] stops: MU 1 " << stop_m[0] << " m, MU 0.3 " << stop_m[1] << " m\n";
 }
