@@ -109,7 +109,7 @@ struct ControllerLink::IoSide {
     }
     video_up = true;
     // Without a display SDL falls back to a driver whose windows nobody can see or type into;
-    // that is no keyboard, unless it was asked for by name (SDL_VIDEODRIVER=dummy in tests).
+    // that is no keyboard, unless it was asked for by name (the display-less driver the tests name).
     const std::string driver = SDL_GetCurrentVideoDriver() ? SDL_GetCurrentVideoDriver() : "";
     const char* asked = std::getenv("SDL_VIDEODRIVER");
     if ((driver == "offscreen" || driver == "dummy") && !(asked && driver == asked)) {

@@ -63,14 +63,7 @@ public:
       fail(1, "not a VRML 2.0 file (the first line must start with \"#VRML V2.0\"; VRML 1.0 is not supported)");
     std::vector<NodePtr> roots;
     while (peek() != Tok::End) {
-      if (word_is("ROUTE")) {
-        skip_route();
-        continue;
-      }
-      if (word_is("PROTO") || word_is("EXTERNPROTO")) {
-        skip_proto();
-        continue;
-      }
+      if (skip_route_or_proto()) continue;
       roots.push_back(parse_node());
     }
     return roots;
@@ -192,14 +185,7 @@ private:
     while (peek() != Tok::RBrace) {
       if (peek() == Tok::End) fail(line_, "file ends early (truncated?): node " + w + " opened at line " + std::to_string(at) + " is not closed");
       if (peek() != Tok::Word) fail(line_, "expected a field name in " + w);
-      if (word_is("ROUTE")) {
-        skip_route();
-        continue;
-      }
-      if (word_is("PROTO") || word_is("EXTERNPROTO")) {
-        skip_proto();
-        continue;
-      }
+      if (skip_route_or_proto()) continue;
       const int field_line = line_;
       const std::string name(word());
       Field& f = node->fields[name];
@@ -240,6 +226,19 @@ private:
       case Tok::End: fail(line_, "file ends early (truncated?): a field has no value");
       default: fail(line_, "unexpected '" + std::string(1, text_[pos_]) + "' where a field value belongs");
     }
+  }
+
+  // ROUTEs and PROTOs say nothing about the surface: skipped wherever a node or field may stand.
+  bool skip_route_or_proto() {
+    if (word_is("ROUTE")) {
+      skip_route();
+      return true;
+    }
+    if (word_is("PROTO") || word_is("EXTERNPROTO")) {
+      skip_proto();
+      return true;
+    }
+    return false;
   }
 
   void skip_route() {

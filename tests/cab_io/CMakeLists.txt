@@ -49,7 +49,7 @@ if(CABSIM_CLANGXX AND CABSIM_CLANG_HAS_LIBFUZZER)
 endif()
 
 # The desk's controllers and keyboard: the mapping without a device, and the SDL link end to end
-# with SDL's virtual joystick (no hardware) and the dummy video driver for the keyboard window.
+# with SDL's virtual joystick (no hardware) and SDL's display-less video driver for the keyboard window.
 find_package(SDL2 REQUIRED CONFIG)
 add_executable(cab_io_controller_tests test_controller_mapping.cpp test_controller_sdl.cpp)
 target_link_libraries(cab_io_controller_tests PRIVATE cabsim_cab_io SDL2::SDL2 GTest::gtest_main)

@@ -1,6 +1,6 @@
 // The controller link end to end through SDL2 itself, without hardware: SDL's virtual joystick
 // API attaches a device that SDL's own joystick layer reports (hot-plug events, axes, buttons,
-// hats, rumble), and keyboard events are pushed into SDL's queue; SDL_VIDEODRIVER=dummy gives
+// hats, rumble), and keyboard events are pushed into SDL's queue; SDL's display-less video driver gives
 // the keyboard window. What SDL's virtual joystick cannot be is a haptic device
 // (SDL_JoystickIsHaptic is 0 for it), so the constant-force effect is not exercised here; the
 // rumble path, which a virtual device does implement, is.
