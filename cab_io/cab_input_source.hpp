@@ -36,6 +36,7 @@ public:
   DriverInput sample(double time_s) override;
   // False while in the safe state: the link is down, or back but the throttle not yet released.
   bool link_ok() const override { return !filter_.active(); }
+  bool sampled_every_tick() const override { return true; }
 
   const CabLinkSnapshot& last_snapshot() const { return *snapshot_; }
   const DriverInput& last_calibrated() const { return calibrated_; }

@@ -51,6 +51,7 @@ public:
   DriverInput sample(double time_s) override;
   // False while in the safe state: device (or keyboard window) gone, or back with the throttle down.
   bool link_ok() const override { return !filter_.active(); }
+  bool sampled_every_tick() const override { return true; }
 
   const ControllerSnapshot& last_snapshot() const { return *snapshot_; }
   const DriverInput& last_mapped() const { return mapped_; }

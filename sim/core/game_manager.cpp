@@ -18,6 +18,10 @@ void GameManager::tick() {
 
 StepContext GameManager::step_external() {
   for (std::int64_t i = 0; i < clock_.ticks_per_step(); ++i) tick();
+  return end_external_step();
+}
+
+StepContext GameManager::end_external_step() {
   const StepContext ctx{steps_, clock_.time_s(), clock_.external_step_s()};
   ++steps_;
   for (auto& c : components_) c->on_external_step(ctx);

@@ -8,7 +8,8 @@
 //   3. advance(ctx) on every game actor, in the same order: each integrates its own state;
 //   4. the clock moves on by one tick.
 // After every ticks_per_step ticks (one external step) every component gets on_external_step(),
-// in the order components were added. Components see a consistent state: no actor runs while
+// in the order components were added (end_external_step(); step_external() does both, a session
+// that samples a live input before every tick calls tick() itself, then end_external_step()). Components see a consistent state: no actor runs while
 // they do.
 //
 // Non-game actors (scenery, static objects) are owned and named here but never ticked.
@@ -99,6 +100,8 @@ public:
   void tick();
   // Runs ticks_per_step ticks, then the components. Returns the step just completed.
   StepContext step_external();
+  // The components' part of an external step: call after the step's ticks_per_step ticks.
+  StepContext end_external_step();
 
   // While paused: components get on_paused() with the current time; no actor runs.
   void paused_step();

@@ -1,6 +1,7 @@
 #include "sim/session/recording.hpp"
 
 #include <cstring>
+#include <stdexcept>
 #include <fstream>
 #include <iterator>
 
@@ -25,6 +26,47 @@ T get(const char* p) {
   std::memcpy(&v, p, sizeof(T));
   return v;
 }
+
+// One input as kInputBytes: steer, throttle, brake, clutch, gear, buttons, link_ok, flags. The
+// flags byte was always written 0; kHasChanges says that the step's changes follow its externals
+// (u16 count, then per change u16 tick and one input), so older files read unchanged.
+constexpr std::uint8_t kHasChanges = 1;
+
+void put_input(std::string& out, const DriverInput& in, bool link_ok, std::uint8_t flags) {
+  put(out, in.steer);
+  put(out, in.throttle);
+  put(out, in.brake);
+  put(out, in.clutch);
+  put(out, static_cast<std::int32_t>(in.gear));
+  put(out, in.buttons);
+  put(out, static_cast<std::uint8_t>(link_ok ? 1 : 0));
+  put(out, flags);
+}
+
+// Reads one input at p (kInputBytes); returns the flags byte.
+std::uint8_t get_input(const char* p, DriverInput& in, bool& link_ok) {
+  in.steer = get<double>(p);
+  in.throttle = get<double>(p + 8);
+  in.brake = get<double>(p + 16);
+  in.clutch = get<double>(p + 24);
+  in.gear = get<std::int32_t>(p + 32);
+  in.buttons = get<std::uint16_t>(p + 36);
+  link_ok = get<std::uint8_t>(p + 38) != 0;
+  return get<std::uint8_t>(p + 39);
+}
+
+// A reader over one chunk's payload that refuses to run past its end.
+struct PayloadReader {
+  const char* p;
+  std::size_t left;
+  const char* take(std::size_t n) {
+    if (n > left) throw std::runtime_error("input chunk size");
+    const char* at = p;
+    p += n;
+    left -= n;
+    return at;
+  }
+};
 }  // namespace
 
 RecordingWriter::RecordingWriter(const std::filesystem::path& file, const nlohmann::json& header) {
@@ -56,15 +98,14 @@ void RecordingWriter::flush_inputs() {
   put(payload, static_cast<std::uint64_t>(pending_.front().step));
   put(payload, static_cast<std::uint32_t>(pending_.size()));
   for (const InputRecord& r : pending_) {
-    put(payload, r.input.steer);
-    put(payload, r.input.throttle);
-    put(payload, r.input.brake);
-    put(payload, r.input.clutch);
-    put(payload, static_cast<std::int32_t>(r.input.gear));
-    put(payload, r.input.buttons);
-    put(payload, static_cast<std::uint8_t>(r.link_ok ? 1 : 0));
-    put(payload, static_cast<std::uint8_t>(0));
+    put_input(payload, r.input, r.link_ok, r.changes.empty() ? 0 : kHasChanges);
     for (double v : r.externals) put(payload, v);
+    if (r.changes.empty()) continue;
+    put(payload, static_cast<std::uint16_t>(r.changes.size()));
+    for (const TickInput& c : r.changes) {
+      put(payload, c.tick_in_step);
+      put_input(payload, c.input, c.link_ok, 0);
+    }
   }
   write_chunk(ChunkType::inputs, payload);
   std::fflush(file_);  // in the OS's hands now: a SIGKILL of this process no longer loses it
@@ -87,6 +128,20 @@ void RecordingWriter::finish(const nlohmann::json& end) {
   write_chunk(ChunkType::end, end.dump());
   std::fflush(file_);
 }
+
+namespace {
+void read_changes(PayloadReader& in, InputRecord& r) {
+  const std::uint16_t n = get<std::uint16_t>(in.take(2));
+  for (std::uint16_t k = 0; k < n; ++k) {
+    TickInput c;
+    c.tick_in_step = get<std::uint16_t>(in.take(2));
+    get_input(in.take(kInputBytes), c.input, c.link_ok);
+    if (c.tick_in_step == 0 || (!r.changes.empty() && c.tick_in_step <= r.changes.back().tick_in_step))
+      throw std::runtime_error("input changes out of tick order");
+    r.changes.push_back(c);
+  }
+}
+}  // namespace
 
 nlohmann::json document_json(const TomlDocument& doc) { return {{"file", doc.file}, {"text", doc.text}}; }
 
@@ -127,26 +182,20 @@ Recording read_recording(const std::filesystem::path& file) {
           have_header = true;
           break;
         case ChunkType::inputs: {
-          const auto first = static_cast<std::int64_t>(get<std::uint64_t>(payload));
-          const std::uint32_t count = get<std::uint32_t>(payload + 8);
+          PayloadReader in{payload, length};
+          const auto first = static_cast<std::int64_t>(get<std::uint64_t>(in.take(8)));
+          const std::uint32_t count = get<std::uint32_t>(in.take(4));
           const std::size_t externals = rec.header.contains("externals") ? rec.header["externals"].size() : 0;
-          const std::size_t record_bytes = kInputBytes + 8 * externals;
-          if (12 + static_cast<std::size_t>(count) * record_bytes != length) throw std::runtime_error("input chunk size");
           for (std::uint32_t i = 0; i < count; ++i) {
-            const char* p = payload + 12 + static_cast<std::size_t>(i) * record_bytes;
             InputRecord r;
             r.step = first + i;
-            r.input.steer = get<double>(p);
-            r.input.throttle = get<double>(p + 8);
-            r.input.brake = get<double>(p + 16);
-            r.input.clutch = get<double>(p + 24);
-            r.input.gear = get<std::int32_t>(p + 32);
-            r.input.buttons = get<std::uint16_t>(p + 36);
-            r.link_ok = get<std::uint8_t>(p + 38) != 0;
-            for (std::size_t k = 0; k < externals; ++k) r.externals.push_back(get<double>(p + kInputBytes + 8 * k));
+            const std::uint8_t flags = get_input(in.take(kInputBytes), r.input, r.link_ok);
+            for (std::size_t k = 0; k < externals; ++k) r.externals.push_back(get<double>(in.take(8)));
+            if (flags & kHasChanges) read_changes(in, r);
             if (!rec.inputs.empty() && r.step != rec.inputs.back().step + 1) throw std::runtime_error("step gap");
-            rec.inputs.push_back(r);
+            rec.inputs.push_back(std::move(r));
           }
+          if (in.left != 0) throw std::runtime_error("input chunk size");
           break;
         }
         case ChunkType::reload:

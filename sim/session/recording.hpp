@@ -32,13 +32,23 @@ TomlDocument document_from(const nlohmann::json& j);
 
 enum class ChunkType : std::uint32_t { header = 1, inputs = 2, reload = 3, set = 4, end = 5, score = 6 };
 
+// An input that took over at a later tick of its step (a live source is sampled every tick).
+struct TickInput {
+  std::uint16_t tick_in_step = 0;  // 1 .. ticks_per_step - 1
+  DriverInput input;
+  bool link_ok = true;
+};
+
 struct InputRecord {
   std::int64_t step = 0;
-  DriverInput input;
+  DriverInput input;  // applied from the step's first tick
   bool link_ok = true;
   // Values that came from outside the simulation during the step (the cab link's state and
   // counters), in the order the header's "externals" names them; a replay restores them.
   std::vector<double> externals;
+  // Where the input changed within the step, in tick order; empty for a source sampled once a
+  // step. (Stored only when there are some: files without them read as before.)
+  std::vector<TickInput> changes;
 };
 
 struct RecordedEvent {  // reload or set, applied before the step it names; or score

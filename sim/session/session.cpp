@@ -351,6 +351,57 @@ void Session::apply_recorded_events(std::int64_t step) {
   }
 }
 
+// One external step: its ticks, each after its input (sampled, or taken from the recording, and
+// put through the safe state), then the components. `record` gets the step's inputs.
+StepContext Session::run_step(std::int64_t step, bool every_tick, InputRecord& record) {
+  const std::int64_t ticks = manager_->clock().ticks_per_step();
+  const bool pace_ticks = every_tick && !options_.fast && !replaying_;
+  const double tick_s = manager_->clock().tick_s();
+  std::size_t next_change = 0;
+  DriverInput current;
+  bool current_ok = true;
+  for (std::int64_t k = 0; k < ticks; ++k) {
+    if (pace_ticks) pacer_.wait_until(manager_->clock().time_s());
+    if (k > 0 && !every_tick) {
+      manager_->tick();
+      continue;
+    }
+    DriverInput in;
+    bool link_ok = true;
+    if (replaying_) {
+      const InputRecord& r = replaying_->inputs[static_cast<std::size_t>(step)];
+      if (k == 0) current = r.input, current_ok = r.link_ok;
+      if (next_change < r.changes.size() && r.changes[next_change].tick_in_step == k) {
+        current = r.changes[next_change].input;
+        current_ok = r.changes[next_change++].link_ok;
+      }
+      in = current;
+      link_ok = current_ok;
+    } else {
+      in = sanitized(source_->sample(manager_->clock().time_s()));
+      link_ok = source_->link_ok();
+    }
+    if (link_ok_signal_.bound()) link_ok_signal_.set(link_ok ? 1.0 : 0.0);
+    in = apply_safe_state(in, link_ok, every_tick ? tick_s : manager_->clock().external_step_s());
+    vehicle_->set_input(in);
+    note_input(record, k, in, link_ok);
+    manager_->tick();
+  }
+  return manager_->end_external_step();
+}
+
+// The recorder keeps the step's first input and each later one that differs from the one before.
+void Session::note_input(InputRecord& record, std::int64_t tick_in_step, const DriverInput& in, bool link_ok) {
+  if (tick_in_step == 0) {
+    record.input = in;
+    record.link_ok = link_ok;
+    return;
+  }
+  const TickInput& before = record.changes.empty() ? TickInput{0, record.input, record.link_ok} : record.changes.back();
+  if (before.input == in && before.link_ok == link_ok) return;
+  record.changes.push_back({static_cast<std::uint16_t>(tick_in_step), in, link_ok});
+}
+
 DriverInput Session::apply_safe_state(DriverInput in, bool link_ok, double dt) {
   const bool safe = !link_ok || manager_->signals().value(estop_id_) != 0.0 || vehicle_->failed();
   safe_state_.set(safe ? 1.0 : 0.0);
@@ -388,6 +439,15 @@ nlohmann::json Session::make_summary(double wall_s) const {
   if (!stopped_because_.empty()) j["stopped"] = stopped_because_;
   if (!options_.log_csv.empty()) j["log"] = options_.log_csv.string();
   if (!options_.record_file.empty()) j["recording"] = options_.record_file.string();
+  if (!options_.fast) {  // how late the real-time loop woke for its ticks (or steps): the pacing's figure
+    const LatenessFigures f = pacer_.lateness();
+    j["pacing"] = {{"unit", sampled_every_tick_ ? "tick" : "step"},
+                   {"waits", f.waits},
+                   {"lateness_median_ms", f.median_ms},
+                   {"lateness_p99_ms", f.p99_ms},
+                   {"lateness_max_ms", f.max_ms},
+                   {"late_over_1ms", f.over_1ms}};
+  }
   return j;
 }
 
@@ -403,13 +463,21 @@ nlohmann::json Session::run() {
   CsvLogger* logger = nullptr;
   if (!options_.log_csv.empty()) logger = &manager_->add_component<CsvLogger>(signals, options_.log_csv, columns);
   header_["cab_link"] = cab_link_;
+  const bool every_tick = replaying_ ? replaying_->header.value("input_sampling", "step") == "tick" : source_->sampled_every_tick();
+  sampled_every_tick_ = every_tick;
+  if (!replaying_) header_["input_sampling"] = every_tick ? "tick" : "step";
   if (!options_.record_file.empty() && !replaying_) recorder_ = std::make_unique<RecordingWriter>(options_.record_file, header_);
 
   const double dt = manager_->clock().external_step_s();
   const double duration = replaying_ ? replaying_->inputs.size() * dt : options_.duration_s.value_or(scenario_.duration_s);
   const auto total_steps = static_cast<std::int64_t>(std::llround(duration / dt));
+  // A live source is sampled before every tick and the loop paced tick by tick, so that a cab's
+  // line is applied within a tick of its arrival; other sources once a step, paced by the step.
+  // A replay does what the recording says its session did.
   const auto wall_start = std::chrono::steady_clock::now();
+  pacer_ = RealTimePacer(wall_start);
   bool physics_reported = false;
+  bool was_paused = false;
 
   for (std::int64_t step = 0; step < total_steps && !stop_.load();) {
     if (replaying_) apply_recorded_events(step);
@@ -417,24 +485,14 @@ nlohmann::json Session::run() {
     if (signals.value(paused_id_) != 0.0 && !replaying_) {  // time stands still; the loop stays responsive
       manager_->paused_step();
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      was_paused = true;
       continue;
     }
-    const double t = manager_->clock().time_s();
-    DriverInput in;
-    bool link_ok = true;
-    if (replaying_) {
-      in = replaying_->inputs[static_cast<std::size_t>(step)].input;
-      link_ok = replaying_->inputs[static_cast<std::size_t>(step)].link_ok;
-    } else {
-      in = sanitized(source_->sample(t));
-      link_ok = source_->link_ok();
-    }
-    if (link_ok_signal_.bound()) link_ok_signal_.set(link_ok ? 1.0 : 0.0);
-    in = apply_safe_state(in, link_ok, dt);
-    vehicle_->set_input(in);
-    const StepContext ctx = manager_->step_external();
+    if (was_paused) pacer_.restart(std::chrono::steady_clock::now(), manager_->clock().time_s());
+    was_paused = false;
+    InputRecord record{step, {}, true, {}, {}};
+    const StepContext ctx = run_step(step, every_tick, record);
     if (recorder_) {
-      InputRecord record{step, in, link_ok, {}};
       for (SignalId id : externals_) record.externals.push_back(signals.value(id));
       recorder_->add_input(record);
     }
@@ -449,7 +507,7 @@ nlohmann::json Session::run() {
       std::cerr << "cabsim: error: " << vehicle_->failure() << "; physics stopped, platform and cab in their safe state\n";
       physics_reported = true;
     }
-    if (!options_.fast) std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(step * dt));
+    if (!options_.fast && !every_tick) pacer_.wait_until(manager_->clock().time_s());
   }
   if (stop_.load()) stopped_because_ = "stopped by signal";
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

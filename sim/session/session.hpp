@@ -20,6 +20,7 @@
 
 #include "sim/core/game_manager.hpp"
 #include "sim/core/input_source.hpp"
+#include "sim/core/pacer.hpp"
 #include "sim/session/recording.hpp"
 #include "sim/session/scenario.hpp"
 #include "sim/terrain/terrain.hpp"
@@ -100,6 +101,8 @@ private:
   void apply_requests(std::int64_t step);
   void apply_recorded_events(std::int64_t step);
   DriverInput apply_safe_state(DriverInput in, bool link_ok, double dt);
+  StepContext run_step(std::int64_t step, bool every_tick, InputRecord& record);
+  static void note_input(InputRecord& record, std::int64_t tick_in_step, const DriverInput& in, bool link_ok);
   nlohmann::json make_summary(double wall_s) const;
 
   SessionOptions options_;
@@ -127,6 +130,8 @@ private:
   Signal safe_state_, link_ok_signal_, time_signal_;
   SignalId estop_id_ = 0, paused_id_ = 0;
   double safe_brake_ = 0.0;
+  RealTimePacer pacer_;
+  bool sampled_every_tick_ = false;
 
   std::mutex requests_mutex_;
   std::vector<std::pair<std::string, double>> set_requests_;

@@ -13,7 +13,14 @@ cd "$dir"
 "$cabsim" run --duration 4 --motion "udp:127.0.0.1:$((20000 + RANDOM % 20000))" --log s.csv --record s.cbrec \
   --summary s.json >run.out 2>run.err &
 sim=$!
-sleep 1.5
+# SIGHUP before the session has installed its handler would kill it (a loaded machine starts
+# slowly): wait until /proc says the signal is caught, then a little into the session.
+for _ in $(seq 100); do
+  caught=$(awk '/^SigCgt:/ {print $2}' /proc/$sim/status 2>/dev/null)
+  [ -n "$caught" ] && (( 0x$caught & 1 )) && break
+  sleep 0.1
+done
+sleep 1.0
 sed -i 's/rate_limit_deg_s *= *[0-9.]*/rate_limit_deg_s = 1.0/' calibration/washout.toml
 kill -HUP $sim
 wait $sim || fail "run exited $?: $(cat run.err)"

@@ -37,13 +37,49 @@ TEST(Recording, RoundTripsInputsAndEventsInOrder) {
   EXPECT_EQ(rec.events[0].step, 61);
 }
 
+TEST(Recording, RoundTripsChangesWithinAStep) {
+  const auto file = std::filesystem::temp_directory_path() / "cabsim_rec_changes.cbrec";
+  {
+    RecordingWriter w(file, {{"version", 1}, {"externals", {"cab/frames"}}});
+    for (int i = 0; i < 70; ++i) {
+      InputRecord r;
+      r.step = i;
+      r.input.throttle = 0.01 * i;
+      r.externals = {static_cast<double>(i)};
+      if (i % 7 == 3) {
+        DriverInput a = r.input, b = r.input;
+        a.steer = 0.1;
+        b.steer = -0.1;
+        b.buttons = 5;
+        r.changes = {{2, a, true}, {9, b, false}};
+      }
+      w.add_input(r);
+    }
+    w.finish({{"steps", 70}});
+  }
+  const Recording rec = read_recording(file);
+  ASSERT_TRUE(rec.complete) << rec.damage;
+  ASSERT_EQ(rec.inputs.size(), 70u);
+  EXPECT_TRUE(rec.inputs[4].changes.empty());
+  EXPECT_EQ(rec.inputs[4].externals.at(0), 4.0);
+  const InputRecord& r = rec.inputs[66];
+  ASSERT_EQ(r.changes.size(), 2u);
+  EXPECT_EQ(r.changes[0].tick_in_step, 2);
+  EXPECT_EQ(r.changes[0].input.steer, 0.1);
+  EXPECT_EQ(r.changes[1].tick_in_step, 9);
+  EXPECT_EQ(r.changes[1].input.buttons, 5);
+  EXPECT_FALSE(r.changes[1].link_ok);
+  EXPECT_EQ(r.externals.at(0), 66.0) << "the externals stay in place before the changes";
+  EXPECT_EQ(rec.inputs[67].input.throttle, 0.67);
+}
+
 TEST(Recording, ChunksReachTheFileWithinASecondOfSteps) {
   // A killed process loses only what has not been flushed: at most kStepsPerChunk steps, which
   // is under a second at the default 10 ms external step.
   EXPECT_LE(RecordingWriter::kStepsPerChunk * 0.01, 1.0);
   const auto file = std::filesystem::temp_directory_path() / "cabsim_rec_flush.cbrec";
   RecordingWriter w(file, {{"version", 1}});
-  for (std::size_t i = 0; i < RecordingWriter::kStepsPerChunk; ++i) w.add_input({static_cast<std::int64_t>(i), {}, true, {}});
+  for (std::size_t i = 0; i < RecordingWriter::kStepsPerChunk; ++i) w.add_input({static_cast<std::int64_t>(i), {}, true, {}, {}});
   // No finish: read while the writer is still open, as after a SIGKILL.
   const Recording rec = read_recording(file);
   EXPECT_EQ(rec.inputs.size(), RecordingWriter::kStepsPerChunk);

@@ -166,4 +166,77 @@ TEST(Session, RealTimePacingNeverRunsAheadOfTheClock) {
   EXPECT_GE(wall, 0.99) << "a real-time session must not finish before its simulated time";
   EXPECT_LT(wall, 2.5) << "and must keep up on this machine";
   EXPECT_NEAR(summary["realtime_factor"].get<double>(), 1.0, 0.05);
+  EXPECT_EQ(summary["pacing"]["unit"], "step") << "the virtual driver is sampled once a step";
+  EXPECT_EQ(summary["pacing"]["waits"].get<int>(), 100);
+}
+
+namespace {
+// A live-like source: sampled before every tick, its steering steps at a tick inside a step
+// (t = 0.503 s) and its throttle at another (t = 0.8 s), as a cab's line lands between steps.
+class TickSampledSteps final : public InputSource {
+public:
+  DriverInput sample(double time_s) override {
+    ++samples;
+    DriverInput in;
+    in.steer = time_s >= 0.5025 ? 0.2 : 0.0;
+    in.throttle = time_s >= 0.7995 ? 0.3 : 0.0;
+    return in;
+  }
+  bool sampled_every_tick() const override { return true; }
+  int samples = 0;
+};
+}  // namespace
+
+TEST(Session, LiveSourceIsAppliedAtTheTickAndReplaysExactly) {
+  SessionOptions o;
+  o.duration_s = 1.0;
+  o.fast = true;
+  o.quiet = true;
+  o.log_csv = temp("tick_rec.csv");
+  o.record_file = temp("tick_rec.cbrec");
+  auto source = std::make_unique<TickSampledSteps>();
+  const TickSampledSteps* seen = source.get();
+  {
+    Session s(o);
+    s.set_input_source(std::move(source));
+    s.run();
+    EXPECT_EQ(seen->samples, 1000) << "sampled before every one of the 1000 ticks";
+  }
+  const Recording rec = read_recording(temp("tick_rec.cbrec"));
+  ASSERT_TRUE(rec.complete) << rec.damage;
+  EXPECT_EQ(rec.header["input_sampling"], "tick");
+  ASSERT_EQ(rec.inputs.size(), 100u);
+  ASSERT_EQ(rec.inputs[50].changes.size(), 1u) << "the steering step lands inside step 50";
+  EXPECT_EQ(rec.inputs[50].changes[0].tick_in_step, 3);
+  EXPECT_DOUBLE_EQ(rec.inputs[50].changes[0].input.steer, 0.2);
+  EXPECT_DOUBLE_EQ(rec.inputs[50].input.steer, 0.0);
+  EXPECT_DOUBLE_EQ(rec.inputs[51].input.steer, 0.2);
+  EXPECT_TRUE(rec.inputs[80].changes.empty()) << "a change at a step's first tick is the step's input";
+  EXPECT_DOUBLE_EQ(rec.inputs[80].input.throttle, 0.3);
+  std::size_t steps_with_changes = 0;
+  for (const InputRecord& r : rec.inputs) steps_with_changes += r.changes.empty() ? 0 : 1;
+  EXPECT_EQ(steps_with_changes, 1u) << "only changes are stored, not every tick";
+
+  SessionOptions r;
+  r.fast = true;
+  r.quiet = true;
+  r.log_csv = temp("tick_replay.csv");
+  Session replay(rec, r);
+  replay.run();
+  EXPECT_TRUE(slurp(temp("tick_rec.csv")) == slurp(temp("tick_replay.csv")))
+      << "the replay must apply the change at the same tick";
+}
+
+TEST(Session, LiveSourcePacesTickByTick) {
+  SessionOptions o;
+  o.duration_s = 0.5;
+  o.fast = false;
+  o.quiet = true;
+  Session s(o);
+  s.set_input_source(std::make_unique<TickSampledSteps>());
+  const nlohmann::json summary = s.run();
+  EXPECT_EQ(summary["pacing"]["unit"], "tick");
+  EXPECT_EQ(summary["pacing"]["waits"].get<int>(), 500);
+  EXPECT_GE(summary["pacing"]["lateness_p99_ms"].get<double>(), 0.0);
+  EXPECT_LE(summary["pacing"]["lateness_median_ms"].get<double>(), summary["pacing"]["lateness_max_ms"].get<double>());
 }

@@ -1,0 +1,49 @@
+#include "sim/core/pacer.hpp"
+
+#include <algorithm>
+#include <thread>
+
+namespace cabsim {
+
+RealTimePacer::RealTimePacer(Clock::time_point start) : start_(start), bins_(kBins, 0) {}
+
+void RealTimePacer::wait_until(double sim_time_s) {
+  const auto target = start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(sim_time_s));
+  if (Clock::now() < target) std::this_thread::sleep_until(target);
+  const double late_s = std::max(0.0, std::chrono::duration<double>(Clock::now() - target).count());
+  const auto bin = std::min(kBins - 1, static_cast<std::size_t>(late_s / kBinS));
+  ++bins_[bin];
+  ++waits_;
+  if (late_s > 1e-3) ++over_1ms_;
+  max_s_ = std::max(max_s_, late_s);
+}
+
+void RealTimePacer::restart(Clock::time_point start, double sim_time_s) {
+  start_ = start - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(sim_time_s));
+  std::fill(bins_.begin(), bins_.end(), 0u);
+  waits_ = over_1ms_ = 0;
+  max_s_ = 0.0;
+}
+
+LatenessFigures RealTimePacer::lateness() const {
+  LatenessFigures f;
+  f.waits = waits_;
+  f.over_1ms = over_1ms_;
+  f.max_ms = max_s_ * 1e3;
+  if (waits_ == 0) return f;
+  // The upper edge of the bin holding the quantile (an upper bound, 10 us fine), capped by the max.
+  auto quantile_ms = [&](double q) {
+    const auto rank = static_cast<std::int64_t>(q * static_cast<double>(waits_ - 1));
+    std::int64_t seen = 0;
+    for (std::size_t b = 0; b < kBins; ++b) {
+      seen += bins_[b];
+      if (seen > rank) return std::min(static_cast<double>(b + 1) * kBinS, max_s_) * 1e3;
+    }
+    return f.max_ms;
+  };
+  f.median_ms = quantile_ms(0.5);
+  f.p99_ms = quantile_ms(0.99);
+  return f;
+}
+
+}  // namespace cabsim

@@ -1,0 +1,38 @@
+#pragma once
+// Paces a loop against the wall clock and measures how late it wakes: wait_until(t) sleeps until
+// `t` seconds of simulation time after the start have passed on the steady clock, then records
+// now - target (0 or more: a loop that is behind does not sleep and records how far behind it is).
+// The lateness is kept as a histogram of 10 us bins (to 100 ms, the rest in the last bin) and an
+// exact maximum, so a session of hours costs a fixed 80 kB and no allocation while running.
+#include <chrono>
+#include <cstdint>
+#include <vector>
+
+namespace cabsim {
+
+struct LatenessFigures {
+  std::int64_t waits = 0;
+  double median_ms = 0.0, p99_ms = 0.0, max_ms = 0.0;
+  std::int64_t over_1ms = 0;  // waits that woke more than 1 ms late
+};
+
+class RealTimePacer {
+public:
+  using Clock = std::chrono::steady_clock;
+  explicit RealTimePacer(Clock::time_point start = Clock::now());
+  void wait_until(double sim_time_s);
+  // Forgets the figures so far (after a pause, whose wake-ups would say nothing).
+  void restart(Clock::time_point start, double sim_time_s);
+  LatenessFigures lateness() const;
+  Clock::time_point start() const { return start_; }
+
+private:
+  static constexpr double kBinS = 10e-6;
+  static constexpr std::size_t kBins = 10000;
+  Clock::time_point start_;
+  std::vector<std::uint32_t> bins_;
+  std::int64_t waits_ = 0, over_1ms_ = 0;
+  double max_s_ = 0.0;
+};
+
+}  // namespace cabsim
