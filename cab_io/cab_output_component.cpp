@@ -63,6 +63,8 @@ CabOutputComponent::CabOutputComponent(SignalTable& signals, CabLink& link, CabO
   in_.fault = bind(signals, "engine/fault", SignalKind::boolean, "bool");
   in_.motion_state = bind(signals, "motion/state", SignalKind::integer, "index");
   in_.buttons = bind(signals, "input/buttons", SignalKind::integer, "");
+  in_.indicator_left = bind(signals, "lamp/indicator_left", SignalKind::boolean, "bool");
+  in_.indicator_right = bind(signals, "lamp/indicator_right", SignalKind::boolean, "bool");
   in_.safe_state = bind(signals, "session/safe_state", SignalKind::boolean, "bool");
   in_.throttle = signals.find("input/throttle");
   in_.brake = signals.find("input/brake");
@@ -116,8 +118,8 @@ void CabOutputComponent::send_cabout() {
   auto lamp = [&](bool on, CabLamp l) {
     if (on) lamps = static_cast<std::uint8_t>(lamps | static_cast<std::uint8_t>(l));
   };
-  lamp(bit(buttons, CabButton::indicator_left), CabLamp::indicator_left);
-  lamp(bit(buttons, CabButton::indicator_right), CabLamp::indicator_right);
+  lamp(read(in_.indicator_left) != 0.0, CabLamp::indicator_left);  // flashing, as the vehicle's relay drives it
+  lamp(read(in_.indicator_right) != 0.0, CabLamp::indicator_right);
   lamp(bit(buttons, CabButton::handbrake), CabLamp::handbrake);
   lamp(read(in_.abs) != 0.0, CabLamp::abs_active);
   lamp(read(in_.oil_low) != 0.0, CabLamp::oil_pressure_low);
@@ -152,9 +154,9 @@ void CabOutputComponent::send_outgauge(const StepContext& ctx) {
     if (on) d.show_lights |= l;
   };
   light(bit(buttons, CabButton::handbrake), L::handbrake);
-  light(bit(buttons, CabButton::indicator_left), L::signal_left);
-  light(bit(buttons, CabButton::indicator_right), L::signal_right);
-  light(bit(buttons, CabButton::indicator_left) || bit(buttons, CabButton::indicator_right), L::signal_any);
+  light(read(in_.indicator_left) != 0.0, L::signal_left);
+  light(read(in_.indicator_right) != 0.0, L::signal_right);
+  light(read(in_.indicator_left) != 0.0 || read(in_.indicator_right) != 0.0, L::signal_any);
   light(read(in_.oil_low) != 0.0, L::oil_warning);
   light(read(in_.abs) != 0.0, L::abs);
   light(read(in_.fault) != 0.0, L::engine_damage);

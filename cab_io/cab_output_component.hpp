@@ -40,6 +40,7 @@ public:
 private:
   struct Inputs {
     SignalId speed, rpm, gear, torque, abs, oil_low, fault, motion_state, buttons, safe_state;
+    SignalId indicator_left, indicator_right;  // the lamps as the flasher lights them
     std::optional<SignalId> throttle, brake, clutch;  // for OutGauge, when present
   };
   struct OutGaugeSocket;

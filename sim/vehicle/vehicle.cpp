@@ -51,7 +51,7 @@ struct Vehicle::Signals {
   Signal x, y, z, roll, pitch, yaw, speed, vx_world, vy_world, vz_world;
   Signal fx, fy, fz, p, q, r, head_fx, head_fy, head_fz;
   Signal rpm, engine_torque, engine_running, gear, wheel_torque, steer_torque, abs_active, physics_ok, impact;
-  Signal in_steer, in_throttle, in_brake, in_clutch, in_gear, in_buttons;
+  Signal in_steer, in_throttle, in_brake, in_clutch, in_gear, in_buttons, lamp_left, lamp_right;
   struct Wheel {
     Signal omega, slip, slip_angle, fz, fx, fy, sinkage, surface, steer, compression;
   };
@@ -134,6 +134,10 @@ Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& sign
   s.in_clutch = signals.add_real("input/clutch", "");
   s.in_gear = signals.add("input/gear", {.unit = "index", .kind = SignalKind::integer});
   s.in_buttons = signals.add("input/buttons", {.unit = "bits", .kind = SignalKind::integer});
+  s.lamp_left = signals.add("lamp/indicator_left", {.unit = "bool", .kind = SignalKind::boolean,
+                                                     .description = "lit, as the flasher relay drives it (1.5 Hz)"});
+  s.lamp_right = signals.add("lamp/indicator_right", {.unit = "bool", .kind = SignalKind::boolean,
+                                                       .description = "lit, as the flasher relay drives it (1.5 Hz)"});
   for (int i = 0; i < def.wheel_count(); ++i) {
     const std::string w = "wheel/" + std::to_string(i) + "/";
     s.wheel.push_back({signals.add_real(w + "omega", "rad/s"), signals.add_real(w + "slip", ""),
@@ -636,7 +640,7 @@ void Vehicle::sum_contact_impulse(double dt_s) {
   sig_->impact.set(sum);
 }
 
-void Vehicle::publish(const TickContext&) {
+void Vehicle::publish(const TickContext& ctx) {
   Signals& s = *sig_;
   const btTransform& t = body_->getWorldTransform();
   const btMatrix3x3& R = t.getBasis();
@@ -706,6 +710,10 @@ void Vehicle::publish(const TickContext&) {
   s.in_clutch.set(input_.clutch);
   s.in_gear.set(input_.gear);
   s.in_buttons.set(input_.buttons);
+  const auto lamps = flasher_.update(input_.pressed(CabButton::indicator_left), input_.pressed(CabButton::indicator_right),
+                                     ctx.time_s + ctx.dt_s);
+  s.lamp_left.set(lamps.left ? 1.0 : 0.0);
+  s.lamp_right.set(lamps.right ? 1.0 : 0.0);
 }
 
 }  // namespace cabsim::vehicle

@@ -17,6 +17,7 @@
 #include "sim/terrain/soil.hpp"
 #include "sim/terrain/terrain.hpp"
 #include "sim/terrain/deformation.hpp"
+#include "sim/vehicle/flasher.hpp"
 #include "sim/vehicle/powertrain.hpp"
 #include "sim/vehicle/tyre.hpp"
 #include "sim/vehicle/vehicle_def.hpp"
@@ -126,6 +127,7 @@ private:
   bool failed_ = false;
   std::string failure_;
   std::unique_ptr<Signals> sig_;
+  IndicatorFlasher flasher_;
   SignalTable* signals_ = nullptr;
 };
 

@@ -92,6 +92,7 @@ TEST(CabOutput, SendsInstrumentsAndLampsAtFiftyHertz) {
   fx.set("motion/state", 2);
   fx.set("input/buttons", static_cast<double>(static_cast<unsigned>(CabButton::indicator_left) |
                                               static_cast<unsigned>(CabButton::handbrake)));
+  fx.set("lamp/indicator_left", 1);  // lit by the vehicle's flasher at this moment
   for (int i = 0; i < 10; ++i) out.on_external_step({i, 0.01 * (i + 1), 0.01});
   EXPECT_EQ(out.lines_sent(), 5u) << "100 ms of 10 ms steps at 50 Hz";
   ASSERT_TRUE(wait_until([&] { return fx.cab.count() == 5; }));
@@ -106,6 +107,14 @@ TEST(CabOutput, SendsInstrumentsAndLampsAtFiftyHertz) {
   EXPECT_EQ(fx.table.value(fx.table.resolve("cab/link_ok")), 1.0);
   EXPECT_EQ(fx.table.value(fx.table.resolve("cab/lines_ok")), 1.0);
   EXPECT_EQ(fx.table.value(fx.table.resolve("cab/lines_bad")), 0.0);
+
+  // In the flasher's dark half the switch is still on, the lamp off: the cab's lamp flashes.
+  fx.set("lamp/indicator_left", 0);
+  for (int i = 10; i < 12; ++i) out.on_external_step({i, 0.01 * (i + 1), 0.01});
+  ASSERT_TRUE(wait_until([&] { return fx.cab.count() == 1; }));
+  EXPECT_EQ(fx.cab.take().back().lamps, static_cast<unsigned>(CabLamp::handbrake) |
+                                            static_cast<unsigned>(CabLamp::abs_active) |
+                                            static_cast<unsigned>(CabLamp::motion_engaged));
 }
 
 TEST(CabOutput, SteeringTorqueIsLimitedRateLimitedAndCutInTheSafeState) {
@@ -154,6 +163,7 @@ TEST(CabOutput, OutGaugeDatagramHasTheDocumentedLayout) {
   fx.set("driveline/gear", 3);
   fx.set("engine/oil_pressure_low", 1);
   fx.set("input/buttons", static_cast<double>(static_cast<unsigned>(CabButton::indicator_right)));
+  fx.set("lamp/indicator_right", 1);
   out.on_external_step({0, 1.25, 0.01});
 
   std::vector<std::uint8_t> b(200);

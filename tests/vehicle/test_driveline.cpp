@@ -466,3 +466,37 @@ TEST(BadDrivelineFiles, AreRefusedWithFileLineKeyAndRange) {
     }
   }
 }
+
+TEST(Lamps, IndicatorFlashesAtOneAndAHalfHertzFromSwitchOn) {
+  Drive d(shipped("light_utility_4x4"));
+  DriverInput in = on(0);
+  d.run(in, 0.5);
+  EXPECT_EQ(d.signal("lamp/indicator_left"), 0.0);
+  in.set(CabButton::indicator_left, true);
+  int lit = 0, rising = 0;
+  bool before = false;
+  for (int k = 0; k < 200; ++k) {  // two seconds, three whole periods of 2/3 s
+    d.run(in, 0.01);
+    const bool now = d.signal("lamp/indicator_left") != 0.0;
+    if (k == 0) EXPECT_TRUE(now) << "a flasher starts lit";
+    lit += now ? 1 : 0;
+    rising += now && !before ? 1 : 0;
+    before = now;
+    EXPECT_EQ(d.signal("lamp/indicator_right"), 0.0);
+  }
+  EXPECT_EQ(rising, 3);
+  EXPECT_NEAR(lit, 100, 2) << "lit half of each period";
+  in.set(CabButton::indicator_left, false);
+  d.run(in, 0.01);
+  EXPECT_EQ(d.signal("lamp/indicator_left"), 0.0) << "off with the switch";
+}
+
+TEST(Lamps, HazardSidesFlashTogether) {
+  IndicatorFlasher f;
+  f.update(true, false, 0.0);
+  for (double t : {0.1, 0.2, 0.35, 0.5, 0.9}) {
+    const auto l = f.update(true, true, t);  // the right joins the running relay in phase
+    EXPECT_EQ(l.left, l.right) << t;
+    EXPECT_EQ(l.left, std::fmod(t, 1.0 / 1.5) < 1.0 / 3.0) << t;
+  }
+}
