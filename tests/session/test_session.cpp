@@ -19,15 +19,30 @@ std::string slurp(const fs::path& p) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-nlohmann::json run_default(double duration, const fs::path& log, const fs::path& record = {}) {
+SessionOptions fast_options(double duration, const fs::path& log, const fs::path& record = {}) {
   SessionOptions o;
   o.duration_s = duration;
   o.fast = true;
   o.quiet = true;
   o.log_csv = log;
   o.record_file = record;
-  Session s(o);
+  return o;
+}
+
+nlohmann::json run_default(double duration, const fs::path& log, const fs::path& record = {}) {
+  Session s(fast_options(duration, log, record));
   return s.run();
+}
+
+// Replays `rec` as fast as it goes and returns the replay's log.
+std::string replayed_log(const Recording& rec, const fs::path& log) {
+  SessionOptions o;
+  o.fast = true;
+  o.quiet = true;
+  o.log_csv = log;
+  Session replay(rec, o);
+  replay.run();
+  return slurp(log);
 }
 }  // namespace
 
@@ -59,13 +74,7 @@ TEST(Session, ReplayLogIsByteIdentical) {
   const Recording rec = read_recording(temp("rec.cbrec"));
   EXPECT_TRUE(rec.complete) << rec.damage;
   EXPECT_EQ(rec.inputs.size(), 800u);
-  SessionOptions o;
-  o.fast = true;
-  o.quiet = true;
-  o.log_csv = temp("replay.csv");
-  Session replay(rec, o);
-  replay.run();
-  EXPECT_TRUE(slurp(temp("rec.csv")) == slurp(temp("replay.csv"))) << "replay log differs from the recorded session's";
+  EXPECT_TRUE(slurp(temp("rec.csv")) == replayed_log(rec, temp("replay.csv"))) << "replay log differs from the recorded session's";
 }
 
 TEST(Session, TruncatedRecordingReplaysUpToTheBreak) {
@@ -130,13 +139,7 @@ TEST(Session, RefusedReloadKeepsThePreviousVehicle) {
 }
 
 TEST(Session, OutsideSetsAreAppliedValidatedAndReplayed) {
-  SessionOptions o;
-  o.duration_s = 4.0;
-  o.fast = true;
-  o.quiet = true;
-  o.log_csv = temp("set.csv");
-  o.record_file = temp("set.cbrec");
-  Session s(o);
+  Session s(fast_options(4.0, temp("set.csv"), temp("set.cbrec")));
   s.request_set("surface/asphalt_dry/mu_scale", 0.5);
   s.request_set("surface/asphalt_dry/mu_scale", 7.0);  // out of range: refused, not applied
   s.request_set("vehicle/speed", 3.0);                 // read-only: refused
@@ -145,13 +148,7 @@ TEST(Session, OutsideSetsAreAppliedValidatedAndReplayed) {
   EXPECT_EQ(t.value(t.resolve("surface/asphalt_dry/mu_scale")), 0.5);
   const Recording rec = read_recording(temp("set.cbrec"));
   ASSERT_EQ(rec.events.size(), 1u) << "only the accepted write is recorded";
-  SessionOptions r;
-  r.fast = true;
-  r.quiet = true;
-  r.log_csv = temp("set_replay.csv");
-  Session replay(rec, r);
-  replay.run();
-  EXPECT_TRUE(slurp(temp("set.csv")) == slurp(temp("set_replay.csv")));
+  EXPECT_TRUE(slurp(temp("set.csv")) == replayed_log(rec, temp("set_replay.csv")));
 }
 
 TEST(Session, RealTimePacingNeverRunsAheadOfTheClock) {
@@ -188,12 +185,7 @@ public:
 }  // namespace
 
 TEST(Session, LiveSourceIsAppliedAtTheTickAndReplaysExactly) {
-  SessionOptions o;
-  o.duration_s = 1.0;
-  o.fast = true;
-  o.quiet = true;
-  o.log_csv = temp("tick_rec.csv");
-  o.record_file = temp("tick_rec.cbrec");
+  const SessionOptions o = fast_options(1.0, temp("tick_rec.csv"), temp("tick_rec.cbrec"));
   auto source = std::make_unique<TickSampledSteps>();
   const TickSampledSteps* seen = source.get();
   {
@@ -217,13 +209,7 @@ TEST(Session, LiveSourceIsAppliedAtTheTickAndReplaysExactly) {
   for (const InputRecord& r : rec.inputs) steps_with_changes += r.changes.empty() ? 0 : 1;
   EXPECT_EQ(steps_with_changes, 1u) << "only changes are stored, not every tick";
 
-  SessionOptions r;
-  r.fast = true;
-  r.quiet = true;
-  r.log_csv = temp("tick_replay.csv");
-  Session replay(rec, r);
-  replay.run();
-  EXPECT_TRUE(slurp(temp("tick_rec.csv")) == slurp(temp("tick_replay.csv")))
+  EXPECT_TRUE(slurp(temp("tick_rec.csv")) == replayed_log(rec, temp("tick_replay.csv")))
       << "the replay must apply the change at the same tick";
 }
 
