@@ -225,7 +225,7 @@ function buildMapImage(m) {
 function paintMap(canvas, view) {
   const g = canvas.getContext('2d'), size = canvas.width;
   g.fillStyle = '#0b0e11'; g.fillRect(0, 0, size, size);
-  const m = state.map, pose = view.pose;
+  const m = view.map || state.map, pose = view.pose;  // a review draws its recording's own terrain
   let cx = 0, cy = 0, span = 200;
   if (m) {
     const w = m.columns * m.cell_m, h = m.rows * m.cell_m;
@@ -233,10 +233,11 @@ function paintMap(canvas, view) {
   }
   if (view.follow && pose) { cx = pose.x; cy = pose.y; span = 120; }
   const P = (x, y) => [(x - cx) / span * size + size / 2, size / 2 - (y - cy) / span * size];
-  if (m && state.mapImage) {
+  const mapImage = view.map ? view.mapImage : state.mapImage;
+  if (m && mapImage) {
     const [x0, y0] = P(m.origin_x - m.cell_m / 2, m.origin_y - m.cell_m / 2 + m.rows * m.cell_m);
     g.imageSmoothingEnabled = span < 150 ? false : true;
-    g.drawImage(state.mapImage, x0, y0, m.columns * m.cell_m / span * size, m.rows * m.cell_m / span * size);
+    g.drawImage(mapImage, x0, y0, m.columns * m.cell_m / span * size, m.rows * m.cell_m / span * size);
   }
   const track = view.track || [];
   if (track.length > 1) {
@@ -688,6 +689,8 @@ function showReview(data) {
   rv.col = {};
   data.columns.forEach((c, i) => { rv.col[c] = i; });
   rv.track = data.samples.map((s) => [s[rv.col.x], s[rv.col.y]]);
+  rv.map = data.map || null;
+  rv.mapImage = data.map ? buildMapImage(data.map) : null;
   const n = data.events.length;
   $('review-state').textContent = 'ready: ' + data.name + ', ' + fmt(data.duration_s, 1) + ' s, ' + n + ' event' + (n === 1 ? '' : 's') +
     (data.complete ? '' : ' (incomplete recording: ' + data.damage + ')') + (data.stale ? ' (the file has grown: reopen for the rest)' : '');
@@ -734,6 +737,7 @@ function reviewSeek(t) {
   $('review-pos').textContent = 'x ' + fmt(s[c.x], 1) + '  y ' + fmt(s[c.y], 1);
   const upto = rv.track.slice(0, rv.data.samples.indexOf(s) + 1);
   paintMap($('review-map'), {
+    map: rv.map, mapImage: rv.mapImage,
     pose: { x: s[c.x], y: s[c.y], yaw: s[c.yaw] }, track: upto,
     marks: rv.data.events.map((e) => ({ x: e.x, y: e.y, colour: EVENT_COLOURS[e.kind] || '#ccc' })),
   });

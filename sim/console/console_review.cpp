@@ -8,6 +8,7 @@
 
 #include <toml++/toml.h>
 
+#include "sim/console/console_map.hpp"
 #include "sim/core/config.hpp"
 #include "sim/core/driver_input.hpp"
 #include "sim/core/error.hpp"
@@ -267,6 +268,7 @@ json review_recording(const fs::path& file, const ReviewOptions& o, const std::a
   if (scoring.empty() && rec.header.contains("exercise"))
     // The session's own path: it knows the scenario's objects and routes the exercise names.
     exercise = &s.add_exercise(rec.header["exercise"]);
+  json map = terrain_map_json(s.terrain());  // the recording's own terrain, whatever the console runs now
   const json summary = s.run();
   probe.finish();
   json events = std::move(probe.events());
@@ -287,7 +289,8 @@ json review_recording(const fs::path& file, const ReviewOptions& o, const std::a
               {"events", std::move(events)},
               {"speed_limit_mps", limit ? json(*limit) : json(nullptr)},
               {"default_speed_limit_mps", o.default_speed_limit_mps},
-              {"surface_names", surfaces}};
+              {"surface_names", surfaces},
+              {"map", std::move(map)}};
   if (exercise) out["exercise"] = {{"score", exercise->score()}, {"passed", exercise->passed()}};
   return out;
 }

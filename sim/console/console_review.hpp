@@ -54,7 +54,8 @@ std::optional<std::filesystem::path> recording_path(const std::filesystem::path&
 
 // Re-simulates the recording: {"name", "scenario", "vehicle", "duration_s", "complete", "damage",
 // "sample_interval_s", "columns", "samples" (rows of the columns), "events" (not speeding),
-// "speed_limit_mps" (the exercise's, or null), "surface_names"}. Throws InputError for a file
+// "speed_limit_mps" (the exercise's, or null), "surface_names", "map" (terrain_map_json of the
+// recording's own terrain, so a review of another scenario's session draws that one's ground)}. Throws InputError for a file
 // that is not a recording, is too big, or whose terrain changed. `cancel` stops it early;
 // `progress` (0..1) is updated as it goes. Both may be null.
 nlohmann::json review_recording(const std::filesystem::path& file, const ReviewOptions& options,

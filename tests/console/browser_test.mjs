@@ -213,6 +213,14 @@ try {
   await sleep(600);
   const p4 = parseFloat(await page.textContent('#review-time'));
   check(p3 > mid + 0.3 && p3 === p4, 'review plays (' + mid + ' -> ' + p3 + ' s) and pauses (' + p4 + ' s)');
+  // The review's map is drawn from the recording's own terrain: ground pixels, not the empty dark.
+  const ground = await page.$eval('#review-map', (c) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let lit = 0;
+    for (let i = 0; i < d.length; i += 4) if (d[i] + d[i + 1] + d[i + 2] > 120) ++lit;
+    return lit / (d.length / 4);
+  });
+  check(review.map && review.map.columns > 0 && ground > 0.3, 'the review map shows the recording\'s terrain (' + (100 * ground).toFixed(0) + ' % ground)');
 
   // A last look with the vehicle moving, for the record.
   await sleep(3000);

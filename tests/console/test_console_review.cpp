@@ -19,6 +19,7 @@
 
 #include "sim/console/console_component.hpp"
 #include "sim/console/console_files.hpp"
+#include "sim/console/console_map.hpp"
 #include "sim/console/console_review.hpp"
 #include "sim/console/console_server.hpp"
 #include "sim/session/session.hpp"
@@ -134,6 +135,39 @@ TEST(ConsoleReview, ReplayGivesTheSessionsPathAndSignalsAtTenHertz) {
   for (const auto& s : samples) max_speed = std::max(max_speed, s[4].get<double>());
   EXPECT_GT(max_speed, 2.0);  // the virtual driver drove off
   EXPECT_LE(max_speed, speed + 1e-9);
+}
+
+TEST(ConsoleReview, TheMapIsTheRecordingsOwnTerrain) {
+  // A session on another ground (the training ground's maps at half the cell size) reviewed
+  // here: the review's map is that ground's, not the default terrain's.
+  const fs::path dir = temp_dir("other_ground");
+  const std::string terrains = (kSource / "content/terrains").string();
+  std::ofstream(dir / "ground.toml") << "heightmap = \"" << terrains << "/training_ground_height.png\"\n"
+                                     << "mask = \"" << terrains << "/training_ground_mask.png\"\n"
+                                     << "cell_m = 0.5\nheight_scale_m = 20.0\norigin_m = [-128.0, -128.0]\n"
+                                     << "default_surface = \"grass\"\n";
+  std::string scenario = slurp(kSource / "content/scenarios/default.toml");
+  auto replace = [&](const std::string& from, const std::string& to) { scenario.replace(scenario.find(from), from.size(), to); };
+  replace("\"../terrains/training_ground.toml\"", "\"" + (dir / "ground.toml").string() + "\"");
+  replace("\"../surfaces.toml\"", "\"" + (kSource / "content/surfaces.toml").string() + "\"");
+  replace("\"../vehicles/light_utility_4x4.toml\"", "\"" + (kSource / "content/vehicles/light_utility_4x4.toml").string() + "\"");
+  replace("x_m = -100.0\ny_m = -80.0", "x_m = -50.0\ny_m = -40.0");
+  std::ofstream(dir / "other.toml") << scenario;
+  session::SessionOptions o;
+  o.scenario_file = dir / "other.toml";
+  o.duration_s = 1.0;
+  o.fast = true;
+  o.quiet = true;
+  o.record_file = dir / "other.cbrec";
+  session::Session(o).run();
+
+  const json r = review_recording(o.record_file, ReviewOptions{});
+  ASSERT_TRUE(r.contains("map"));
+  EXPECT_NEAR(r["map"]["origin_x"].get<double>(), -128.0, 1.0) << "the other ground's south-west corner";
+  EXPECT_NEAR(review()["map"]["origin_x"].get<double>(), -256.0, 2.0) << "the default ground's";
+  EXPECT_NE(r["map"]["cell_m"], review()["map"]["cell_m"]);
+  session::Session replayed(session::read_recording(o.record_file), session::SessionOptions{});
+  EXPECT_TRUE(r["map"] == terrain_map_json(replayed.terrain()));
 }
 
 TEST(ConsoleReview, EstopIsMarkedWhereItWasPressedAndNothingElseOnTheRoadLoop) {
