@@ -44,8 +44,24 @@ struct Box {
   double x0, x1, y0, y1;
 };
 
+// One object's footprint at (x, y, yaw): a circle for the round ones, else a rotated rectangle.
+template <class Px, class Py>
+std::string footprint_svg(const nlohmann::json& obj, double x, double y, double yaw, double scale, Px px, Py py,
+                          const std::string& style) {
+  const double l = std::max(obj.value("length", 0.3) * scale, 3.0), w = std::max(obj.value("width", 0.3) * scale, 3.0);
+  const std::string kind = obj.value("kind", "");
+  std::ostringstream o;
+  if (kind == "cone" || kind == "barrel" || kind == "post")
+    o << "<circle cx='" << num(px(x)) << "' cy='" << num(py(y)) << "' r='" << num(0.5 * std::max(l, w)) << "' " << style << "/>";
+  else
+    o << "<rect x='" << num(-0.5 * l) << "' y='" << num(-0.5 * w) << "' width='" << num(l) << "' height='" << num(w)
+      << "' transform='translate(" << num(px(x)) << " " << num(py(y)) << ") rotate(" << num(-yaw * 180.0 / M_PI) << ")' "
+      << style << "/>";
+  return o.str();
+}
+
 std::string map_svg(const std::vector<TrackSample>& track, const nlohmann::json& events, const nlohmann::json& zones,
-                    const nlohmann::json& routes) {
+                    const nlohmann::json& routes, const nlohmann::json& objects) {
   const double w = 640, h = 480, pad = 20;
   Box b{1e300, -1e300, 1e300, -1e300};
   double vmax = 0.1;
@@ -58,6 +74,10 @@ std::string map_svg(const std::vector<TrackSample>& track, const nlohmann::json&
       const double x = p[0].get<double>(), y = p[1].get<double>();
       b.x0 = std::min(b.x0, x), b.x1 = std::max(b.x1, x), b.y0 = std::min(b.y0, y), b.y1 = std::max(b.y1, y);
     }
+  for (const auto& obj : objects)
+    for (const char* k : {"x", "end_x"}) b.x0 = std::min(b.x0, obj.value(k, 0.0)), b.x1 = std::max(b.x1, obj.value(k, 0.0));
+  for (const auto& obj : objects)
+    for (const char* k : {"y", "end_y"}) b.y0 = std::min(b.y0, obj.value(k, 0.0)), b.y1 = std::max(b.y1, obj.value(k, 0.0));
   if (b.x0 > b.x1) b = {0, 1, 0, 1};
   // The routes are drawn only where the track is: a lap of a long loop shows the part driven.
   const double span = std::max({b.x1 - b.x0, b.y1 - b.y0, 10.0});
@@ -86,6 +106,20 @@ std::string map_svg(const std::vector<TrackSample>& track, const nlohmann::json&
     o << "<line x1='" << num(px(track[i - 1].x)) << "' y1='" << num(py(track[i - 1].y)) << "' x2='" << num(px(track[i].x))
       << "' y2='" << num(py(track[i].y)) << "' stroke='" << speed_colour(std::fabs(track[i].speed), vmax)
       << "' stroke-width='3'/>\n";
+  for (const auto& obj : objects) {
+    const bool hit = obj.value("hit", false);
+    const double x = obj.value("x", 0.0), y = obj.value("y", 0.0), ex = obj.value("end_x", x), ey = obj.value("end_y", y);
+    o << "<g class='object" << (hit ? " hit" : "") << "'><title>" << esc(obj.value("name", "")) << (hit ? " (hit)" : "")
+      << "</title>";
+    if (std::hypot(ex - x, ey - y) > 0.25)  // moved: where it stood, and the way it went
+      o << footprint_svg(obj, x, y, obj.value("yaw", 0.0), scale, px, py, "fill='none' stroke='#888' stroke-dasharray='3 2'")
+        << "<line x1='" << num(px(x)) << "' y1='" << num(py(y)) << "' x2='" << num(px(ex)) << "' y2='" << num(py(ey))
+        << "' stroke='#888'/>";
+    const std::string fill = obj.value("kind", "") == "cone" ? "#f80" : "#777";
+    o << footprint_svg(obj, ex, ey, obj.value("end_yaw", 0.0), scale, px, py,
+                       "fill='" + fill + "' stroke='" + (hit ? "#c00" : "#333") + "' stroke-width='" + (hit ? "2" : "1") + "'")
+      << "</g>\n";
+  }
   int n = 0;
   for (const auto& e : events) {
     ++n;
@@ -150,7 +184,7 @@ void TrackRecorder::on_external_step(const StepContext& ctx) {
 }
 
 std::string exercise_report_html(const nlohmann::json& ex, const std::vector<TrackSample>& track,
-                                 const std::string& title) {
+                                 const std::string& title, const nlohmann::json& objects) {
   const nlohmann::json events = ex.value("events", nlohmann::json::array());
   const bool passed = ex.value("passed", false);
   std::ostringstream o;
@@ -182,7 +216,8 @@ std::string exercise_report_html(const nlohmann::json& ex, const std::vector<Tra
     o << "</ul>\n";
   }
   o << "<h3>Track</h3>\n"
-    << map_svg(track, events, ex.value("zones", nlohmann::json::array()), ex.value("routes", nlohmann::json::array()));
+    << map_svg(track, events, ex.value("zones", nlohmann::json::array()), ex.value("routes", nlohmann::json::array()),
+               objects);
   o << "<h3>Over time</h3>\n";
   o << plot_svg(track, events, "speed m/s", {{"speed", &TrackSample::speed}}, {"#06c"});
   o << plot_svg(track, events, "pedals and steering",
@@ -191,6 +226,19 @@ std::string exercise_report_html(const nlohmann::json& ex, const std::vector<Tra
   o << plot_svg(track, events, "felt longitudinal acceleration m/s^2", {{"fx", &TrackSample::fx}}, {"#a50"});
   o << "</body></html>\n";
   return o.str();
+}
+
+nlohmann::json report_objects(const std::vector<ObjectDef>& objects, const SignalTable& signals) {
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const ObjectDef& d = objects[i];
+    const std::string n = "object/" + std::to_string(i) + "/";
+    auto v = [&](const char* what) { return signals.value(signals.resolve(n + what)); };
+    out.push_back({{"name", d.name}, {"kind", object_kind_name(d.kind)}, {"length", d.size_m[0]}, {"width", d.size_m[1]},
+                   {"x", d.x_m}, {"y", d.y_m}, {"yaw", d.yaw_rad}, {"end_x", v("x")}, {"end_y", v("y")},
+                   {"end_yaw", v("yaw")}, {"hit", v("hit") != 0.0}});
+  }
+  return out;
 }
 
 }  // namespace cabsim::session

@@ -10,6 +10,7 @@
 
 #include "sim/core/game_manager.hpp"
 #include "sim/core/signals.hpp"
+#include "sim/session/scenario.hpp"
 
 namespace cabsim::session {
 
@@ -31,8 +32,14 @@ private:
   std::vector<TrackSample> samples_;
 };
 
-// `exercise`: ExerciseComponent::result_json(); `title`: the scenario's title.
+// The scenario's objects for the report's map, read after the run: [{"name", "kind", "length",
+// "width" (m, footprint), "x", "y", "yaw" (where it stood), "end_x", "end_y", "end_yaw" (where it
+// ended), "hit" (the vehicle touched it)}].
+nlohmann::json report_objects(const std::vector<ObjectDef>& objects, const SignalTable& signals);
+
+// `exercise`: ExerciseComponent::result_json(); `title`: the scenario's title; `objects`:
+// report_objects() (drawn where they ended, outlined where they stood if they were moved).
 std::string exercise_report_html(const nlohmann::json& exercise, const std::vector<TrackSample>& track,
-                                 const std::string& title);
+                                 const std::string& title, const nlohmann::json& objects = nlohmann::json::array());
 
 }  // namespace cabsim::session

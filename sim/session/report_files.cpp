@@ -142,7 +142,8 @@ ReportFiles write_exercise_report(const fs::path& recording, const fs::path& out
   {
     std::ofstream html(files.html);
     if (!html) throw RuntimeFailure("cannot write " + files.html.string());
-    html << exercise_report_html(result, track.samples(), s.scenario().title);
+    html << exercise_report_html(result, track.samples(), s.scenario().title,
+                                 report_objects(s.scenario().objects, s.signals()));
     if (!html) throw RuntimeFailure("cannot write " + files.html.string());
   }
   if (!want_pdf) return files;

@@ -553,3 +553,36 @@ TEST(ExerciseReport, HtmlHasTheScorePenaltiesMapAndPlots) {
   EXPECT_EQ(html.find("<script"), std::string::npos);
   EXPECT_EQ(html.find("http://", 0) , html.find("http://www.w3.org/2000/svg")) << "no external resources";
 }
+
+TEST(ExerciseReport, MapShowsTheObjectsWhereTheyEndedAndWhereHitOnesStood) {
+  // The slalom's six cones, read from a real session's signals after the run.
+  const ExerciseDef def = load_exercise_file(fs::path(CABSIM_SOURCE_DIR) / "content/exercises/slalom.toml");
+  SessionOptions o;
+  o.scenario_file = def.scenario_file;
+  o.duration_s = 2.0;
+  o.fast = true;
+  o.quiet = true;
+  Session s(o);
+  s.run();
+  const nlohmann::json objects = report_objects(s.scenario().objects, s.signals());
+  ASSERT_EQ(objects.size(), 6u);
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    EXPECT_EQ(objects[i]["kind"], "cone");
+    EXPECT_EQ(objects[i]["name"], s.scenario().objects[i].name);
+    EXPECT_NEAR(objects[i]["end_x"].get<double>(), s.scenario().objects[i].x_m, 0.05) << "untouched: where it stood";
+    EXPECT_FALSE(objects[i]["hit"].get<bool>());
+  }
+  std::string html = exercise_report_html({{"title", "Slalom"}}, {}, "t", objects);
+  std::size_t groups = 0;
+  for (std::size_t p = html.find("<g class='object"); p != std::string::npos; p = html.find("<g class='object", p + 1)) ++groups;
+  EXPECT_EQ(groups, 6u);
+  EXPECT_EQ(html.find("stroke-dasharray"), std::string::npos) << "none moved";
+
+  nlohmann::json knocked = objects;  // one knocked 2 m aside by the vehicle
+  knocked[2]["end_x"] = knocked[2]["x"].get<double>() + 2.0;
+  knocked[2]["hit"] = true;
+  html = exercise_report_html({{"title", "Slalom"}}, {}, "t", knocked);
+  EXPECT_NE(html.find("<g class='object hit'><title>" + objects[2]["name"].get<std::string>() + " (hit)</title>"),
+            std::string::npos);
+  EXPECT_NE(html.find("stroke-dasharray"), std::string::npos) << "the moved cone's old place is outlined";
+}
