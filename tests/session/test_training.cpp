@@ -375,3 +375,49 @@ TEST(TrainingReport, HtmlFromTheRecordedScoreAndAPdfWhenChromiumIsThere) {
   EXPECT_EQ(std::string(magic), "%PDF");
   EXPECT_GT(fs::file_size(files.pdf), 5000u);
 }
+
+TEST(ScenarioObjectsSession, AHingedGateSwingsOpenAboutItsHingeWhenDrivenThrough) {
+  // A 3 m barrier hinged at its -x end, across the south straight (yaw 90 degrees: its -x end at
+  // the road's right edge, y = -81.5), driven into at its middle by the straight driver.
+  const fs::path dir = fs::temp_directory_path() / "cabsim_hinge_gate";
+  fs::create_directories(dir);
+  std::string text;
+  {
+    std::ifstream in(kSource / "content/scenarios/slalom.toml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str().substr(0, ss.str().find("[[object]]"));
+  }
+  for (const char* rel : {"../terrains/", "../surfaces.toml", "../vehicles/"})
+    for (std::size_t p = text.find(rel); p != std::string::npos; p = text.find(rel, p + 1))
+      text.replace(p, 3, (kSource / "content").string() + "/");
+  text += "[[object]]\nkind = \"barrier\"\nname = \"gate\"\nposition_m = [-60.0, -80.0]\nyaw_deg = 90.0\n"
+          "size_m = [3.0, 0.2, 1.0]\nmass_kg = 40.0\njoint = \"hinge\"\n";
+  std::ofstream(dir / "gate.toml") << text;
+  SessionOptions o;
+  o.scenario_file = dir / "gate.toml";
+  o.inputs_csv = driver_csv("slalom_straight");
+  o.duration_s = 12.0;
+  o.fast = true;
+  o.quiet = true;
+  Session s(o);
+  const SignalTable& t = s.signals();
+  auto v = [&](const std::string& n) { return t.value(t.resolve(n)); };
+  // Where the hinge is: half a length back along the barrier's own x axis from its centre.
+  auto hinge = [&] {
+    const double yaw = v("object/0/yaw");
+    return std::array<double, 2>{v("object/0/x") - 1.5 * std::cos(yaw), v("object/0/y") - 1.5 * std::sin(yaw)};
+  };
+  const auto at_start = hinge();
+  EXPECT_NEAR(at_start[0], -60.0, 0.01);
+  EXPECT_NEAR(at_start[1], -81.5, 0.01);
+  s.run();
+  EXPECT_EQ(v("object/0/hit"), 1.0) << "the vehicle reached the gate";
+  const double swung = std::fabs(std::remainder(v("object/0/yaw") - M_PI / 2, 2 * M_PI));
+  std::cout << "gate swung " << swung * 180 / M_PI << " degrees; vehicle at x = " << v("vehicle/x") << "\n";
+  EXPECT_GT(swung, 0.5) << "pushed open by at least 30 degrees";
+  const auto at_end = hinge();
+  EXPECT_NEAR(at_end[0], at_start[0], 0.05) << "the hinge end stays where it is fixed";
+  EXPECT_NEAR(at_end[1], at_start[1], 0.05);
+  EXPECT_GT(v("vehicle/x"), -55.0) << "and the vehicle got through";
+}
