@@ -48,6 +48,7 @@ std::int16_t* DeformationLayer::cell(std::int64_t i, std::int64_t j, bool create
     }
     ++live_tiles_;
   }
+  it->second->stamp = stamp_;  // touched by this press (maybe unchanged: a copy too many is harmless)
   return &it->second->dz[static_cast<std::size_t>((j - tj * n) * n + (i - ti * n))];
 }
 
@@ -76,6 +77,7 @@ EditResult DeformationLayer::press(const WheelPatch& p, double dt_s) {
       !std::isfinite(p.depth_m) || !(dt_s >= 0.0))
     throw std::invalid_argument("wheel patch needs positive size, finite position and depth, dt >= 0");
   EditResult r;
+  ++stamp_;
   const double h = settings_.cell_m;
   const double step = settings_.max_rate_mps * dt_s;
   const double cu = std::cos(p.heading_rad), su = std::sin(p.heading_rad);
@@ -213,6 +215,36 @@ std::size_t DeformationLayer::pack_far_from(double x, double y, double radius_m)
     ++packed;
   }
   return packed;
+}
+
+std::vector<DeformationLayer::TileCopy> DeformationLayer::tiles_edited_after(std::uint64_t stamp) const {
+  std::vector<TileCopy> out;
+  const std::size_t n = static_cast<std::size_t>(settings_.tile_cells) * settings_.tile_cells;
+  for (const auto& [k, tile] : tiles_) {
+    if (tile->stamp <= stamp) continue;
+    const std::int16_t* cells = cells_of(k, *tile);
+    out.push_back({static_cast<std::int32_t>(static_cast<std::uint32_t>(k >> 32)),
+                   static_cast<std::int32_t>(static_cast<std::uint32_t>(k & 0xffffffffu)), {cells, cells + n}});
+  }
+  return out;
+}
+
+void DeformationLayer::apply(const std::vector<TileCopy>& tiles) {
+  const std::size_t n = static_cast<std::size_t>(settings_.tile_cells) * settings_.tile_cells;
+  for (const TileCopy& c : tiles) {
+    if (c.dz.size() != n) throw std::invalid_argument("deformation tile copy of the wrong size");
+    const std::uint64_t k = key(c.column, c.row);
+    auto& tile = tiles_[k];
+    if (!tile) tile = std::make_unique<Tile>();
+    if (tile->dz.empty()) ++live_tiles_;
+    tile->dz = c.dz;
+    tile->packed.clear();
+    tile->stamp = ++stamp_;
+    if (cache_key_ == k) cache_key_ = ~0ull;
+    const double span = settings_.cell_m * settings_.tile_cells;
+    mark(c.column * span, c.row * span);
+    mark((c.column + 1) * span, (c.row + 1) * span);
+  }
 }
 
 Region DeformationLayer::take_changed() {

@@ -99,12 +99,28 @@ public:
   std::size_t packed_tiles() const { return tiles_.size() - live_tiles_; }
   // World box of everything changed since the last call (for the mesh and the physics to follow).
   Region take_changed();
+
+  // Hand-over to another thread's copy (the live display's): every press() stamps the tiles it
+  // touches with a new edit_stamp(); tiles_edited_after(s) copies, by value, the tiles stamped
+  // after s, and a mirror layer apply()s them, tile for tile (so it reads the same delta() and
+  // soil_state() there). A reader that keeps the stamp it last took gets each change once,
+  // whoever else reads the layer. Packing stamps nothing: it changes no value.
+  struct TileCopy {
+    std::int32_t column = 0, row = 0;  // tile indices: the tile covers [column, column + 1) * tile side
+    std::vector<std::int16_t> dz;      // tile_cells^2 cells in the layer's 0.1 mm units
+  };
+  std::uint64_t edit_stamp() const { return stamp_; }
+  std::vector<TileCopy> tiles_edited_after(std::uint64_t stamp) const;
+  // Takes the copies (std::invalid_argument on a copy of the wrong size); beyond max_tiles too,
+  // since a mirror must show what its source has.
+  void apply(const std::vector<TileCopy>& tiles);
   const DeformationSettings& settings() const { return settings_; }
 
 private:
   struct Tile {
     std::vector<std::int16_t> dz;      // tile_cells^2, 0.1 mm units; empty while packed
     std::vector<std::uint8_t> packed;  // zlib of dz while far from the eye
+    std::uint64_t stamp = 0;           // the edit_stamp() of the last press() that touched it
   };
   static std::uint64_t key(std::int64_t ti, std::int64_t tj);
   std::int16_t* cell(std::int64_t i, std::int64_t j, bool create, bool& refused);
@@ -116,6 +132,7 @@ private:
   std::unordered_map<std::uint64_t, std::unique_ptr<Tile>> tiles_;
   std::size_t live_tiles_ = 0;  // unpacked: what max_tiles limits
   Region changed_;
+  std::uint64_t stamp_ = 0;
   void unpack(Tile& tile) const;
   const std::int16_t* cells_of(std::uint64_t key, const Tile& tile) const;
   mutable std::uint64_t cache_key_ = ~0ull;  // the packed tile last decoded for a read

@@ -127,3 +127,36 @@ TEST(Deformation, FarTilesArePackedWithoutLosingHeights) {
   EXPECT_LT(layer.packed_tiles(), tiles);
   EXPECT_NEAR(layer.delta(far_rut.x, far_rut.y), -0.09, 1e-3);
 }
+
+TEST(Deformation, AMirrorFedTheEditedTilesReadsTheSame) {
+  // The live display's copy: after each 10 ms step the mirror takes the tiles edited since the
+  // stamp it last saw, and nothing else.
+  DeformationLayer source({}, [](double, double) { return true; });
+  DeformationLayer mirror({}, [](double, double) { return false; });  // never pressed itself
+  WheelPatch p;
+  p.depth_m = 0.07;
+  p.y = -3.0;
+  std::uint64_t seen = source.edit_stamp();
+  std::size_t copies = 0, steps = 0;
+  for (int step = 0; step < 200; ++step) {  // 2 s driving east at 3 m/s
+    for (int k = 0; k < 10; ++k) {
+      p.x = -2.0 + 0.003 * (step * 10 + k);
+      source.press(p, 0.001);
+    }
+    const auto edited = source.tiles_edited_after(seen);
+    seen = source.edit_stamp();
+    copies += edited.size();
+    ++steps;
+    mirror.apply(edited);
+  }
+  EXPECT_LT(copies, 3 * steps) << "a step copies the few tiles under the wheel, not the whole layer";
+  EXPECT_TRUE(source.tiles_edited_after(seen).empty()) << "nothing pressed since";
+  source.pack_far_from(1000.0, 1000.0, 1.0);  // packing changes no value and stamps nothing
+  EXPECT_TRUE(source.tiles_edited_after(seen).empty());
+  EXPECT_EQ(mirror.tiles(), source.tiles());
+  for (double x = -3.0; x < 5.0; x += 0.017)
+    for (double dy = -0.4; dy <= 0.4; dy += 0.05)
+      ASSERT_EQ(mirror.delta(x, p.y + dy), source.delta(x, p.y + dy)) << x << ", " << p.y + dy;
+  EXPECT_LT(mirror.delta(1.0, p.y), -0.05) << "the rut is there";
+  EXPECT_THROW(mirror.apply({{0, 0, std::vector<std::int16_t>(7)}}), std::invalid_argument);
+}
