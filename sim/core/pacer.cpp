@@ -1,6 +1,10 @@
 #include "sim/core/pacer.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
+#include <cstring>
 #include <thread>
 
 namespace cabsim {
@@ -44,6 +48,31 @@ LatenessFigures RealTimePacer::lateness() const {
   f.median_ms = quantile_ms(0.5);
   f.p99_ms = quantile_ms(0.99);
   return f;
+}
+
+RealTimePriority::RealTimePriority(int priority) {
+  sched_param old{};
+  if (pthread_getschedparam(pthread_self(), &old_policy_, &old) != 0) {
+    why_not_ = "cannot read the thread's scheduling policy";
+    return;
+  }
+  old_priority_ = old.sched_priority;
+  sched_param p{};
+  p.sched_priority = std::clamp(priority, sched_get_priority_min(SCHED_FIFO), sched_get_priority_max(SCHED_FIFO));
+  const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+  if (error != 0) {
+    why_not_ = std::string("no real-time priority for the simulation thread (") + std::strerror(error) +
+               "; run as root or give the user an rtprio limit)";
+    return;
+  }
+  active_ = true;
+}
+
+RealTimePriority::~RealTimePriority() {
+  if (!active_) return;
+  sched_param p{};
+  p.sched_priority = old_priority_;
+  pthread_setschedparam(pthread_self(), old_policy_, &p);
 }
 
 }  // namespace cabsim

@@ -6,6 +6,7 @@
 // exact maximum, so a session of hours costs a fixed 80 kB and no allocation while running.
 #include <chrono>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace cabsim {
@@ -33,6 +34,28 @@ private:
   std::vector<std::uint32_t> bins_;
   std::int64_t waits_ = 0, over_1ms_ = 0;
   double max_s_ = 0.0;
+};
+
+// The calling thread at a real-time priority (SCHED_FIFO) while this lives, its old policy back
+// after: a simulation thread that wakes every tick then preempts the render thread, Mesa's
+// llvmpipe workers and a local X server, which otherwise delay its wake-up by milliseconds on a
+// machine with fewer cores than busy threads. Threads the holder creates meanwhile would inherit
+// the policy, so the session holds it only around its loop. Without the privilege (not root, no
+// rtprio limit) it does nothing and says why.
+class RealTimePriority {
+public:
+  explicit RealTimePriority(int priority);
+  ~RealTimePriority();
+  RealTimePriority(const RealTimePriority&) = delete;
+  RealTimePriority& operator=(const RealTimePriority&) = delete;
+  bool active() const { return active_; }
+  const std::string& why_not() const { return why_not_; }
+
+private:
+  bool active_ = false;
+  int old_policy_ = 0;
+  int old_priority_ = 0;
+  std::string why_not_;
 };
 
 }  // namespace cabsim

@@ -442,6 +442,7 @@ nlohmann::json Session::make_summary(double wall_s) const {
   if (!options_.fast) {  // how late the real-time loop woke for its ticks (or steps): the pacing's figure
     const LatenessFigures f = pacer_.lateness();
     j["pacing"] = {{"unit", sampled_every_tick_ ? "tick" : "step"},
+                   {"realtime_priority", realtime_priority_},
                    {"waits", f.waits},
                    {"lateness_median_ms", f.median_ms},
                    {"lateness_p99_ms", f.p99_ms},
@@ -474,6 +475,11 @@ nlohmann::json Session::run() {
   // A live source is sampled before every tick and the loop paced tick by tick, so that a cab's
   // line is applied within a tick of its arrival; other sources once a step, paced by the step.
   // A replay does what the recording says its session did.
+  // Real time: the loop at a real-time priority while it runs (RealTimePriority says why).
+  std::optional<RealTimePriority> priority;
+  if (!options_.fast && options_.realtime_priority > 0) priority.emplace(options_.realtime_priority);
+  realtime_priority_ = priority && priority->active();
+  if (priority && !realtime_priority_ && !options_.quiet) std::cerr << "cabsim: note: " << priority->why_not() << "\n";
   const auto wall_start = std::chrono::steady_clock::now();
   pacer_ = RealTimePacer(wall_start);
   bool physics_reported = false;

@@ -37,6 +37,8 @@ struct SessionOptions {
   std::filesystem::path scenario_file = "content/scenarios/default.toml";
   std::optional<double> duration_s;  // default: the scenario's
   bool fast = false;                 // as fast as possible; otherwise paced in real time
+  // Real time: the loop's SCHED_FIFO priority (1..99; 0: the ordinary scheduler), when allowed.
+  int realtime_priority = 20;
   std::filesystem::path inputs_csv;  // scripted driver
   std::filesystem::path vehicle_file;  // instead of the scenario's vehicle
   std::filesystem::path log_csv;
@@ -132,6 +134,7 @@ private:
   double safe_brake_ = 0.0;
   RealTimePacer pacer_;
   bool sampled_every_tick_ = false;
+  bool realtime_priority_ = false;  // the loop ran at a real-time priority
 
   std::mutex requests_mutex_;
   std::vector<std::pair<std::string, double>> set_requests_;
