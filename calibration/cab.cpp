@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -136,6 +137,27 @@ Eigen::Vector3d project_ndc(const ScreenFrustum& f, const Eigen::Vector3d& p) {
   return clip.head<3>() / clip.w();
 }
 
+namespace {
+// The optional window keys of a [[screen]]; refused with the file and line when malformed.
+void read_window_keys(const ConfigTable& t, ScreenDef& s) {
+  s.display = t.string("display", "");
+  static const std::regex x_display(R"(^[A-Za-z0-9.\-]*:[0-9]+(\.[0-9]+)?$)");
+  if (!s.display.empty() && !std::regex_match(s.display, x_display))
+    t.fail("display", "display '" + s.display + "' is not an X display name; allowed \"[host]:display[.screen]\", e.g. \":0.1\"");
+  if (!t.has("window")) return;
+  const std::vector<double> v = t.reals("window", Range::between(-32768.0, 32768.0), 4, 4);
+  std::array<int, 4> w{};
+  for (int k = 0; k < 4; ++k) {
+    if (v[k] != std::round(v[k])) t.fail("window", "window = [x, y, width, height] must be whole pixels");
+    w[k] = static_cast<int>(v[k]);
+  }
+  if (w[2] < 16 || w[3] < 16)
+    t.fail("window", "window width and height (" + std::to_string(w[2]) + " x " + std::to_string(w[3]) +
+                         ") are out of range; allowed 16..32768 pixels");
+  s.window = w;
+}
+}  // namespace
+
 CabDef parse_cab(const TomlDocument& doc) {
   const ConfigTable root = ConfigTable::root(doc);
   CabDef cab;
@@ -159,6 +181,7 @@ CabDef parse_cab(const TomlDocument& doc) {
     s.lower_left = as_vec(t.vec3("lower_left", Range::between(-100.0, 100.0)));
     s.lower_right = as_vec(t.vec3("lower_right", Range::between(-100.0, 100.0)));
     s.upper_left = as_vec(t.vec3("upper_left", Range::between(-100.0, 100.0)));
+    read_window_keys(t, s);
     t.finish();
     try {
       (void)compute_frustum(s, cab.eye, cab.near, cab.far);
@@ -216,6 +239,9 @@ std::string cab_to_toml(const CabDef& cab) {
     o << "lower_left  = " << vec_toml(s.lower_left) << "\n";
     o << "lower_right = " << vec_toml(s.lower_right) << "\n";
     o << "upper_left  = " << vec_toml(s.upper_left) << "\n";
+    if (!s.display.empty()) o << "display     = \"" << s.display << "\"\n";
+    if (s.window)
+      o << "window      = [" << (*s.window)[0] << ", " << (*s.window)[1] << ", " << (*s.window)[2] << ", " << (*s.window)[3] << "]\n";
   }
   return o.str();
 }

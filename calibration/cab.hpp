@@ -9,7 +9,9 @@
 // rotates cab coordinates into the screen basis after moving the eye to the origin.
 //
 // Cab frame: x forward, y left, z up, metres. No GL here: render/ and the engineer tools share it.
+#include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +27,11 @@ struct ScreenDef {
   Eigen::Vector3d lower_left = Eigen::Vector3d::Zero();
   Eigen::Vector3d lower_right = Eigen::Vector3d::Zero();
   Eigen::Vector3d upper_left = Eigen::Vector3d::Zero();
+  // Optional, for the live display's window per screen (render/live_display.hpp): the X display
+  // and screen the window goes on ("host:display.screen" or ":display.screen"; "" = $DISPLAY) and
+  // the window's x, y, width, height in pixels on that screen (none: laid out side by side).
+  std::string display;
+  std::optional<std::array<int, 4>> window;
 };
 
 struct CabDef {

@@ -6,12 +6,14 @@
 // (video_writer.hpp) whose frame k is shown at the simulation time it was taken: the video keeps
 // the simulation's time scale however slowly it renders. One renderer serves both.
 //
+// What is drawn is read by render/scene_state.hpp, as the live display reads it (the signals below).
 // Views (views.hpp): "driver" (the cab's channels), one screen of the cab by its name, or "chase",
 // "fixed", "free" (one 2x-channel-size camera with the instrument overlay). The overlay (HUD) on
 // the driver's channels with `hud`. Instruments read vehicle/speed, engine/rpm, driveline/gear and
 // the lamps as $CABOUT builds them (input/buttons, brakes/abs_active, engine/oil_pressure_low,
-// engine/fault, motion/state); missing ones show 0. The free camera reads view/free/x, y, z, yaw,
-// pitch (declare_free_view_signals(): writable settings the console and scripts move). The fog
+// engine/fault, motion/state; the indicators from lamp/indicator_left|right, flashing as the
+// vehicle's flasher relay lights them); missing ones show 0. The free
+// camera reads view/free/x, y, z, yaw, pitch (declare_free_view_signals(): writable settings the console and scripts move). The fog
 // follows weather/visibility_m when the session has it (else the scene settings' visibility), the
 // sun and sky weather/time_of_day_h (else the scene settings' fixed sun).
 //
@@ -25,6 +27,7 @@
 
 #include "calibration/cab.hpp"
 #include "render/offscreen_renderer.hpp"
+#include "render/scene_state.hpp"
 #include "render/video_writer.hpp"
 #include "render/views.hpp"
 #include "sim/core/game_manager.hpp"
@@ -41,6 +44,9 @@ struct FrameExportOptions {
   // The scenario's objects, posed each frame from object/N/{x,y,z,yaw,pitch,roll} and shown while
   // object/N/enabled is 1 (N its index here; sim/session/scenario_objects.hpp).
   std::vector<SceneObject> objects;
+  // The vehicle's wheels (wheel N is the vehicle's wheel N), posed each frame from
+  // wheel/N/{steer,compression} and spun by wheel/N/omega integrated over every external step.
+  std::vector<WheelDef> wheels;
   VehicleBody body;
   SceneSettings scene;
   bool mosaic = false;  // true: one DIR/frame_NNNNNN.png with the channels side by side instead
@@ -79,30 +85,16 @@ public:
 
 private:
   void open_video(const FrameExportOptions& o);
-  void draw(const Pose& pose);
-  Instruments read_instruments() const;
   const ChannelImage& exported_image();  // what the video and a one-image PNG show
-  double read(const std::optional<SignalId>& id) const { return id ? signals_.value(*id) : 0.0; }
 
-  const SignalTable& signals_;
   std::filesystem::path out_dir_;
   int frame_every_;
-  Eigen::Vector3d eye_offset_;
   bool mosaic_;
-  SignalId x_, y_, z_, roll_, pitch_, yaw_;
+  SceneStateReader reader_;  // what is drawn: the signals it names (scene_state.hpp)
+  SceneState state_;
   ViewKind view_ = ViewKind::driver;
   int screen_ = -1;  // a single screen of the cab, or -1
-  ViewRig rig_;
-  VehicleBody body_;
-  std::optional<Eigen::Vector3d> fixed_post_;
-  std::optional<SignalId> speed_, rpm_, gear_, buttons_, abs_, oil_, fault_, motion_state_, visibility_, time_of_day_;
-  std::array<SignalId, 5> free_{};
-  struct ObjectSignals {
-    SignalId x, y, z, yaw, pitch, roll, enabled;
-  };
-  std::vector<ObjectSignals> objects_;
-  std::vector<ObjectPose> object_poses_;
-  void pose_objects();
+  std::optional<SceneDrawer> drawer_;
   ChannelImage mosaic_image_;
   std::unique_ptr<OffscreenRenderer> renderer_;
   std::unique_ptr<VideoWriter> video_;

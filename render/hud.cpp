@@ -157,7 +157,7 @@ void HudLayer::set(const Instruments& in) {
   for (int k = 0; k < 7; ++k) {
     (*segment_colors_[k])[0] = (lit >> k) & 1 ? kSegmentOn : kSegmentOff;
     segment_colors_[k]->dirty();
-    (*lamp_colors_[k])[0] = (in.lamps >> k) & 1 ? kLampOn[k] : kLampOff;
+    (*lamp_colors_[k])[0] = in.lamps >> k & 1 ? kLampOn[k] : kLampOff;
     lamp_colors_[k]->dirty();
   }
 }

@@ -3,7 +3,8 @@
 // orthographic camera nested in the scene (drawn inside the channel's own pass, after the scene,
 // without depth test): speedometer and tachometer dials with needles, the gear as a seven-segment
 // glyph (R, N, 1..9), and a row of lamps in $CABOUT's order (CONTRACT): indicator left, right,
-// handbrake, ABS, low oil pressure, engine fault, motion engaged.
+// handbrake, ABS, low oil pressure, engine fault, motion engaged (the indicators flash because
+// their bits do: the vehicle's flasher relay, sim/vehicle/flasher.hpp, lights them).
 //
 // Coordinates: the overlay spans 0..aspect across and 0..1 up, so it keeps its shape on any
 // channel size; the instruments are laid out in units of kScale of that (the panel fills the

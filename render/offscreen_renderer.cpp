@@ -17,12 +17,15 @@
 #include <osg/Program>
 #include <osg/Shader>
 #include <osg/Texture2D>
+#include <osgUtil/RenderBin>
 #include <osgViewer/Viewer>
 
 #include "render/egl_window.hpp"
+#include "render/window_targets.hpp"
 #include "render/hud.hpp"
 #include "render/roam_terrain.hpp"
 #include "render/rut_patches.hpp"
+#include "render/wheel_meshes.hpp"
 #include "sim/core/error.hpp"
 
 #ifndef CABSIM_SHADER_DIR
@@ -57,14 +60,18 @@ std::string read_shader(const std::string& name) {
   return s.str();
 }
 
-// `define` (a name, or empty) is defined in both shaders, on the line after their #version.
-osg::ref_ptr<osg::Program> make_program(const std::string& vert, const std::string& frag, const std::string& define = "") {
+// `defines` (names separated by spaces, or empty) are defined in both shaders, on the line after
+// their #version.
+osg::ref_ptr<osg::Program> make_program(const std::string& vert, const std::string& frag, const std::string& defines = "") {
   auto source = [&](const std::string& name) {
     std::string text = read_shader(name);
-    if (define.empty()) return text;
+    if (defines.empty()) return text;
     const std::size_t eol = text.rfind("#version", 0) == 0 ? text.find('\n') : std::string::npos;
     if (eol == std::string::npos) throw RuntimeFailure("shader " + name + " must begin with #version");
-    return text.insert(eol + 1, "#define " + define + " 1\n");
+    std::istringstream names(defines);
+    std::string lines, define;
+    while (names >> define) lines += "#define " + define + " 1\n";
+    return text.insert(eol + 1, lines);
   };
   osg::ref_ptr<osg::Program> p = new osg::Program;
   p->addShader(new osg::Shader(osg::Shader::VERTEX, source(vert)));
@@ -74,12 +81,16 @@ osg::ref_ptr<osg::Program> make_program(const std::string& vert, const std::stri
 
 osg::Vec3 vec3(const std::array<float, 3>& a) { return {a[0], a[1], a[2]}; }
 
-// A lat-long sphere seen from inside; the vertices are directions times the radius.
+// A lat-long sphere seen from inside; the vertices are directions times the radius. sky.vert
+// colours it per vertex by (elevation / 90 deg)^0.6: above the horizon the stacks are spaced so
+// that this is linear from one to the next (elevation = 90 deg u^(5/3), u in equal steps), and
+// the gradient, steep just above the horizon, stays within 2/255 of the per-pixel one.
 osg::ref_ptr<osg::Geometry> make_sky_dome(float radius) {
-  const int slices = 48, stacks = 24;
+  const int slices = 48, stacks_below = 6, stacks_above = 16, stacks = stacks_below + stacks_above;
   osg::ref_ptr<osg::Vec3Array> v = new osg::Vec3Array;
   for (int i = 0; i <= stacks; ++i) {
-    const double el = -M_PI / 2 + M_PI * i / stacks;
+    const double el = i <= stacks_below ? -M_PI / 2 * (stacks_below - i) / stacks_below
+                                        : M_PI / 2 * std::pow(static_cast<double>(i - stacks_below) / stacks_above, 5.0 / 3.0);
     for (int j = 0; j <= slices; ++j) {
       const double az = 2 * M_PI * j / slices;
       v->push_back(osg::Vec3(radius * std::cos(el) * std::cos(az), radius * std::cos(el) * std::sin(az),
@@ -202,6 +213,15 @@ osg::ref_ptr<osg::Geometry> make_object(const SceneObject& o) {
   return make_box(s, {0.62f, 0.46f, 0.26f});  // cardboard
 }
 
+// The name of a render bin that draws its drawables nearest first (OSG's bins sort by state).
+const char* front_to_back_bin() {
+  static const char* name = [] {
+    osgUtil::RenderBin::addRenderBinPrototype("cabsim_front_to_back", new osgUtil::RenderBin(osgUtil::RenderBin::SORT_FRONT_TO_BACK));
+    return "cabsim_front_to_back";
+  }();
+  return name;
+}
+
 // The whole map as a grid of every k-th height (maps ROAM cannot take), in tiles.
 osg::ref_ptr<osg::Geode> grid_geode(const terrain::Heightmap& hm, int max_grid, std::size_t& triangles) {
   const int limit = std::max(2, max_grid);
@@ -217,6 +237,9 @@ osg::ref_ptr<osg::Geode> grid_geode(const terrain::Heightmap& hm, int max_grid, 
   constexpr unsigned kTile = 32;
   const double lo = hm.min_height_m(), span = std::max(1e-3, hm.max_height_m() - hm.min_height_m());
   osg::ref_ptr<osg::Geode> geode = new osg::Geode;
+  // Back faces culled: the triangles below wind counter-clockwise seen from above (rows go north),
+  // and from an eye above a height field a back face is always behind a front face.
+  geode->getOrCreateStateSet()->setAttributeAndModes(new osg::CullFace(osg::CullFace::BACK));
   for (unsigned ti = 0; ti + 1 < rows.size(); ti += kTile)
     for (unsigned tj = 0; tj + 1 < cols.size(); tj += kTile) {
       const unsigned i1 = std::min<unsigned>(ti + kTile, static_cast<unsigned>(rows.size()) - 1);
@@ -281,7 +304,8 @@ struct OffscreenRenderer::Impl {
   int width = 0, height = 0;
   SceneSettings settings;
   EglContext egl;
-  osg::ref_ptr<EglGraphicsWindow> window;
+  osg::ref_ptr<osg::GraphicsContext> window;  // the EGL one, or the first on-screen window
+  const WindowTargets* windows = nullptr;      // on-screen channels (the live display) instead of FBOs
   osg::ref_ptr<osgViewer::Viewer> viewer;
   std::vector<osg::ref_ptr<osg::Camera>> cameras;
   std::vector<osg::ref_ptr<osg::Image>> targets;
@@ -296,14 +320,19 @@ struct OffscreenRenderer::Impl {
   VehicleBody body;
   osg::ref_ptr<osg::Group> objects;  // one MatrixTransform (with its u_model) per object
   std::vector<osg::ref_ptr<osg::Uniform>> object_models;
+  WheelSet wheels;  // its group under root
   std::size_t terrain_tris = 0;
 
-  osg::ref_ptr<osg::Program> lit, lit_rut_masked, lit_rut_shade, sky_program, hud_program;
-  osg::ref_ptr<osg::Uniform> u_eye, u_grid, u_vehicle_model, u_fog_density;
+  // lit: bodies and objects; lit_grid: the pattern's ground; the terrain's three (plain, cut out
+  // where ruts are drawn, the rut mesh) are made by set_terrain() for its material.
+  osg::ref_ptr<osg::Program> lit, lit_grid, lit_terrain, lit_rut_masked, lit_rut_shade, sky_program, sky_grid, hud_program;
+  osg::ref_ptr<osg::StateSet> sky_state;
+  osg::ref_ptr<osg::Uniform> u_eye, u_vehicle_model, u_fog_density;
   osg::ref_ptr<osg::Uniform> u_sun_dir, u_sun_light, u_ambient, u_zenith, u_horizon, u_fog_color;
   double time_of_day_h = -1.0;  // the last one set (-1: never)
   std::string renderer_text;
   bool pattern = false;
+  bool software_gl = false;  // Mesa's llvmpipe or softpipe (GL_RENDERER), known after finish_setup()
 
   bool single = false;  // one CameraView instead of the cab's channels
   std::vector<Eigen::Matrix4d> projections;  // per camera, eye -> clip
@@ -330,13 +359,19 @@ struct OffscreenRenderer::Impl {
   ~Impl() {
     // Release every GL object of the scene and the cameras while this context is current: OSG
     // reuses context ids, and a later renderer must not inherit names of a dead context.
-    if (window && window->makeCurrent()) {
-      osg::State* state = window->getState();
-      if (root) root->releaseGLObjects(state);
-      for (auto& cam : cameras) cam->releaseGLObjects(state);
-      osg::flushAllDeletedGLObjects(state->getContextID());
-      window->releaseContext();
-    }
+    std::vector<osg::GraphicsContext*> contexts;
+    if (windows)
+      for (const auto& w : windows->windows) contexts.push_back(w.get());
+    else if (window)
+      contexts.push_back(window.get());
+    for (osg::GraphicsContext* gc : contexts)
+      if (gc->valid() && gc->makeCurrent()) {
+        osg::State* state = gc->getState();
+        if (root) root->releaseGLObjects(state);
+        for (auto& cam : cameras) cam->releaseGLObjects(state);
+        osg::flushAllDeletedGLObjects(state->getContextID());
+        gc->releaseContext();
+      }
     hud = nullptr;
     ruts = nullptr;
     roam = nullptr;
@@ -349,6 +384,10 @@ struct OffscreenRenderer::Impl {
     objects = nullptr;
     object_models.clear();
     lit = nullptr;
+    lit_grid = nullptr;
+    lit_terrain = nullptr;
+    sky_grid = nullptr;
+    sky_state = nullptr;
     lit_rut_masked = nullptr;
     lit_rut_shade = nullptr;
     sky_program = nullptr;
@@ -361,15 +400,19 @@ struct OffscreenRenderer::Impl {
 };
 
 void OffscreenRenderer::Impl::create_context(int w, int h) {
-  egl = create_egl_context();
-  osg::ref_ptr<osg::GraphicsContext::Traits> traits = new osg::GraphicsContext::Traits;
-  traits->x = 0;
-  traits->y = 0;
-  traits->width = w;
-  traits->height = h;
-  traits->doubleBuffer = false;
-  traits->windowDecoration = false;
-  window = new EglGraphicsWindow(traits.get(), egl);
+  if (windows) {  // the live display's windows, made by the caller on this thread
+    window = windows->channels.front().context;
+  } else {
+    egl = create_egl_context();
+    osg::ref_ptr<osg::GraphicsContext::Traits> traits = new osg::GraphicsContext::Traits;
+    traits->x = 0;
+    traits->y = 0;
+    traits->width = w;
+    traits->height = h;
+    traits->doubleBuffer = false;
+    traits->windowDecoration = false;
+    window = new EglGraphicsWindow(traits.get(), egl);
+  }
 
   viewer = new osgViewer::Viewer;
   viewer->setThreadingModel(osgViewer::Viewer::SingleThreaded);
@@ -385,7 +428,6 @@ void OffscreenRenderer::Impl::build_scene(double near_m, double far_m) {
   const osg::Vec3 sun = vec3(settings.sun_direction) / vec3(settings.sun_direction).length();
   const double density = std::sqrt(-std::log(0.05)) / std::max(settings.visibility_m, 1.0);
   u_eye = new osg::Uniform("u_eye", osg::Vec3(0, 0, 0));
-  u_grid = new osg::Uniform("u_grid", 0);
   u_sun_dir = new osg::Uniform("u_sun_dir", sun);
   u_sun_light = new osg::Uniform("u_sun_light", 0.65f);
   u_ambient = new osg::Uniform("u_ambient", 0.35f);
@@ -395,22 +437,19 @@ void OffscreenRenderer::Impl::build_scene(double near_m, double far_m) {
   for (osg::Uniform* u : {u_sun_dir.get(), u_sun_light.get(), u_ambient.get(), u_zenith.get(), u_horizon.get(), u_fog_color.get()})
     rs->addUniform(u);
   rs->addUniform(u_eye);
-  rs->addUniform(u_grid);
   u_fog_density = new osg::Uniform("u_fog_density", static_cast<float>(density));
   rs->addUniform(u_fog_density);
-  rs->addUniform(new osg::Uniform("u_textured", 0));
   rs->addUniform(new osg::Uniform("u_model", osg::Matrixf::identity()));
   rs->addUniform(new osg::Uniform("u_material", 0));
   rs->addUniform(new osg::Uniform("u_extent", osg::Vec4(0, 0, 1, 1)));
-  rs->addUniform(new osg::Uniform("u_rut_masked", 0));
   rs->addUniform(new osg::Uniform("u_rut_mask", 1));
   rs->addUniform(new osg::Uniform("u_rut_window", osg::Vec4(0, 0, 1, 0)));
   rs->setMode(GL_DEPTH_TEST, osg::StateAttribute::ON);
   rs->setMode(GL_LIGHTING, osg::StateAttribute::OFF | osg::StateAttribute::PROTECTED);
   lit = make_program("lit.vert", "lit.frag");
-  lit_rut_masked = make_program("lit.vert", "lit.frag", "RUT_MASK");
-  lit_rut_shade = make_program("lit.vert", "lit.frag", "RUT_SHADE");
+  lit_grid = make_program("lit.vert", "lit.frag", "GRID");
   sky_program = make_program("sky.vert", "sky.frag");
+  sky_grid = make_program("sky.vert", "sky.frag", "GRID");
   hud_program = make_program("hud.vert", "hud.frag");
   rs->setAttributeAndModes(lit.get());
 
@@ -420,8 +459,13 @@ void OffscreenRenderer::Impl::build_scene(double near_m, double far_m) {
     g->addDrawable(make_sky_dome(static_cast<float>(std::max(2.0 * near_m, std::min(0.5 * far_m, 2000.0)))));
     osg::StateSet* ss = g->getOrCreateStateSet();
     ss->setAttributeAndModes(sky_program.get());
-    ss->setRenderBinDetails(-1, "RenderBin");
-    ss->setAttributeAndModes(new osg::Depth(osg::Depth::ALWAYS, 0.0, 1.0, false));
+    // After the opaque scene (bin 0), before anything blended (10), at the far plane: only the
+    // pixels left uncovered are shaded. Rejected: drawing it first under everything (every pixel
+    // shaded once for the sky, then again for the ground; with its per-pixel gradient that was
+    // ~9 ms of CPU a four-channel 640x360 frame on llvmpipe).
+    ss->setRenderBinDetails(5, "RenderBin");
+    ss->setAttributeAndModes(new osg::Depth(osg::Depth::LEQUAL, 0.0, 1.0, false));
+    sky_state = ss;
     ss->setMode(GL_CULL_FACE, osg::StateAttribute::OFF);
     sky->addChild(g);
     sky->setCullingActive(false);
@@ -438,26 +482,34 @@ void OffscreenRenderer::Impl::build_scene(double near_m, double far_m) {
   objects = new osg::Group;
   objects->getOrCreateStateSet()->setAttributeAndModes(new osg::CullFace(osg::CullFace::BACK));
   root->addChild(objects);
+  root->addChild(wheels.group());
 }
 
 // A camera rendering into an FBO read back into an image.
 void OffscreenRenderer::Impl::add_camera(const std::string& name, int w, int h, const Eigen::Matrix4d& projection) {
   osg::ref_ptr<osg::Camera> cam = new osg::Camera;
-  cam->setGraphicsContext(window.get());
-  cam->setViewport(0, 0, w, h);
-  cam->setRenderTargetImplementation(osg::Camera::FRAME_BUFFER_OBJECT);
+  const ChannelViewport* on_screen = windows ? &windows->channels[cameras.size()] : nullptr;
+  if (on_screen) {
+    w = on_screen->width;
+    h = on_screen->height;
+  }
+  cam->setGraphicsContext(on_screen ? on_screen->context.get() : window.get());
+  cam->setViewport(on_screen ? on_screen->x : 0, on_screen ? on_screen->y : 0, w, h);
+  if (!on_screen) cam->setRenderTargetImplementation(osg::Camera::FRAME_BUFFER_OBJECT);
   cam->setReferenceFrame(osg::Transform::ABSOLUTE_RF);
   cam->setComputeNearFarMode(osg::CullSettings::DO_NOT_COMPUTE_NEAR_FAR);
   cam->setClearMask(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   cam->setClearColor(osg::Vec4(vec3(settings.sky_horizon), 1.0f));
   cam->setProjectionMatrix(to_osg(projection));
-  osg::ref_ptr<osg::Image> image = new osg::Image;
-  image->allocateImage(w, h, 1, GL_RGB, GL_UNSIGNED_BYTE);
-  cam->attach(osg::Camera::COLOR_BUFFER, image.get());
-  cam->attach(osg::Camera::DEPTH_BUFFER, GL_DEPTH_COMPONENT24);
+  if (!on_screen) {  // an on-screen channel is not read back (images() stay black)
+    osg::ref_ptr<osg::Image> image = new osg::Image;
+    image->allocateImage(w, h, 1, GL_RGB, GL_UNSIGNED_BYTE);
+    cam->attach(osg::Camera::COLOR_BUFFER, image.get());
+    cam->attach(osg::Camera::DEPTH_BUFFER, GL_DEPTH_COMPONENT24);
+    targets.push_back(image);
+  }
   viewer->addSlave(cam.get(), true);
   cameras.push_back(cam);
-  targets.push_back(image);
   projections.push_back(projection);
   ChannelImage ci;
   ci.name = name;
@@ -470,10 +522,16 @@ void OffscreenRenderer::Impl::add_camera(const std::string& name, int w, int h, 
 void OffscreenRenderer::Impl::finish_setup() {
   viewer->setSceneData(root.get());
   viewer->realize();
+  if (window->makeCurrent()) {
+    const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    const std::string name = r ? r : "";
+    software_gl = name.find("llvmpipe") != std::string::npos || name.find("softpipe") != std::string::npos;
+    window->releaseContext();
+  }
 }
 
 OffscreenRenderer::OffscreenRenderer(const calibration::CabDef& cab, int width, int height,
-                                     const SceneSettings& settings)
+                                     const SceneSettings& settings, const WindowTargets* windows)
     : impl_(std::make_unique<Impl>()) {
   if (width < 16 || height < 16 || width > 8192 || height > 8192)
     throw InputError("channel size " + std::to_string(width) + "x" + std::to_string(height) +
@@ -484,6 +542,9 @@ OffscreenRenderer::OffscreenRenderer(const calibration::CabDef& cab, int width, 
   m.width = width;
   m.height = height;
   m.settings = settings;
+  if (windows && windows->channels.size() != m.frusta.size())
+    throw InputError(std::to_string(windows->channels.size()) + " window viewports for " + std::to_string(m.frusta.size()) + " screens");
+  m.windows = windows;
   m.create_context(width, height);
   m.build_scene(cab.near, cab.far);
   set_vehicle_body(VehicleBody{});
@@ -491,7 +552,7 @@ OffscreenRenderer::OffscreenRenderer(const calibration::CabDef& cab, int width, 
   for (const auto& f : m.frusta) {
     m.add_camera(f.name, width, height, f.projection);
     // The angle of a pixel at the screen's centre: the finest one sets the terrain's error.
-    m.pixel_rad = std::min(m.pixel_rad, (f.right - f.left) / f.near / width);
+    m.pixel_rad = std::min(m.pixel_rad, (f.right - f.left) / f.near / m.images.back().width);
   }
   m.finish_setup();
 }
@@ -542,13 +603,19 @@ void OffscreenRenderer::set_terrain(const terrain::Heightmap& hm, const terrain:
     geode = grid_geode(hm, m.settings.max_terrain_grid, m.terrain_tris);
     m.grid_map = std::make_unique<terrain::Heightmap>(hm);
   }
-  if (!(colors && colors->width > 0 && colors->height > 0)) {
-    // No material colours: a 1x1 white texture keeps unit 0 complete for the sampler.
-    osg::ref_ptr<osg::Image> white = new osg::Image;
-    white->allocateImage(1, 1, 1, GL_RGB, GL_UNSIGNED_BYTE);
-    std::fill_n(white->data(), 3, 255);
-    m.terrain->getOrCreateStateSet()->setTextureAttribute(0, new osg::Texture2D(white));
-  } else {
+  const bool material = colors && colors->width > 0 && colors->height > 0;
+  {
+    // The terrain's programs for this material: lit.frag's variants.
+    const std::string variant = material ? "MATERIAL DETAIL" : "DETAIL";
+    m.lit_terrain = make_program("lit.vert", "lit.frag", variant);
+    m.lit_rut_masked = make_program("lit.vert", "lit.frag", variant + " RUT_MASK");
+    m.lit_rut_shade = make_program("lit.vert", "lit.frag", variant + " RUT_SHADE");
+    osg::StateSet* ss = m.terrain->getOrCreateStateSet();
+    ss->setAttributeAndModes(m.lit_terrain.get());
+    ss->addUniform(new osg::Uniform("u_extent", osg::Vec4(static_cast<float>(hm.x_of(0)), static_cast<float>(hm.y_of(0)),
+                                                          static_cast<float>(hm.size_x_m()), static_cast<float>(hm.size_y_m()))));
+  }
+  if (material) {
     osg::ref_ptr<osg::Image> image = new osg::Image;
     image->allocateImage(colors->width, colors->height, 1, GL_RGB, GL_UNSIGNED_BYTE);
     const std::size_t row_bytes = static_cast<std::size_t>(colors->width) * 3;
@@ -560,13 +627,16 @@ void OffscreenRenderer::set_terrain(const terrain::Heightmap& hm, const terrain:
     tex->setFilter(osg::Texture::MAG_FILTER, osg::Texture::LINEAR);
     tex->setWrap(osg::Texture::WRAP_S, osg::Texture::CLAMP_TO_EDGE);
     tex->setWrap(osg::Texture::WRAP_T, osg::Texture::CLAMP_TO_EDGE);
-    tex->setMaxAnisotropy(8.0f);
+    // Anisotropic filtering keeps the far ground sharp at grazing angles, and GPUs do it for next
+    // to nothing; llvmpipe's costs 100 ms and more a four-channel frame (measured), so a software
+    // renderer filters trilinearly only.
+    if (!m.software_gl) tex->setMaxAnisotropy(8.0f);
     osg::StateSet* ss = m.terrain->getOrCreateStateSet();
     ss->setTextureAttribute(0, tex);
-    ss->addUniform(new osg::Uniform("u_textured", 1));
-    ss->addUniform(new osg::Uniform("u_extent", osg::Vec4(static_cast<float>(hm.x_of(0)), static_cast<float>(hm.y_of(0)),
-                                                          static_cast<float>(hm.size_x_m()), static_cast<float>(hm.size_y_m()))));
   }
+  // Its tiles drawn nearest first, after the bodies and objects (bin 0) that stand on it: the
+  // early depth test then spares most hidden ground its shading.
+  geode->getOrCreateStateSet()->setRenderBinDetails(1, front_to_back_bin());
   m.terrain->addChild(geode);
   m.terrain_geode = geode;
   m.terrain->setNodeMask(m.pattern ? 0u : ~0u);
@@ -583,14 +653,12 @@ void OffscreenRenderer::Impl::attach_ruts() {
   ruts = nullptr;
   if (!terrain_geode) return;
   osg::StateSet* ts = terrain_geode->getOrCreateStateSet();
-  ts->removeUniform("u_rut_masked");
   ts->removeUniform("u_rut_window");
   ts->removeTextureAttribute(1, osg::StateAttribute::TEXTURE);
   ts->removeAttribute(osg::StateAttribute::PROGRAM);
   if (!deformation) return;
   ruts = std::make_unique<RutPatches>(roam ? roam->heightmap() : *grid_map, *deformation);
   ts->setTextureAttribute(1, ruts->mask());
-  ts->addUniform(new osg::Uniform("u_rut_masked", 1));
   ts->addUniform(ruts->window_uniform());
   ruts->geode()->getOrCreateStateSet()->setAttributeAndModes(lit_rut_shade.get());
   terrain->addChild(ruts->geode());
@@ -599,7 +667,7 @@ void OffscreenRenderer::Impl::attach_ruts() {
 void OffscreenRenderer::set_pattern(bool on, double ground_z) {
   Impl& m = *impl_;
   m.pattern = on;
-  m.u_grid->set(on ? 1 : 0);
+  m.sky_state->setAttributeAndModes(on ? m.sky_grid.get() : m.sky_program.get());
   if (m.grid_ground) {
     m.root->removeChild(m.grid_ground);
     m.grid_ground = nullptr;
@@ -630,6 +698,7 @@ void OffscreenRenderer::set_pattern(bool on, double ground_z) {
     g->setUseVertexBufferObjects(true);
     m.grid_ground = new osg::Geode;
     m.grid_ground->addDrawable(g);
+    m.grid_ground->getOrCreateStateSet()->setAttributeAndModes(m.lit_grid.get());
     m.root->addChild(m.grid_ground);
   }
   m.terrain->setNodeMask(on ? 0u : ~0u);
@@ -681,6 +750,9 @@ void OffscreenRenderer::set_object_poses(const std::vector<ObjectPose>& poses) {
     m.object_models[i]->set(to_osgf(w));
   }
 }
+
+void OffscreenRenderer::set_wheels(const std::vector<WheelDef>& wheels) { impl_->wheels.set(wheels); }
+void OffscreenRenderer::set_wheel_poses(const std::vector<WheelPose>& poses) { impl_->wheels.set_poses(poses); }
 
 namespace {
 double ms_since(std::chrono::steady_clock::time_point t0) {
@@ -744,6 +816,7 @@ void OffscreenRenderer::Impl::draw(const std::vector<Eigen::Matrix4d>& views, co
   vehicle->setMatrix(to_osg(box.matrix()));
   u_vehicle_model->set(to_osgf(box.matrix()));
   vehicle->setNodeMask(body.visible && !pattern ? ~0u : 0u);
+  wheels.place(world_from_body, !pattern);
   objects->setNodeMask(pattern ? 0u : ~0u);
 
   t0 = std::chrono::steady_clock::now();
@@ -753,7 +826,7 @@ void OffscreenRenderer::Impl::draw(const std::vector<Eigen::Matrix4d>& views, co
   if (renderer_text.empty() && window->makeCurrent()) {
     const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
     const char* v = reinterpret_cast<const char*>(glGetString(GL_VERSION));
-    renderer_text = std::string(r ? r : "?") + " | " + (v ? v : "?") + " | EGL " + egl.platform;
+    renderer_text = std::string(r ? r : "?") + " | " + (v ? v : "?") + (windows ? std::string(" | GLX window") : " | EGL " + egl.platform);
     window->releaseContext();
   }
   t0 = std::chrono::steady_clock::now();

@@ -3,7 +3,8 @@
 // (Kooima, calibration/cab.hpp) into one RGB image per screen, headless on EGL.
 //
 // The scene: a terrain mesh from a Heightmap (textured by a material colour image when given,
-// else coloured by height), sun light, fog set by visibility, a sky dome, and a vehicle body box.
+// else coloured by height), sun light, fog set by visibility, a sky dome, a vehicle body box and its
+// wheels (wheel_meshes.hpp: spun, steered and moved by the suspension).
 // In pattern mode the ground is a flat, world-fixed grid (1 m lines, 10 m bold, x axis red, y
 // axis green) and the sky shows the horizon (yellow) and lines every 10 degrees of azimuth and
 // elevation, so an engineer sees at once whether lines continue across the joints.
@@ -18,6 +19,7 @@
 #include <Eigen/Geometry>
 
 #include "calibration/cab.hpp"
+#include "render/wheel_meshes.hpp"
 #include "sim/terrain/deformation.hpp"
 #include "sim/terrain/heightmap.hpp"
 
@@ -92,7 +94,7 @@ struct Instruments {
   double speed_mps = 0.0;
   double rpm = 0.0;
   int gear = 0;  // -1 reverse, 0 neutral, 1.. forward
-  unsigned lamps = 0;
+  unsigned lamps = 0;  // lit now: the indicators as the vehicle's flasher relay lights them
 };
 struct HudSettings {
   double speed_max_kmh = 160.0;
@@ -107,11 +109,16 @@ struct ChannelImage {
   const std::uint8_t* pixel(int column, int row) const { return &rgb[(static_cast<std::size_t>(row) * width + column) * 3]; }
 };
 
+struct WindowTargets;  // render/window_targets.hpp (OSG types): on-screen windows
+
 class OffscreenRenderer {
 public:
   // Creates the EGL context and one offscreen channel per screen; throws RuntimeFailure when no
-  // GL context can be had.
-  OffscreenRenderer(const calibration::CabDef& cab, int width, int height, const SceneSettings& settings = {});
+  // GL context can be had. With `windows` (the live display's, made on this thread; they outlive
+  // the renderer) channel i is drawn into viewport i of those windows instead, at that viewport's
+  // size, and is not read back: images() stay black.
+  OffscreenRenderer(const calibration::CabDef& cab, int width, int height, const SceneSettings& settings = {},
+                    const WindowTargets* windows = nullptr);
   // One camera (CameraView); render with render_camera().
   explicit OffscreenRenderer(const CameraView& view, const SceneSettings& settings = {});
   ~OffscreenRenderer();
@@ -131,6 +138,11 @@ public:
   // next frames, one per object in the same order (InputError on a count that differs).
   void set_objects(const std::vector<SceneObject>& objects);
   void set_object_poses(const std::vector<ObjectPose>& poses);
+  // The vehicle's wheels (wheel_meshes.hpp; replacing any before; none by default), drawn with
+  // the body at static ride until posed; then their poses, one per wheel in the same order
+  // (InputError on a count that differs or a bad definition).
+  void set_wheels(const std::vector<WheelDef>& wheels);
+  void set_wheel_poses(const std::vector<WheelPose>& poses);
 
   // Draws one frame for the cab placed in the world by world_from_cab (cab frame as in
   // cab.toml), the vehicle body posed by world_from_vehicle_body; fills images().

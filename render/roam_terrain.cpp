@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <osg/CullFace>
+
 namespace cabsim::render {
 
 namespace {
@@ -48,6 +50,9 @@ RoamTerrain::RoamTerrain(const terrain::Heightmap& heightmap, const terrain::Roa
     }
   tiles_per_side_ = std::min(kTilesPerSide, n - 1);
   geode_ = new osg::Geode;
+  // Back faces culled: ROAM winds every triangle counter-clockwise seen from above, and from an
+  // eye above a height field a back face is always behind a front face nearer the eye.
+  geode_->getOrCreateStateSet()->setAttributeAndModes(new osg::CullFace(osg::CullFace::BACK));
   tiles_.resize(static_cast<std::size_t>(tiles_per_side_) * tiles_per_side_);
   for (Tile& tile : tiles_) {
     tile.indices = new osg::DrawElementsUInt(GL_TRIANGLES);

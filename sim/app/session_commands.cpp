@@ -43,6 +43,8 @@
 #ifdef CABSIM_WITH_RENDER
 #include "calibration/cab.hpp"
 #include "render/frame_export.hpp"
+#include "render/live_display.hpp"
+#include "sim/vehicle/tir_file.hpp"
 #endif
 #ifdef CABSIM_WITH_CONSOLE
 #include "sim/console/session_console.hpp"
@@ -69,6 +71,8 @@ struct ViewOutputs {
   double video_fps = 25.0;
   std::string view = "driver";  // driver | chase | fixed | free | a screen's name
   bool hud = false;
+  std::string display = "auto";  // the live display: auto | window | windows | offscreen | none
+  double display_fps = 60.0;
 };
 
 struct RunOptions {
@@ -86,6 +90,7 @@ struct RunOptions {
   int frame_every = 1;
   ViewOutputs views;
   int console_port = 0;
+  int realtime_priority = 20;
 };
 
 bool has_display() {
@@ -255,6 +260,105 @@ void add_view_options(CLI::App* cmd, ViewOutputs& v) {
   cmd->add_option("--view", v.view, "View for --frames/--video: driver, chase, fixed, free (signals view/free/*) or a screen's name")
       ->capture_default_str();
   cmd->add_flag("--hud", v.hud, "Instruments overlay on the driver's channels (always shown in the other views)");
+  cmd->add_option("--display", v.display,
+                  "Live display of the channels: window (one, the channels side by side), windows (one per screen, placed "
+                  "by calibration/cab.toml), offscreen (EGL), none; auto: window when there is a display and the session "
+                  "runs in real time")
+      ->capture_default_str()->check(CLI::IsMember({"auto", "window", "windows", "offscreen", "none"}));
+  cmd->add_option("--display-fps", v.display_fps, "Live display frames per second at most")->capture_default_str()->check(CLI::Range(1.0, 1000.0));
+}
+
+#ifdef CABSIM_WITH_RENDER
+// The wheels as the vehicle places them (sim/vehicle/vehicle.cpp): wheel 2k left and 2k+1 right
+// of axle k, the hub rest_length_m below the hard point less the start's compression; the
+// tyre's width and rim from its .tir file ([DIMENSION] WIDTH, RIM_RADIUS) when it has one.
+std::vector<render::WheelDef> render_wheels(const vehicle::Vehicle& v) {
+  const vehicle::VehicleDef& def = v.def();
+  double width = def.tyre.simple.width_m, rim = 0.0;
+  if (!def.tyre.tir_file.empty()) {
+    const vehicle::TirFile tir = vehicle::TirFile::read(def.tyre.tir_file);
+    width = tir.number("DIMENSION", "WIDTH", Range::between(0.05, 3.0), width);
+    rim = tir.number("DIMENSION", "RIM_RADIUS", Range::between(0.0, v.tyre().unloaded_radius_m()), 0.0);
+  }
+  std::vector<render::WheelDef> wheels;
+  for (int i = 0; i < def.wheel_count(); ++i) {
+    const vehicle::AxleDef& axle = def.axles[static_cast<std::size_t>(i / 2)];
+    render::WheelDef w;
+    w.ride_compression_m = v.wheels()[static_cast<std::size_t>(i)].compression_m;
+    w.center_m = Eigen::Vector3d(axle.x_m, (i % 2 ? -0.5 : 0.5) * axle.track_m,
+                                 axle.hardpoint_z_m - axle.suspension.rest_length_m + w.ride_compression_m);
+    w.radius_m = v.tyre().unloaded_radius_m();
+    w.width_m = width;
+    w.rim_radius_m = rim;
+    wheels.push_back(w);
+  }
+  return wheels;
+}
+#endif
+
+#ifdef CABSIM_WITH_RENDER
+// The scenario's objects as render/ draws them (it does not link the session).
+std::vector<render::SceneObject> render_objects(const session::Session& s) {
+  std::vector<render::SceneObject> out;
+  for (const session::ObjectDef& o : s.scenario().objects) {
+    using Shape = render::SceneObject::Shape;
+    const Shape shape = o.kind == session::ObjectKind::cone     ? Shape::cone
+                        : o.kind == session::ObjectKind::barrel ? Shape::barrel
+                        : o.kind == session::ObjectKind::barrier ? Shape::barrier
+                        : o.kind == session::ObjectKind::post   ? Shape::post
+                                                                : Shape::box;
+    out.push_back({shape, Eigen::Vector3d(o.size_m[0], o.size_m[1], o.size_m[2])});
+  }
+  return out;
+}
+
+// The terrain's material mask as the ground's colours (the mask's colours are chosen to look like
+// the materials: asphalt grey, mud brown, grass green), or none when the terrain has no mask.
+std::optional<terrain::RgbImage> material_colours(const session::Session& s) {
+  const auto& mask = s.terrain().def().mask_png;
+  if (mask.empty()) return std::nullopt;
+  return terrain::load_rgb_png(mask);
+}
+
+// The body box of the vehicle file, its bottom raised so that the wheels show below it, and the wheels.
+void vehicle_scene(session::Session& s, std::vector<render::WheelDef>& wheels, render::VehicleBody& body) {
+  const vehicle::ChassisDef& chassis = s.vehicle().def().chassis;
+  wheels = render_wheels(s.vehicle());
+  body.center = Eigen::Vector3d(chassis.body_offset_m[0], chassis.body_offset_m[1], chassis.body_offset_m[2]);
+  body.size = Eigen::Vector3d(chassis.body_size_m[0], chassis.body_size_m[1], chassis.body_size_m[2]);
+  render::raise_body_above_wheels(body, wheels);
+}
+#endif
+
+// The live display (render/live_display.hpp) on its own render thread; --display auto: one window
+// when there is an X display and the session is paced in real time. Closing a window ends the
+// session.
+void add_live_display(session::Session& s, const ViewOutputs& views, bool realtime, bool headless) {
+  std::string target = views.display;
+  if (target == "auto") target = realtime && !headless && has_display() ? "window" : "none";
+  if (target == "none") return;
+#ifdef CABSIM_WITH_RENDER
+  render::LiveDisplayOptions o;
+  render::parse_display_target(target, o.target);
+  o.fps = views.display_fps;
+  o.hud = views.hud;
+  o.objects = render_objects(s);
+  vehicle_scene(s, o.wheels, o.body);
+  o.deformation = s.terrain().deformation();  // its edited tiles go to the render thread by value
+  o.material_colors = material_colours(s);
+  o.external_step_s = s.manager().clock().external_step_s();
+  o.on_close = [&s] { s.request_stop(); };
+  const auto& head = s.vehicle().def().chassis.driver_head_m;
+  s.manager().add_component<render::LiveDisplayComponent>(s.signals(), s.terrain().heightmap(),
+                                                           calibration::load_cab(resolve_content_path("calibration/cab.toml")),
+                                                           Eigen::Vector3d(head[0], head[1], head[2]), o);
+  std::cout << "cabsim: live display: " << target << (target == "offscreen" ? "\n" : " (closing a window ends the session)\n");
+#else
+  (void)s;
+  (void)realtime;
+  (void)headless;
+  not_in_this_build("--display " + target);
+#endif
 }
 
 void add_frames(session::Session& s, const std::string& dir, int every, const ViewOutputs& views = {}) {
@@ -277,15 +381,10 @@ void add_frames(session::Session& s, const std::string& dir, int every, const Vi
   options.hud = views.hud;
   // The ruts and the scenario's objects drawn (render/ reads them; it does not link the session).
   options.deformation = s.terrain().deformation();
-  for (const session::ObjectDef& o : s.scenario().objects) {
-    using Shape = render::SceneObject::Shape;
-    const Shape shape = o.kind == session::ObjectKind::cone     ? Shape::cone
-                        : o.kind == session::ObjectKind::barrel ? Shape::barrel
-                        : o.kind == session::ObjectKind::barrier ? Shape::barrier
-                        : o.kind == session::ObjectKind::post   ? Shape::post
-                                                                : Shape::box;
-    options.objects.push_back({shape, Eigen::Vector3d(o.size_m[0], o.size_m[1], o.size_m[2])});
-  }
+  const std::optional<terrain::RgbImage> colours = material_colours(s);  // copied into the renderer's texture
+  options.material_colors = colours ? &*colours : nullptr;
+  options.objects = render_objects(s);
+  vehicle_scene(s, options.wheels, options.body);
   if (views.view == "free") render::FrameExportComponent::declare_free_view_signals(s.signals());
   s.manager().add_component<render::FrameExportComponent>(s.signals(), s.terrain().heightmap(), cab, dir, every, 640,
                                                           360, Eigen::Vector3d(head[0], head[1], head[2]), options);
@@ -416,6 +515,7 @@ void run_command(const RunOptions& r) {
   base.scenario_file = r.scenario;
   if (r.duration_s >= 0) base.duration_s = r.duration_s;
   base.fast = r.fast;
+  base.realtime_priority = r.realtime_priority;
   base.inputs_csv = r.inputs;
   base.log_csv = r.log;
   base.record_file = r.record;
@@ -425,8 +525,7 @@ void run_command(const RunOptions& r) {
     exercise_doc = read_toml_file(resolve_content_path(r.exercise));
     base.scenario_file = session::load_exercise_def(*exercise_doc).scenario_file;
   }
-  if (!r.headless && !has_display()) std::cout << "cabsim: no display: running headless\n";
-  else if (!r.headless) std::cout << "cabsim: the windowed view is not built yet: running headless (use --frames DIR for images)\n";
+  if (!r.headless && !has_display() && r.views.display == "auto") std::cout << "cabsim: no display: running headless\n";
   default_outputs(base, base.scenario_file, true);
   std::unique_ptr<Console> console;
   for (int run = 0;; ++run) {
@@ -441,6 +540,7 @@ void run_command(const RunOptions& r) {
     add_motion(s, r.motion, !r.motion.empty());
     add_outsim(s, r.outsim);
     add_frames(s, r.frames, r.frame_every, r.views);
+    add_live_display(s, r.views, !r.fast, r.headless);
     add_sound(s, r.audio_out, !r.fast && !r.no_sound);
     session::ExerciseComponent* exercise = nullptr;
     if (exercise_doc) {
@@ -480,6 +580,7 @@ void replay_command(const std::string& file, const std::string& log, const std::
   // columns and values.
   if (rec.header.contains("motion")) add_motion(s, "", true, &rec.header["motion"]);
   add_frames(s, frames, frame_every, views);
+  add_live_display(s, views, realtime, false);
   add_sound(s, audio_out);
   session::ExerciseComponent* exercise = nullptr;
   if (rec.header.contains("exercise"))  // re-scored from the recorded exercise file
@@ -551,6 +652,9 @@ void register_session_commands(CLI::App& app) {
   run->add_flag("--headless", r->headless, "No window");
   run->add_option("--duration", r->duration_s, "Simulated seconds (default: the scenario's)")->check(CLI::NonNegativeNumber);
   run->add_flag("--fast", r->fast, "As fast as the machine allows instead of real time");
+  run->add_option("--realtime-priority", r->realtime_priority,
+                  "SCHED_FIFO priority of the simulation loop in real time (0: the ordinary scheduler); needs root or an rtprio limit")
+      ->capture_default_str()->check(CLI::Range(0, 99));
   run->add_option("--inputs", r->inputs, "Scripted driver inputs CSV (t,steer,throttle,brake,clutch,gear,handbrake)");
   run->add_option("--log", r->log, "CSV log of the signals (default cabsim-out/<scenario>-<time>/log.csv)");
   run->add_option("--record", r->record, "Recording file (default beside the log)");

@@ -6,10 +6,12 @@
 // renderer before ROAM) and the ROAM mesh in the same run, on the same path.
 // Usage: bench_render [--width 640] [--height 360] [--frames 60] [--grid 513] [--roam 0|1|both]
 //                     [--budget TRIANGLES] [--error-px PX] [--heightmap PNG] [--body 0|1] [--png FILE]
-//                     [--ruts 0|1] [--cones N]
+//                     [--ruts 0|1] [--cones N] [--mask PNG]
 // --ruts 1: a deformable ground whose four wheel tracks are pressed along the path before each
 // frame (as a driving vehicle presses them), drawn as the fine rut meshes; --cones N: N cones
-// along the path ahead. Their cost is in render_frame_ms (pressing is not).
+// along the path ahead. Their cost is in render_frame_ms (pressing is not). --mask PNG: that
+// material colour image (e.g. content/terrains/training_ground_mask.png) stretched over the
+// map: the ground textured by material, with its detail.
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -43,6 +45,7 @@ int main(int argc, char** argv) {
   int ruts = 0, cones = 0;
   double error_px = 0;   // ROAM error threshold in pixels; 0: the renderer's default
   std::string png;  // --png FILE: the last frame as a mosaic, to look at
+  std::string mask;
   std::string heightmap = std::string(CABSIM_SHARED_DATA) + "/heightmaps/ps_height_1k.png";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
@@ -58,6 +61,7 @@ int main(int argc, char** argv) {
     else if (k == "--error-px") error_px = std::atof(argv[i + 1]);
     else if (k == "--ruts") ruts = std::atoi(argv[i + 1]);
     else if (k == "--cones") cones = std::atoi(argv[i + 1]);
+    else if (k == "--mask") mask = argv[i + 1];
     else {
       std::cerr << "bench_render: unknown option " << k << "\n";
       return 2;
@@ -69,6 +73,8 @@ int main(int argc, char** argv) {
     def.cell_m = 2.0;
     def.height_scale_m = 120.0;
     const terrain::Heightmap hm = terrain::load_heightmap_png(heightmap, def);
+    terrain::RgbImage colors;
+    if (!mask.empty()) colors = terrain::load_rgb_png(mask);
     for (const int use_roam : {0, 1}) {
     if ((roam == "0" && use_roam) || (roam == "1" && !use_roam)) continue;
     render::SceneSettings settings;
@@ -77,7 +83,7 @@ int main(int argc, char** argv) {
     if (budget > 0) settings.roam_max_triangles = static_cast<std::size_t>(budget);
     if (error_px > 0) settings.terrain_error_px = error_px;
     render::OffscreenRenderer renderer(cab, width, height, settings);
-    renderer.set_terrain(hm);
+    renderer.set_terrain(hm, mask.empty() ? nullptr : &colors);
     render::VehicleBody vb;
     vb.visible = body != 0;
     renderer.set_vehicle_body(vb);
@@ -135,7 +141,7 @@ int main(int argc, char** argv) {
     auto pct = [&](double q) { return sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(q * sorted.size()))]; };
     std::cout << "{\"terrain\": \"" << (renderer.terrain_from_roam() ? "roam" : "grid") << "\", \"channels\": " << renderer.images().size() << ", \"width\": " << width << ", \"height\": " << height
               << ", \"frames\": " << ms.size() << ", \"terrain_triangles\": " << renderer.terrain_triangles()
-              << ", \"rut_triangles\": " << renderer.rut_triangles() << ", \"cones\": " << cones
+              << ", \"rut_triangles\": " << renderer.rut_triangles() << ", \"cones\": " << cones << ", \"mask\": \"" << mask << "\""
               << ", \"render_frame_ms\": " << mean << ", \"p50_ms\": " << pct(0.5) << ", \"p99_ms\": " << pct(0.99)
               << ", \"max_ms\": " << sorted.back() << ", \"lod_ms\": " << lod
               << ", \"osg_frame_ms\": " << osg_frame << ", \"copy_ms\": " << copy << ", \"cpu_ms\": " << cpu << ", \"renderer\": \"" << renderer.gl_renderer() << "\"}\n";

@@ -10,6 +10,7 @@
 #include "render/offscreen_renderer.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/signals.hpp"
+#include "tests/render/render_fixtures.hpp"
 
 using namespace cabsim;
 using namespace cabsim::render;
@@ -20,20 +21,8 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Flat ground, 400 m square centred on the origin, at z = 0: 257 x 257 samples (drawn from the
 // ROAM mesh), or 201 x 201 (not 2^n + 1: drawn as a grid).
-terrain::Heightmap flat_roam_ground() {
-  terrain::HeightmapDef def;
-  def.cell_m = 400.0 / 256;
-  def.origin_x_m = -200.0;
-  def.origin_y_m = -200.0;
-  return terrain::Heightmap(257, 257, std::vector<float>(257 * 257, 0.0f), def);
-}
-terrain::Heightmap flat_ground() {
-  terrain::HeightmapDef def;
-  def.cell_m = 2.0;
-  def.origin_x_m = -200.0;
-  def.origin_y_m = -200.0;
-  return terrain::Heightmap(201, 201, std::vector<float>(201 * 201, 0.0f), def);
-}
+terrain::Heightmap flat_roam_ground() { return fixtures::flat_ground(257); }
+using fixtures::flat_ground;
 
 // Distance from point p to the segment through c with unit direction u, half length h.
 double segment_distance(double px, double py, double cx, double cy, double ux, double uy, double h) {
@@ -257,4 +246,70 @@ TEST(FrameExport, RefusesMissingSignalsAndBadSettings) {
   for (const char* n : {"vehicle/y", "vehicle/z", "vehicle/roll", "vehicle/pitch", "vehicle/yaw"}) signals.add_real(n, "m");
   EXPECT_THROW(FrameExportComponent(signals, ground, cab, dir, 0, 160, 90, kEyeOffset), InputError);
   EXPECT_THROW(FrameExportComponent(signals, ground, cab, dir, 1, 4, 90, kEyeOffset), InputError);
+}
+
+namespace {
+// Mean absolute difference between horizontally adjacent pixels (0..255, over R, G and B) in
+// rows [r0, r1) of a channel, relative to the region's mean brightness: the ground's local
+// contrast, which only its detail gives a flat, evenly coloured ground.
+double local_contrast(const ChannelImage& img, int r0, int r1) {
+  double diff = 0, level = 0;
+  int n = 0;
+  for (int r = std::max(0, r0); r < std::min(img.height, r1); ++r)
+    for (int c = 0; c + 1 < img.width; ++c) {
+      for (int k = 0; k < 3; ++k) {
+        diff += std::abs(img.pixel(c + 1, r)[k] - img.pixel(c, r)[k]);
+        level += img.pixel(c, r)[k];
+      }
+      ++n;
+    }
+  return n > 0 && level > 0 ? diff / level : 0.0;
+}
+
+terrain::RgbImage one_colour(std::uint8_t r, std::uint8_t g, std::uint8_t b) {
+  terrain::RgbImage img;
+  img.width = img.height = 64;
+  for (int i = 0; i < 64 * 64; ++i) img.rgb.insert(img.rgb.end(), {r, g, b});
+  return img;
+}
+
+// The front_left channel of the default cab over flat ground of one material colour; the row of
+// the horizon in it is returned in `horizon_row`.
+ChannelImage flat_material_view(const terrain::RgbImage& colour, int& horizon_row) {
+  const calibration::CabDef cab = calibration::load_cab(calibration::default_cab_path());
+  const int W = 320, H = 180;
+  OffscreenRenderer renderer(cab, W, H);
+  renderer.set_terrain(flat_roam_ground(), &colour);
+  VehicleBody none;
+  none.visible = false;
+  renderer.set_vehicle_body(none);
+  renderer.render_vehicle(kPose, kEyeOffset);
+  const auto& f = renderer.frusta()[1];
+  const double h = f.heading_deg * kPi / 180.0;
+  horizon_row = pixel_of(f, cab.eye + 1000.0 * Vector3d(std::cos(h), std::sin(h), 0.0), W, H).second;
+  return renderer.images()[1];
+}
+}  // namespace
+
+TEST(Offscreen, DetailShowsOnTheNearGroundFadesFarOffAndDependsOnTheMaterial) {
+  int horizon = 0;
+  const ChannelImage grass = flat_material_view(one_colour(60, 140, 50), horizon);
+  const ChannelImage paint = flat_material_view(one_colour(250, 250, 250), horizon);
+  const int H = grass.height;
+  ASSERT_GT(horizon, 10);
+  ASSERT_LT(horizon, H - 40);
+  // Near: the bottom rows (the ground a few metres ahead); far: just below the horizon (the
+  // ground 100 m and more away, past where the detail fades out).
+  const double near = local_contrast(grass, H - 16, H), far = local_contrast(grass, horizon + 3, horizon + 9);
+  const double near_paint = local_contrast(paint, H - 16, H);
+  std::cout << "local contrast: grass near " << near << ", far " << far << "; paint near " << near_paint << "\n";
+  // Without detail the flat, evenly lit ground of one colour has none (0 with DETAIL compiled out).
+  EXPECT_GT(near, 0.006);
+  EXPECT_LT(far, 0.25 * near);
+  // Bright paint has only a faint grain; grass its blades and tufts.
+  EXPECT_LT(near_paint, 0.5 * near);
+  EXPECT_GT(near_paint, 0.0);
+  // Still the material's colour on average: grass stays green, paint white.
+  EXPECT_TRUE(is_grass(grass.pixel(grass.width / 2, H - 8)));
+  EXPECT_TRUE(is_white(paint.pixel(paint.width / 2, H - 8)));
 }

@@ -17,6 +17,7 @@ extern "C" {
 #include "render/video_writer.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/signals.hpp"
+#include "tests/render/render_fixtures.hpp"
 
 using namespace cabsim;
 using namespace cabsim::render;
@@ -86,23 +87,8 @@ Decoded decode(const std::filesystem::path& file) {
   return out;
 }
 
-terrain::Heightmap flat_ground() {
-  terrain::HeightmapDef def;
-  def.cell_m = 2.0;
-  def.origin_x_m = -200.0;
-  def.origin_y_m = -200.0;
-  return terrain::Heightmap(201, 201, std::vector<float>(201 * 201, 0.0f), def);
-}
-
-struct PoseSignals {
-  SignalTable table;
-  std::vector<Signal> s;
-  PoseSignals() {
-    for (const char* n : {"vehicle/x", "vehicle/y", "vehicle/z", "vehicle/roll", "vehicle/pitch", "vehicle/yaw"})
-      s.push_back(table.add_real(n, "m"));
-    s[2].set(0.5);
-  }
-};
+using fixtures::flat_ground;
+using fixtures::PoseSignals;
 
 const Vector3d kEyeOffset(0.5, 0.0, 1.0);
 

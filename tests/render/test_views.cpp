@@ -11,6 +11,7 @@
 #include "render/offscreen_renderer.hpp"
 #include "render/views.hpp"
 #include "sim/core/signals.hpp"
+#include "tests/render/render_fixtures.hpp"
 
 using namespace cabsim;
 using namespace cabsim::render;
@@ -19,13 +20,7 @@ using Eigen::Vector3d;
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-terrain::Heightmap flat_ground() {
-  terrain::HeightmapDef def;
-  def.cell_m = 400.0 / 256;
-  def.origin_x_m = -200.0;
-  def.origin_y_m = -200.0;
-  return terrain::Heightmap(257, 257, std::vector<float>(257 * 257, 0.0f), def);
-}
+terrain::Heightmap flat_ground() { return fixtures::flat_ground(257); }
 
 bool is_red(const std::uint8_t* p) { return p[0] > 80 && p[0] > 3 * p[1] && p[0] > 3 * p[2]; }
 bool is_needle(const std::uint8_t* p) { return p[0] > 200 && p[1] > 70 && p[1] < 160 && p[2] < 60; }
@@ -58,15 +53,10 @@ std::pair<int, int> hud_pixel(const ChannelImage& img, double u, double v) {
   return {static_cast<int>(k * u / aspect * img.width), static_cast<int>((1.0 - k * v) * img.height)};
 }
 
-struct PoseSignals {
-  SignalTable table;
-  std::vector<Signal> s;
+struct PoseSignals : fixtures::PoseSignals {
   PoseSignals() {
-    for (const char* n : {"vehicle/x", "vehicle/y", "vehicle/z", "vehicle/roll", "vehicle/pitch", "vehicle/yaw"})
-      s.push_back(table.add_real(n, "m"));
     s[0].set(10.0);
     s[1].set(-5.0);
-    s[2].set(0.5);
     s[5].set(0.6);  // heading north-east
   }
 };
