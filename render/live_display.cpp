@@ -51,7 +51,7 @@ struct LiveDisplayComponent::Scene {
 LiveDisplayComponent::LiveDisplayComponent(const SignalTable& signals, const terrain::Heightmap& heightmap,
                                            const calibration::CabDef& cab, const Eigen::Vector3d& eye_offset,
                                            LiveDisplayOptions options)
-    : reader_(signals, options.objects.size(), options.wheels, false),
+    : reader_(signals, options.objects.size(), options.wheels, options.view == ViewKind::free),
       options_(std::move(options)),
       cab_(cab),
       eye_offset_(eye_offset),
@@ -124,12 +124,25 @@ void LiveDisplayComponent::render_main(std::promise<void> ready) {
   Scene scene;
   try {
     const LiveDisplayOptions& o = options_;
-    if (o.target != DisplayTarget::offscreen) {
-      const WindowLayout layout = o.target == DisplayTarget::window ? WindowLayout::one_window : WindowLayout::window_per_screen;
-      scene.windows = open_windows(cab_, layout, o.x_display, o.channel_width, o.channel_height, o.vsync);
+    const WindowTargets* on_screen = nullptr;
+    if (o.view != ViewKind::driver) {  // an instructor's view: one camera, in one window or offscreen
+      CameraView v;
+      v.name = "view";
+      v.width = o.view_width;
+      v.height = o.view_height;
+      if (o.target != DisplayTarget::offscreen) {
+        scene.windows = open_view_window(o.x_display, "cabsim view", v.width, v.height, o.vsync);
+        on_screen = &scene.windows;
+      }
+      scene.renderer = std::make_unique<OffscreenRenderer>(v, o.scene, on_screen);
+    } else {
+      if (o.target != DisplayTarget::offscreen) {
+        const WindowLayout layout = o.target == DisplayTarget::window ? WindowLayout::one_window : WindowLayout::window_per_screen;
+        scene.windows = open_windows(cab_, layout, o.x_display, o.channel_width, o.channel_height, o.vsync);
+        on_screen = &scene.windows;
+      }
+      scene.renderer = std::make_unique<OffscreenRenderer>(cab_, o.channel_width, o.channel_height, o.scene, on_screen);
     }
-    scene.renderer = std::make_unique<OffscreenRenderer>(cab_, o.channel_width, o.channel_height, o.scene,
-                                                         scene.windows.windows.empty() ? nullptr : &scene.windows);
     scene.renderer->set_terrain(*heightmap_, o.material_colors ? &*o.material_colors : nullptr);
     if (rut_settings_) {
       scene.ruts = std::make_unique<terrain::DeformationLayer>(*rut_settings_, [](double, double) { return true; });
@@ -138,8 +151,8 @@ void LiveDisplayComponent::render_main(std::promise<void> ready) {
     scene.renderer->set_objects(o.objects);
     scene.renderer->set_wheels(o.wheels);
     scene.renderer->set_vehicle_body(o.body);
-    if (o.hud) scene.renderer->set_hud(true, o.hud_settings);
-    scene.drawer = std::make_unique<SceneDrawer>(ViewKind::driver, ViewRig{}, o.body, eye_offset_);
+    if (o.hud || o.view != ViewKind::driver) scene.renderer->set_hud(true, o.hud_settings);
+    scene.drawer = std::make_unique<SceneDrawer>(o.view, o.rig, o.body, eye_offset_);
   } catch (...) {
     ready.set_exception(std::current_exception());
     return;

@@ -14,7 +14,8 @@
 // pair rather than single snapshots means the render thread always has the two consecutive
 // snapshots to interpolate between even when it draws less often than the simulation steps.
 //
-// Targets: one window with the channels side by side as viewports, one borderless window per
+// Targets: (the instructor's views: one window of that view; the rest is about the driver's)
+// one window with the channels side by side as viewports, one borderless window per
 // screen placed where calibration/cab.toml's optional `display` and `window` keys say (the X
 // display and screen, and x, y, width, height in pixels), both through osgViewer's X11
 // GraphicsWindow (GLX); or offscreen on EGL (no display: the same scene and frusta, read back into
@@ -73,7 +74,13 @@ struct LiveDisplayOptions {
   double fps = 60.0;      // frames a second at most (a vsync'd window may draw fewer)
   bool vsync = true;
   int render_nice = 10;   // the render thread's niceness above the simulation thread's (0..19)
-  bool hud = false;       // instruments on the channel nearest straight ahead
+  bool hud = false;       // instruments on the channel nearest straight ahead (always in the other views)
+  // What is shown: the driver's channels, or one of the instructor's views (chase, fixed, free:
+  // views.hpp; the free one flown by view/free/*, declared by the caller) in one window (or
+  // offscreen image) of view_width x view_height.
+  ViewKind view = ViewKind::driver;
+  ViewRig rig;
+  int view_width = 960, view_height = 540;
   HudSettings hud_settings;
   VehicleBody body;
   std::vector<SceneObject> objects;  // posed from object/N/* as in the frame export

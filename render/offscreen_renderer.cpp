@@ -557,7 +557,7 @@ OffscreenRenderer::OffscreenRenderer(const calibration::CabDef& cab, int width, 
   m.finish_setup();
 }
 
-OffscreenRenderer::OffscreenRenderer(const CameraView& view, const SceneSettings& settings)
+OffscreenRenderer::OffscreenRenderer(const CameraView& view, const SceneSettings& settings, const WindowTargets* windows)
     : impl_(std::make_unique<Impl>()) {
   if (view.width < 16 || view.height < 16 || view.width > 8192 || view.height > 8192)
     throw InputError("view size " + std::to_string(view.width) + "x" + std::to_string(view.height) +
@@ -567,6 +567,9 @@ OffscreenRenderer::OffscreenRenderer(const CameraView& view, const SceneSettings
   if (!(view.near_m > 0.0 && view.far_m > view.near_m)) throw InputError("view near/far planes must satisfy 0 < near < far");
   Impl& m = *impl_;
   m.single = true;
+  if (windows && windows->channels.size() != 1)
+    throw InputError(std::to_string(windows->channels.size()) + " window viewports for one view");
+  m.windows = windows;
   m.width = view.width;
   m.height = view.height;
   m.settings = settings;

@@ -120,7 +120,9 @@ public:
   OffscreenRenderer(const calibration::CabDef& cab, int width, int height, const SceneSettings& settings = {},
                     const WindowTargets* windows = nullptr);
   // One camera (CameraView); render with render_camera().
-  explicit OffscreenRenderer(const CameraView& view, const SceneSettings& settings = {});
+  // With `windows` (one viewport, made on this thread) it draws there instead of an FBO.
+  explicit OffscreenRenderer(const CameraView& view, const SceneSettings& settings = {},
+                             const WindowTargets* windows = nullptr);
   ~OffscreenRenderer();
   OffscreenRenderer(const OffscreenRenderer&) = delete;
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;

@@ -114,4 +114,15 @@ WindowTargets open_windows(const calibration::CabDef& cab, WindowLayout layout, 
   return t;
 }
 
+WindowTargets open_view_window(const std::string& x_display, const std::string& title, int width, int height, bool vsync) {
+  if (width < 16 || height < 16 || width > 8192 || height > 8192)
+    throw InputError("display view size " + std::to_string(width) + "x" + std::to_string(height) +
+                     " is out of range; allowed 16..8192 each way");
+  WindowTargets t;
+  auto gc = open_window(display_or_environment(x_display), title, 0, 0, width, height, true, vsync);
+  t.windows.push_back(gc);
+  t.channels.push_back({gc, 0, 0, width, height});
+  return t;
+}
+
 }  // namespace cabsim::render

@@ -35,5 +35,7 @@ enum class WindowLayout {
 // RuntimeFailure naming the display when a window or its GL context cannot be had.
 WindowTargets open_windows(const calibration::CabDef& cab, WindowLayout layout, const std::string& x_display,
                            int channel_width, int channel_height, bool vsync);
+// One decorated window of one channel (an instructor's view: chase, fixed, free), titled `title`.
+WindowTargets open_view_window(const std::string& x_display, const std::string& title, int width, int height, bool vsync);
 
 }  // namespace cabsim::render

@@ -73,6 +73,7 @@ struct ViewOutputs {
   bool hud = false;
   std::string display = "auto";  // the live display: auto | window | windows | offscreen | none
   double display_fps = 60.0;
+  std::string display_view = "driver";  // driver | chase | fixed | free
 };
 
 struct RunOptions {
@@ -266,6 +267,9 @@ void add_view_options(CLI::App* cmd, ViewOutputs& v) {
                   "runs in real time")
       ->capture_default_str()->check(CLI::IsMember({"auto", "window", "windows", "offscreen", "none"}));
   cmd->add_option("--display-fps", v.display_fps, "Live display frames per second at most")->capture_default_str()->check(CLI::Range(1.0, 1000.0));
+  cmd->add_option("--display-view", v.display_view,
+                  "What the live display shows: the driver's channels, or an instructor's view (chase, fixed, free: flown by view/free/*)")
+      ->capture_default_str()->check(CLI::IsMember({"driver", "chase", "fixed", "free"}));
 }
 
 #ifdef CABSIM_WITH_RENDER
@@ -342,6 +346,8 @@ void add_live_display(session::Session& s, const ViewOutputs& views, bool realti
   render::parse_display_target(target, o.target);
   o.fps = views.display_fps;
   o.hud = views.hud;
+  render::parse_view_kind(views.display_view, o.view);
+  if (o.view == render::ViewKind::free) render::FrameExportComponent::declare_free_view_signals(s.signals());
   o.objects = render_objects(s);
   vehicle_scene(s, o.wheels, o.body);
   o.deformation = s.terrain().deformation();  // its edited tiles go to the render thread by value

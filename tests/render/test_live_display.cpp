@@ -551,3 +551,60 @@ TEST(LiveDisplayCalibration, BadDisplayOrWindowKeysAreRefusedWithFileAndLine) {
 }
 
 }  // namespace
+
+// An instructor's view live: the chase camera behind the vehicle looks at its body, which lands
+// in the middle of the picture, offscreen and in a window of its own.
+TEST(LiveDisplay, ChaseViewShowsTheBodyAtTheCentreOffscreenAndInAWindow) {
+  auto red_near_centre = [](auto&& pixel, int w, int h) {
+    int red = 0;
+    for (int r = h / 3; r < 2 * h / 3; ++r)
+      for (int c = w / 3; c < 2 * w / 3; ++c) {
+        const std::array<int, 3> p = pixel(c, r);
+        red += is_red(p[0], p[1], p[2]);
+      }
+    return red;
+  };
+  const calibration::CabDef cab = calibration::load_cab(calibration::default_cab_path());
+  {
+    VehicleSignals sig;
+    std::mutex mutex;
+    std::vector<ChannelImage> images;
+    LiveDisplayOptions o = red_body_options(DisplayTarget::offscreen, 160, 90);
+    o.view = ViewKind::chase;
+    o.view_width = 320;
+    o.view_height = 180;
+    o.on_frame = [&](const LiveFrame& f) {
+      std::lock_guard<std::mutex> lock(mutex);
+      images = f.renderer->images();
+    };
+    LiveDisplayComponent live(sig.table, flat_ground(), cab, kEyeOffset, o);
+    live.on_external_step(StepContext{0, 0.01, 0.01});
+    ASSERT_TRUE(wait_for([&] { return live.frames_drawn() >= 2; }));
+    std::lock_guard<std::mutex> lock(mutex);
+    ASSERT_EQ(images.size(), 1u) << "one camera, not the cab's channels";
+    const ChannelImage& img = images[0];
+    ASSERT_EQ(img.width, 320);
+    const int red = red_near_centre([&](int c, int r) { return std::array<int, 3>{img.pixel(c, r)[0], img.pixel(c, r)[1], img.pixel(c, r)[2]}; },
+                                    img.width, img.height);
+    EXPECT_GT(red, img.width * img.height / 40) << "the body is not in the middle of the chase view";
+  }
+  Xvfb x({"1280x720x24"});
+  REQUIRE_XVFB(x);
+  VehicleSignals sig;
+  LiveDisplayOptions o = red_body_options(DisplayTarget::window, 160, 90);
+  o.x_display = x.name();
+  o.view = ViewKind::chase;
+  o.view_width = 320;
+  o.view_height = 180;
+  LiveDisplayComponent live(sig.table, flat_ground(), cab, kEyeOffset, o);
+  live.on_external_step(StepContext{0, 0.01, 0.01});
+  ASSERT_TRUE(wait_for([&] { return live.frames_drawn() >= 3; })) << "no frames drawn";
+  Display* d = XOpenDisplay(x.name().c_str());
+  ASSERT_NE(d, nullptr);
+  const Window w = find_window(d, 0, "cabsim view");
+  ASSERT_NE(w, 0u) << "no window called 'cabsim view' on " << x.name();
+  const Grab g = grab(d, w, 0, 0, 320, 180);
+  ASSERT_EQ(g.rgb.size(), static_cast<std::size_t>(320 * 180));
+  EXPECT_GT(g.count(is_red, 320 / 3, 180 / 3, 320 / 3, 180 / 3), 320 * 180 / 40);
+  XCloseDisplay(d);
+}
