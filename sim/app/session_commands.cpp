@@ -74,6 +74,7 @@ struct ViewOutputs {
   std::string display = "auto";  // the live display: auto | window | windows | offscreen | none
   double display_fps = 60.0;
   std::string display_view = "driver";  // driver | chase | fixed | free
+  std::vector<int> display_size = {480, 270};  // a live channel's pixels (a view's: twice each)
 };
 
 struct RunOptions {
@@ -267,6 +268,10 @@ void add_view_options(CLI::App* cmd, ViewOutputs& v) {
                   "runs in real time")
       ->capture_default_str()->check(CLI::IsMember({"auto", "window", "windows", "offscreen", "none"}));
   cmd->add_option("--display-fps", v.display_fps, "Live display frames per second at most")->capture_default_str()->check(CLI::Range(1.0, 1000.0));
+  cmd->add_option("--display-size", v.display_size,
+                  "Live display: each channel's width and height in pixels (an instructor's view is twice each); a "
+                  "screen's `window` key in cab.toml sets its own")
+      ->expected(2)->delimiter('x')->capture_default_str()->check(CLI::Range(16, 4096));
   cmd->add_option("--display-view", v.display_view,
                   "What the live display shows: the driver's channels, or an instructor's view (chase, fixed, free: flown by view/free/*)")
       ->capture_default_str()->check(CLI::IsMember({"driver", "chase", "fixed", "free"}));
@@ -346,6 +351,10 @@ void add_live_display(session::Session& s, const ViewOutputs& views, bool realti
   render::parse_display_target(target, o.target);
   o.fps = views.display_fps;
   o.hud = views.hud;
+  o.channel_width = views.display_size.at(0);
+  o.channel_height = views.display_size.at(1);
+  o.view_width = 2 * o.channel_width;
+  o.view_height = 2 * o.channel_height;
   render::parse_view_kind(views.display_view, o.view);
   if (o.view == render::ViewKind::free) render::FrameExportComponent::declare_free_view_signals(s.signals());
   o.objects = render_objects(s);

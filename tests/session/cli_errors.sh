@@ -23,4 +23,7 @@ expect_error "in.csv:1:1: header must be" run --fast --duration 1 --inputs "$dir
 expect_error "cabsim: error:" run --fast --duration -3
 expect_error "cabsim: error:" frobnicate
 expect_error "not a cabsim recording" replay "$dir/in.csv"
+expect_error "display-size: Value 10 not in range 16 to 4096" run --fast --duration 1 --display-size 10x270
+expect_error "display-view: bogus not in" run --fast --duration 1 --display-view bogus
+expect_error "realtime-priority" run --duration 1 --realtime-priority 150
 echo "cli errors: all passed"
