@@ -526,15 +526,22 @@ TEST(ExerciseSession, BrakeToLinePassesWithAScriptedDriver) {
   EXPECT_NE(out.str().find("Stopped in the box."), std::string::npos);
 }
 
+namespace {
+// The exercise's scenario, as fast as it goes, quietly.
+SessionOptions fast_session(const ExerciseDef& def, double duration_s) {
+  SessionOptions o;
+  o.scenario_file = def.scenario_file;
+  o.duration_s = duration_s;
+  o.fast = true;
+  o.quiet = true;
+  return o;
+}
+}  // namespace
+
 TEST(ExerciseReport, HtmlHasTheScorePenaltiesMapAndPlots) {
   // The virtual driver fails brake_to_line (it never brakes): the report shows why.
   const ExerciseDef def = load_exercise_file(fs::path(CABSIM_SOURCE_DIR) / "content/exercises/brake_to_line.toml");
-  SessionOptions o;
-  o.scenario_file = def.scenario_file;
-  o.duration_s = 20.0;
-  o.fast = true;
-  o.quiet = true;
-  Session s(o);
+  Session s(fast_session(def, 20.0));
   auto& ex = s.manager().add_component<ExerciseComponent>(def, s.signals(), SetSignalFn{});
   auto& track = s.manager().add_component<TrackRecorder>(s.signals(), 10);
   s.run();
@@ -557,12 +564,7 @@ TEST(ExerciseReport, HtmlHasTheScorePenaltiesMapAndPlots) {
 TEST(ExerciseReport, MapShowsTheObjectsWhereTheyEndedAndWhereHitOnesStood) {
   // The slalom's six cones, read from a real session's signals after the run.
   const ExerciseDef def = load_exercise_file(fs::path(CABSIM_SOURCE_DIR) / "content/exercises/slalom.toml");
-  SessionOptions o;
-  o.scenario_file = def.scenario_file;
-  o.duration_s = 2.0;
-  o.fast = true;
-  o.quiet = true;
-  Session s(o);
+  Session s(fast_session(def, 2.0));
   s.run();
   const nlohmann::json objects = report_objects(s.scenario().objects, s.signals());
   ASSERT_EQ(objects.size(), 6u);

@@ -29,6 +29,12 @@ SessionOptions fast_options(double duration, const fs::path& log, const fs::path
   return o;
 }
 
+SessionOptions realtime_options(double duration) {
+  SessionOptions o = fast_options(duration, {});
+  o.fast = false;
+  return o;
+}
+
 nlohmann::json run_default(double duration, const fs::path& log, const fs::path& record = {}) {
   Session s(fast_options(duration, log, record));
   return s.run();
@@ -152,11 +158,7 @@ TEST(Session, OutsideSetsAreAppliedValidatedAndReplayed) {
 }
 
 TEST(Session, RealTimePacingNeverRunsAheadOfTheClock) {
-  SessionOptions o;
-  o.duration_s = 1.0;
-  o.fast = false;
-  o.quiet = true;
-  Session s(o);
+  Session s(realtime_options(1.0));
   const auto start = std::chrono::steady_clock::now();
   const nlohmann::json summary = s.run();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -214,11 +216,7 @@ TEST(Session, LiveSourceIsAppliedAtTheTickAndReplaysExactly) {
 }
 
 TEST(Session, LiveSourcePacesTickByTick) {
-  SessionOptions o;
-  o.duration_s = 0.5;
-  o.fast = false;
-  o.quiet = true;
-  Session s(o);
+  Session s(realtime_options(0.5));
   s.set_input_source(std::make_unique<TickSampledSteps>());
   const nlohmann::json summary = s.run();
   EXPECT_EQ(summary["pacing"]["unit"], "tick");
