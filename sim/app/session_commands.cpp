@@ -44,7 +44,6 @@
 #include "calibration/cab.hpp"
 #include "render/frame_export.hpp"
 #include "render/live_display.hpp"
-#include "sim/vehicle/tir_file.hpp"
 #endif
 #ifdef CABSIM_WITH_CONSOLE
 #include "sim/console/session_console.hpp"
@@ -280,15 +279,9 @@ void add_view_options(CLI::App* cmd, ViewOutputs& v) {
 #ifdef CABSIM_WITH_RENDER
 // The wheels as the vehicle places them (sim/vehicle/vehicle.cpp): wheel 2k left and 2k+1 right
 // of axle k, the hub rest_length_m below the hard point less the start's compression; the
-// tyre's width and rim from its .tir file ([DIMENSION] WIDTH, RIM_RADIUS) when it has one.
+// tyre's own dimensions (a .tir's [DIMENSION] WIDTH and RIM_RADIUS).
 std::vector<render::WheelDef> render_wheels(const vehicle::Vehicle& v) {
   const vehicle::VehicleDef& def = v.def();
-  double width = def.tyre.simple.width_m, rim = 0.0;
-  if (!def.tyre.tir_file.empty()) {
-    const vehicle::TirFile tir = vehicle::TirFile::read(def.tyre.tir_file);
-    width = tir.number("DIMENSION", "WIDTH", Range::between(0.05, 3.0), width);
-    rim = tir.number("DIMENSION", "RIM_RADIUS", Range::between(0.0, v.tyre().unloaded_radius_m()), 0.0);
-  }
   std::vector<render::WheelDef> wheels;
   for (int i = 0; i < def.wheel_count(); ++i) {
     const vehicle::AxleDef& axle = def.axles[static_cast<std::size_t>(i / 2)];
@@ -297,8 +290,8 @@ std::vector<render::WheelDef> render_wheels(const vehicle::Vehicle& v) {
     w.center_m = Eigen::Vector3d(axle.x_m, (i % 2 ? -0.5 : 0.5) * axle.track_m,
                                  axle.hardpoint_z_m - axle.suspension.rest_length_m + w.ride_compression_m);
     w.radius_m = v.tyre().unloaded_radius_m();
-    w.width_m = width;
-    w.rim_radius_m = rim;
+    w.width_m = v.tyre().width_m();
+    w.rim_radius_m = v.tyre().rim_radius_m();
     wheels.push_back(w);
   }
   return wheels;

@@ -136,6 +136,8 @@ MagicFormulaTyre::MagicFormulaTyre(const TirFile& tir) : file_(tir.file()) {
   c_.VXLOW = tir.number("MODEL", "VXLOW", Range{0.0, 100.0, true}, 1.0);
   c_.LONGVL = tir.number("MODEL", "LONGVL", Range{0.0, 1000.0, true}, 16.7);
   c_.UNLOADED_RADIUS = tir.number("DIMENSION", "UNLOADED_RADIUS", Range{0.0, 5.0, true});
+  c_.WIDTH = tir.number("DIMENSION", "WIDTH", Range::between(0.05, 3.0), 0.3);
+  c_.RIM_RADIUS = tir.number("DIMENSION", "RIM_RADIUS", Range::between(0.0, c_.UNLOADED_RADIUS), 0.0);
   c_.FNOMIN = tir.number("VERTICAL", "FNOMIN", Range{0.0, 1e7, true});
   c_.VERTICAL_STIFFNESS = tir.number("VERTICAL", "VERTICAL_STIFFNESS", Range{0.0, 1e10, true});
   c_.FZMAX = tir.number("VERTICAL_FORCE_RANGE", "FZMAX", Range{0.0, 1e8, true}, 0.0);

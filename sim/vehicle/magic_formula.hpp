@@ -46,6 +46,7 @@ struct MfCoefficients {
   // [MODEL] / [DIMENSION] / [VERTICAL] / ranges / pressure
   double VXLOW = 1.0, LONGVL = 16.7;
   double UNLOADED_RADIUS = 0, FNOMIN = 0, VERTICAL_STIFFNESS = 0;
+  double WIDTH = 0.3, RIM_RADIUS = 0;  // optional in a .tir (RIM_RADIUS 0: not given)
   double FZMAX = 0;  // 0: none given
   double INFLPRES = 0, NOMPRES = 0;
   double LONGITUDINAL_STIFFNESS = 0, LATERAL_STIFFNESS = 0;
@@ -96,6 +97,8 @@ public:
   MfDetail evaluate(const TyreInput& in) const;
 
   double unloaded_radius_m() const override { return c_.UNLOADED_RADIUS; }
+  double width_m() const override { return c_.WIDTH; }
+  double rim_radius_m() const override { return c_.RIM_RADIUS; }
   // VERTICAL_STIFFNESS * LCZ.
   double vertical_stiffness_n_per_m() const override { return c_.VERTICAL_STIFFNESS * c_.LCZ; }
   // PAC2002: from PTX1..3 / PTY1..2. MF 6.x (or a file with [STRUCTURAL] stiffnesses): slip

@@ -12,6 +12,8 @@ public:
   explicit SimpleTyre(const SimpleTyreDef& def);
   TyreOutput forces(const TyreInput& in) const override;
   double unloaded_radius_m() const override { return def_.radius_m; }
+  double width_m() const override { return def_.width_m; }
+  double rim_radius_m() const override { return 0.0; }
   double vertical_stiffness_n_per_m() const override { return def_.vertical_stiffness_n_per_m; }
   double longitudinal_relaxation_m(double) const override { return def_.relaxation_m; }
   double lateral_relaxation_m(double) const override { return def_.relaxation_m; }

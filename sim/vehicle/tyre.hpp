@@ -45,6 +45,9 @@ public:
   virtual ~TyreModel() = default;
   virtual TyreOutput forces(const TyreInput& in) const = 0;
   virtual double unloaded_radius_m() const = 0;
+  // The section width and the rim's radius (m; a rim of 0: not given), for drawing the wheel.
+  virtual double width_m() const = 0;
+  virtual double rim_radius_m() const = 0;
   virtual double vertical_stiffness_n_per_m() const = 0;
   // Relaxation lengths at a load (m): how far the tyre rolls before a slip change builds up its
   // force; they keep the tyre stable at walking pace and at standstill.

@@ -134,6 +134,10 @@ TEST(MagicFormula, RecognisesTheVersionOfEachFile) {
   EXPECT_DOUBLE_EQ(pac.unloaded_radius_m(), 0.4699);
   EXPECT_DOUBLE_EQ(pac.vertical_stiffness_n_per_m(), 1e6 * 0.4419);  // VERTICAL_STIFFNESS * LCZ
   EXPECT_NEAR(pac.nominal_load_n(), 35000 * 0.580904846, 1e-6);      // FNOMIN * LFZO
+  EXPECT_DOUBLE_EQ(pac.width_m(), 0.3175);  // [DIMENSION] WIDTH, RIM_RADIUS: what the wheel is drawn with
+  EXPECT_DOUBLE_EQ(pac.rim_radius_m(), 0.20955);
+  EXPECT_DOUBLE_EQ(truck.width_m(), 0.3350);
+  EXPECT_DOUBLE_EQ(truck.rim_radius_m(), 0.2858);
 }
 
 // Values computed by hand from the files' own coefficients at Fz = Fz0' (dfz = 0), with the
