@@ -9,19 +9,14 @@
 #include "render/offscreen_renderer.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/signals.hpp"
+#include "tests/render/render_fixtures.hpp"
 
 using namespace cabsim;
 using namespace cabsim::render;
 using Eigen::Vector3d;
 
 namespace {
-terrain::Heightmap flat_roam_ground() {  // 400 m square at z = 0, 257 x 257 samples (ROAM)
-  terrain::HeightmapDef def;
-  def.cell_m = 400.0 / 256;
-  def.origin_x_m = -200.0;
-  def.origin_y_m = -200.0;
-  return terrain::Heightmap(257, 257, std::vector<float>(257 * 257, 0.0f), def);
-}
+terrain::Heightmap flat_roam_ground() { return fixtures::flat_ground(257); }  // drawn from the ROAM mesh
 // The vehicle at the origin facing east, the cab's eye 1 m above and 0.5 m ahead of the CG
 // (CG 0.5 m up: eye at world (0.5, 0, 1.5)); the cab frame is the world moved by that.
 const Vector3d kEyeOffset(0.5, 0.0, 1.0);

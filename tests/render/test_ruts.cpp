@@ -8,6 +8,7 @@
 #include "render/offscreen_renderer.hpp"
 #include "render/views.hpp"
 #include "sim/terrain/deformation.hpp"
+#include "tests/render/render_fixtures.hpp"
 
 using namespace cabsim;
 using namespace cabsim::render;
@@ -16,13 +17,7 @@ using Eigen::Vector3d;
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-terrain::Heightmap flat_roam_ground() {  // 400 m square at z = 0, 257 x 257 samples (ROAM)
-  terrain::HeightmapDef def;
-  def.cell_m = 400.0 / 256;
-  def.origin_x_m = -200.0;
-  def.origin_y_m = -200.0;
-  return terrain::Heightmap(257, 257, std::vector<float>(257 * 257, 0.0f), def);
-}
+terrain::Heightmap flat_roam_ground() { return fixtures::flat_ground(257); }  // drawn from the ROAM mesh
 
 struct PixelBox {
   int c0, r0, c1, r1;

@@ -478,7 +478,9 @@ TEST(Lamps, IndicatorFlashesAtOneAndAHalfHertzFromSwitchOn) {
   for (int k = 0; k < 200; ++k) {  // two seconds, three whole periods of 2/3 s
     d.run(in, 0.01);
     const bool now = d.signal("lamp/indicator_left") != 0.0;
-    if (k == 0) EXPECT_TRUE(now) << "a flasher starts lit";
+    if (k == 0) {
+      EXPECT_TRUE(now) << "a flasher starts lit";
+    }
     lit += now ? 1 : 0;
     rising += now && !before ? 1 : 0;
     before = now;
