@@ -20,3 +20,8 @@ add_test(NAME cli.exercise_and_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c
 set_tests_properties(cli.exercise_and_report PROPERTIES TIMEOUT 120)
 add_test(NAME cli.reload_then_replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reload_replay.sh $<TARGET_FILE:cabsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.reload_then_replay PROPERTIES TIMEOUT 120)
+# Every shipped scenario and exercise logs what it logged before the redesign (tests/data/golden),
+# and replays to the same log. Regenerate with `golden_logs.sh build/cabsim . --update` only for a
+# named change of behaviour, and say which logs changed and why in the commit.
+add_test(NAME session.golden_logs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden_logs.sh $<TARGET_FILE:cabsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(session.golden_logs PROPERTIES TIMEOUT 900)
