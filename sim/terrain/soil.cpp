@@ -36,6 +36,25 @@ int line_of_key(const std::string& text, const std::string& key) {
 
 }  // namespace
 
+std::vector<std::optional<SoilParams>> soil_by_surface(const SurfaceTable& surfaces) {
+  std::vector<std::optional<SoilParams>> out;
+  for (const auto& surface : surfaces.all()) {
+    if (!surface.deformable || !surface.soil) {
+      out.emplace_back();
+      continue;
+    }
+    SoilParams p;
+    p.k_c = surface.soil->k_c_n_per_m_n1;
+    p.k_phi = surface.soil->k_phi_n_per_m_n2;
+    p.n = surface.soil->n_exponent;
+    p.cohesion_pa = surface.soil->cohesion_pa;
+    p.friction_rad = surface.soil->friction_angle_deg * M_PI / 180.0;
+    p.janosi_k_m = surface.soil->janosi_shear_m;
+    out.push_back(p);
+  }
+  return out;
+}
+
 SoilParams load_scm_soil(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(file.string(), 0, 0, "cannot open soil file (missing or unreadable)");

@@ -9,7 +9,11 @@
 //   shear strength       tau_max = c + sigma tan(phi)                    (Mohr-Coulomb)
 //   thrust               H = (A c + W tan(phi)) (1 - K / (s L) (1 - exp(-s L / K)))  (Janosi-Hanamoto)
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <vector>
+
+#include "sim/terrain/surfaces.hpp"
 
 namespace cabsim::terrain {
 
@@ -23,6 +27,11 @@ struct SoilParams {
   double elastic_pa_per_m = 4e7;  // unloading stiffness: the rut springs back by p / this
   double damping_pa_s_per_m = 3e4;  // kept from the file for the dynamic contact (not used here)
 };
+
+// The soil model's parameters of each surface of the table (Bekker-Wong, Mohr-Coulomb,
+// Janosi-Hanamoto as the table gives them), by surface index; empty where the surface is not
+// deformable or has no soil.
+std::vector<std::optional<SoilParams>> soil_by_surface(const SurfaceTable& surfaces);
 
 // A Chrono SCM terrain file (JSON with // comments), e.g. ../shared/data/soil/scm_soft.json:
 // its "Soil parameters" object. Missing or out-of-range values are refused with file:line.

@@ -31,7 +31,10 @@ TerrainDef load_terrain_def(const TomlDocument& doc) {
 }
 
 Terrain::Terrain(const TerrainDef& def, SurfaceTable surfaces)
-    : def_(def), heights_(load_heightmap_png(def.heightmap_png, def.grid)), surfaces_(std::move(surfaces)) {
+    : def_(def),
+      heights_(load_heightmap_png(def.heightmap_png, def.grid)),
+      surfaces_(std::move(surfaces)),
+      soils_(soil_by_surface(surfaces_)) {
   const int fallback = surfaces_.index_of(def.default_surface);
   std::vector<MaterialColour> palette;
   for (const auto& [rgb, name] : def.materials) {
@@ -67,7 +70,7 @@ Terrain::Terrain(const TerrainDef& def, SurfaceTable surfaces)
 }
 
 Terrain::Terrain(Heightmap heights, SurfaceTable surfaces, int surface)
-    : heights_(std::move(heights)), surfaces_(std::move(surfaces)) {
+    : heights_(std::move(heights)), surfaces_(std::move(surfaces)), soils_(soil_by_surface(surfaces_)) {
   if (surface < 0 || surface >= surfaces_.size())
     throw InputError("surface index " + std::to_string(surface) + " is not in the surface table");
   def_.grid = heights_.def();

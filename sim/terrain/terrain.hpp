@@ -12,6 +12,7 @@
 #include "sim/core/config.hpp"
 #include "sim/terrain/deformation.hpp"
 #include "sim/terrain/heightmap.hpp"
+#include "sim/terrain/soil.hpp"
 #include "sim/terrain/static_surface.hpp"
 #include "sim/terrain/surfaces.hpp"
 
@@ -72,6 +73,11 @@ public:
   const Heightmap& heightmap() const { return heights_; }
   Heightmap& heightmap_for_edit() { return heights_; }
   const SurfaceTable& surfaces() const { return surfaces_; }
+  // The soil of a deformable surface in the soil model's units, null where the ground is firm.
+  const SoilParams* soil(int surface) const {
+    const auto& s = soils_[static_cast<std::size_t>(surface)];
+    return s ? &*s : nullptr;
+  }
   const std::vector<std::uint8_t>& surface_grid() const { return surface_grid_; }
   const TerrainDef& def() const { return def_; }
 
@@ -90,6 +96,7 @@ private:
   TerrainDef def_;
   Heightmap heights_;
   SurfaceTable surfaces_;
+  std::vector<std::optional<SoilParams>> soils_;  // by surface index (soil_by_surface)
   std::vector<std::uint8_t> surface_grid_;  // one surface index per height-map sample
   std::vector<PlacedStaticSurface> statics_;
   std::unique_ptr<DeformationLayer> deformation_;

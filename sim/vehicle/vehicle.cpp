@@ -12,58 +12,23 @@
 #include "sim/vehicle/simple_tyre.hpp"
 #include "sim/terrain/soil.hpp"
 #include "sim/vehicle/vehicle_analysis.hpp"
+#include "sim/vehicle/vehicle_signals.hpp"
 
 namespace cabsim::vehicle {
 
 namespace {
 constexpr double kGravity = 9.81;
-// A punctured (flat) tyre, fault/puncture_wheel: it rolls on its collapsed carcass, so the hub
-// sits lower and the rolling radius is smaller, the flexing sidewalls take far more work to roll
-// (rolling resistance of a flat about 0.1-0.2, against 0.01 inflated) and the carcass gives
-// little side force per slip angle. Estimates for a tyre without a run-flat insert; the extra
-// rolling drag on one side is what pulls the vehicle towards the flat.
-constexpr double kFlatRadiusFraction = 0.85;
-constexpr double kFlatExtraRollingResistance = 0.12;
-constexpr double kFlatCorneringFraction = 0.3;
 constexpr double kAirDensity = 1.225;
-constexpr double kDegToRad = M_PI / 180.0;
 
 btVector3 to_bt(double x, double y, double z) {
   return btVector3(static_cast<btScalar>(x), static_cast<btScalar>(y), static_cast<btScalar>(z));
 }
-
-// Low-speed damping of the tyre's deflection states fades out between these speeds: above them
-// the relaxation itself damps; below, the deflection is a spring that would ring without it.
-double low_speed_fade(double speed_mps) { return std::clamp(1.0 - (speed_mps - 0.5) / 2.5, 0.0, 1.0); }
-// Below a few cm/s the relaxation's decay term |vx| u / sigma is turned off: the deflection is then
-// a spring tied to the ground (static friction), which only slides at the friction limit. With the
-// decay on, the tiny rocking of a parked vehicle bleeds the deflection away every tick and the
-// vehicle creeps down a slope.
-double standstill_hold(double speed_mps) { return std::clamp(1.0 - (speed_mps - 0.05) / 0.25, 0.0, 1.0); }
 }  // namespace
 
 std::unique_ptr<TyreModel> make_tyre(const TyreDef& def) {
   if (!def.tir_file.empty()) return std::make_unique<MagicFormulaTyre>(MagicFormulaTyre::from_file(def.tir_file));
   return std::make_unique<SimpleTyre>(def.simple);
 }
-
-struct Vehicle::Signals {
-  Signal x, y, z, roll, pitch, yaw, speed, vx_world, vy_world, vz_world;
-  Signal fx, fy, fz, p, q, r, head_fx, head_fy, head_fz;
-  Signal rpm, engine_torque, engine_running, gear, wheel_torque, steer_torque, abs_active, physics_ok, impact;
-  Signal in_steer, in_throttle, in_brake, in_clutch, in_gear, in_buttons, lamp_left, lamp_right;
-  struct Wheel {
-    Signal omega, slip, slip_angle, fz, fx, fy, sinkage, surface, steer, compression;
-  };
-  std::vector<Wheel> wheel;
-  std::vector<SignalId> mu_scale;  // per surface index, writable by console and scripts
-  std::vector<SignalId> rolling_scale;
-  // Driveline state, and the faults the instructor console and exercises set.
-  Signal engine_stalled, clutch_torque, clutch_locked, low_range, diff_lock;
-  Signal fault_engine_failure, fault_throttle_stuck, fault_brake_fade;
-  Signal fault_puncture_wheel;  // index of the flat tyre, -1 none
-  std::vector<Signal> wheel_drive;  // per wheel: the driveline's torque on it
-};
 
 Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& signals, const StartPose& start)
     : GameActor("vehicle"),
@@ -157,22 +122,6 @@ Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& sign
     s.rolling_scale.push_back(signals.resolve(base + "rolling_resistance"));
   }
   signals_ = &signals;
-  // Soil of each deformable surface, in the soil model's units (Bekker-Wong, Mohr-Coulomb,
-  // Janosi-Hanamoto as the surface table gives them).
-  for (const auto& surface : terrain_.surfaces().all()) {
-    if (!surface.deformable || !surface.soil) {
-      soil_by_surface_.push_back(nullptr);
-      continue;
-    }
-    auto p = std::make_unique<terrain::SoilParams>();
-    p->k_c = surface.soil->k_c_n_per_m_n1;
-    p->k_phi = surface.soil->k_phi_n_per_m_n2;
-    p->n = surface.soil->n_exponent;
-    p->cohesion_pa = surface.soil->cohesion_pa;
-    p->friction_rad = surface.soil->friction_angle_deg * M_PI / 180.0;
-    p->janosi_k_m = surface.soil->janosi_shear_m;
-    soil_by_surface_.push_back(std::move(p));
-  }
   static_axle_load_n_ = static_axle_loads(def_, tyre_->unloaded_radius_m());
   build_body(start);
   physics_.world().addAction(this);
@@ -321,273 +270,6 @@ void Vehicle::updateAction(btCollisionWorld*, btScalar dt_scalar) {
   const double speed = static_cast<double>(v.length());
   if (speed > 1e-3)
     body_->applyCentralImpulse(v * static_cast<btScalar>(-0.5 * kAirDensity * def_.chassis.drag_area_m2 * speed * dt));
-}
-
-void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector3& up) {
-  WheelState& w = wheels_[static_cast<std::size_t>(i)];
-  const AxleDef& axle = def_.axles[static_cast<std::size_t>(i / 2)];
-  const SuspensionDef& susp = axle.suspension;
-  const bool left = (i % 2) == 0;
-  const btTransform& body = body_->getWorldTransform();
-  const bool flat = std::lround(sig_->fault_puncture_wheel.get()) == i;
-  const double radius = (flat ? kFlatRadiusFraction : 1.0) * tyre_->unloaded_radius_m();
-
-  // Steering: Ackermann about the turn centre on the line x = ackermann_x.
-  const double nominal = input_.steer * axle.max_steer_deg * kDegToRad;
-  w.steer_rad = 0.0;
-  if (std::fabs(nominal) > 1e-9) {
-    const double lever = axle.x_m - def_.steering.ackermann_x_m;
-    const double turn_radius = lever / std::tan(nominal);  // + left
-    const double y = left ? 0.5 * axle.track_m : -0.5 * axle.track_m;
-    w.steer_rad = std::atan2(lever, turn_radius - y);
-    if (w.steer_rad > M_PI / 2) w.steer_rad -= M_PI;
-    if (w.steer_rad < -M_PI / 2) w.steer_rad += M_PI;
-  }
-
-  // Suspension ray from the hard point straight down the body's z axis.
-  const btVector3 hardpoint_local = to_bt(axle.x_m, left ? 0.5 * axle.track_m : -0.5 * axle.track_m, axle.hardpoint_z_m);
-  const btVector3 hardpoint = body * hardpoint_local;
-  const btVector3 down = -up;
-  const double ray_length = susp.rest_length_m + radius;
-  const double from[3] = {hardpoint.x(), hardpoint.y(), hardpoint.z()};
-  const double to[3] = {hardpoint.x() + down.x() * ray_length, hardpoint.y() + down.y() * ray_length,
-                        hardpoint.z() + down.z() * ray_length};
-  terrain::RayHit hit{};
-  const double previous_compression = w.compression_m;
-  w.contact = terrain_.raycast(from, to, hit);
-  if (!w.contact) {
-    w.compression_m = 0.0;
-    w.fz_n = w.fx_n = w.fy_n = w.mz_nm = 0.0;
-    w.deflection_x_m = w.deflection_y_m = 0.0;
-    integrate_wheel(i, dt, drive_torque, brake_torque(i));
-    return;
-  }
-  w.surface = hit.surface;
-  // On soft soil the tyre sits its sinkage below the surface the ray found (last tick's sinkage:
-  // it depends on the load this tick computes, and a 1 ms lag keeps the loop explicit).
-  const terrain::SoilParams* soil = soil_by_surface_[static_cast<std::size_t>(w.surface)].get();
-  // w.sinkage_m is the depth below the undisturbed surface, and the ray found the rutted one:
-  // the wheel's own rut, pressed as it passes, must not lower the wheel a second time (that was
-  // tried and made the wheel hop, its load swinging 0.3 to 13 kN at 5 m/s), so the part of the
-  // sinkage that the rut already shows is taken off. An older rut deeper than this wheel's
-  // sinkage lets it down into it at the sinkage's own lag.
-  double rut_under_m = 0.0;
-  if (!soil) w.sinkage_m = 0.0;
-  else if (const terrain::DeformationLayer* ruts = terrain_.deformation()) rut_under_m = std::max(0.0, -ruts->delta(hit.point[0], hit.point[1]));
-  w.compression_m = std::max(0.0, susp.rest_length_m - (hit.fraction * ray_length - radius) - (w.sinkage_m - rut_under_m));
-  const double rate = (w.compression_m - previous_compression) / dt;
-  double spring = susp.spring_n_per_m * w.compression_m +
-                  (rate > 0 ? susp.damper_bump_n_s_per_m : susp.damper_rebound_n_s_per_m) * rate;
-  if (w.compression_m > susp.travel_m) spring += susp.bump_stop_n_per_m * (w.compression_m - susp.travel_m);
-  // Anti-roll bar: the difference to the other wheel of the axle, measured last tick for the
-  // right wheel's partner and this tick for the left's (an error of one tick at 1 kHz).
-  const WheelState& partner = wheels_[static_cast<std::size_t>(left ? i + 1 : i - 1)];
-  spring += susp.anti_roll_n_per_m * (w.compression_m - partner.compression_m);
-  w.fz_n = std::max(0.0, spring);
-
-  // Contact frame: wheel heading projected on the ground plane.
-  const btVector3 n = to_bt(hit.normal[0], hit.normal[1], hit.normal[2]);
-  const btVector3 heading = body.getBasis() * to_bt(std::cos(w.steer_rad), std::sin(w.steer_rad), 0.0);
-  btVector3 longitudinal = heading - n * heading.dot(n);
-  longitudinal.normalize();
-  const btVector3 lateral = n.cross(longitudinal);
-  const btVector3 contact = to_bt(hit.point[0], hit.point[1], hit.point[2]);
-  const btVector3 rel = contact - body.getOrigin();
-  // The slip velocities are those of the wheel centre (as TyreInput states), not of the body
-  // point at the contact patch: the ray is fixed to the body, so that point sits ~0.9 m below
-  // the CG and every roll, pitch and yaw wobble of a parked vehicle swept it over the ground,
-  // winding the standstill deflection up to its limit (the handbrake then had no longitudinal
-  // grip left). The hub moves with the body but a tyre's radius closer to the roll and pitch
-  // axes; that is what a wheel that stays upright on its suspension feels.
-  const btVector3 hub = hardpoint + down * static_cast<btScalar>(susp.rest_length_m - w.compression_m);
-  const btVector3 v = body_->getVelocityInLocalPoint(hub - body.getOrigin());
-  const double vx = static_cast<double>(v.dot(longitudinal));
-  const double vy = static_cast<double>(v.dot(lateral));
-
-  // Tyre deflection states (relaxation): d(u)/dt = slip velocity - |vx|/sigma * u, integrated
-  // implicitly so it is stable at any speed; the slip the tyre feels is u / sigma.
-  const TyreRelaxation relaxation = tyre_->relaxation_lengths(w.fz_n);
-  const double sigma_x = relaxation.longitudinal_m;
-  const double sigma_y = relaxation.lateral_m;
-  const double slip_velocity_x = w.omega * radius - vx;
-  const double old_u = w.deflection_x_m, old_v = w.deflection_y_m;
-  const double hold = standstill_hold(std::fabs(vx));
-  const double decay_speed = std::fabs(vx) * (1.0 - hold);
-  w.deflection_x_m = (old_u + dt * slip_velocity_x) / (1.0 + dt * decay_speed / sigma_x);
-  w.deflection_y_m = (old_v + dt * vy) / (1.0 + dt * decay_speed / sigma_y);
-  w.deflection_x_m = std::clamp(w.deflection_x_m, -sigma_x, sigma_x);
-  w.deflection_y_m = std::clamp(w.deflection_y_m, -1.5 * sigma_y, 1.5 * sigma_y);
-
-  // Near standstill the contact sticks (a brush model with one bristle): the deflection is a
-  // spring tied to the ground, of the tyre's own slip stiffnesses over its relaxation lengths,
-  // k_x = C_kappa / sigma_x and k_y = C_alpha / sigma_y, so its force joins the Magic Formula's
-  // slope at small slip without a step. The two force components are limited together by the
-  // friction ellipse (peak mu_x, mu_y times Fz): past it the patch slides and the deflection is
-  // pulled back onto the ellipse. Rejected: clamping u and v separately at the slip of peak
-  // force and feeding them to the combined-slip formula: a lateral deflection wound up to its
-  // clamp then left no longitudinal capacity at all, and a handbraked vehicle crept downhill.
-  // The surface's friction scaling times the contact's own factor: an imported road's MU per
-  // element (Adams RDF), 1 on the height map.
-  const double mu_scale = signals_->value(sig_->mu_scale[static_cast<std::size_t>(w.surface)]) * hit.friction_factor;
-  const double fz_ref = std::max(w.fz_n, 1.0);
-  // One query for the four load properties (each alone is a tyre evaluation of its own).
-  const TyreLoadResponse at_load = tyre_->load_response(fz_ref);
-  const double mu_x = mu_scale * at_load.peak_mu_x, mu_y = mu_scale * at_load.peak_mu_y;
-  const double k_x = at_load.longitudinal_slip_stiffness / sigma_x;
-  const double k_y = (flat ? kFlatCorneringFraction : 1.0) * at_load.cornering_stiffness / sigma_y;
-  double stick_fx = 0.0, stick_fy = 0.0;
-  if (hold > 0.0) {
-    const double ex = k_x * w.deflection_x_m / (mu_x * w.fz_n + 1e-9);
-    const double ey = k_y * w.deflection_y_m / (mu_y * w.fz_n + 1e-9);
-    const double use = std::hypot(ex, ey);
-    if (use > 1.0) {
-      const double back = hold / use + (1.0 - hold);
-      w.deflection_x_m *= back;
-      w.deflection_y_m *= back;
-    }
-    // Damping near critical for the tyre spring carrying the chassis' share, so a parked
-    // vehicle settles in a few oscillations. Both are explicit at the 1 ms tick: c dt / m stays
-    // below 1/2 for the chassis share and, longitudinally, for the wheel's own equivalent mass
-    // I / R^2 (a free wheel is the lightest thing the tyre spring moves).
-    const double mass_share = def_.chassis.mass_kg / def_.wheel_count();
-    const double wheel_mass = wheel_inertia(i) / (radius * radius);
-    const double c_x = std::min({0.5 * wheel_mass / dt, 0.5 * mass_share / dt, 2.0 * std::sqrt(k_x * mass_share)});
-    const double c_y = std::min(0.5 * mass_share / dt, 2.0 * std::sqrt(k_y * mass_share));
-    stick_fx = k_x * w.deflection_x_m + c_x * slip_velocity_x;
-    stick_fy = -(k_y * w.deflection_y_m + c_y * vy);
-    const double total = std::hypot(stick_fx / (mu_x * w.fz_n + 1e-9), stick_fy / (mu_y * w.fz_n + 1e-9));
-    if (total > 1.0) {
-      stick_fx /= total;
-      stick_fy /= total;
-    }
-  }
-  w.slip_ratio = w.deflection_x_m / sigma_x;
-  w.slip_angle_rad = std::atan(w.deflection_y_m / sigma_y);
-
-  TyreInput tin;
-  tin.fz_n = w.fz_n;
-  tin.slip_ratio = w.slip_ratio;
-  tin.slip_angle_rad = flat ? std::atan(kFlatCorneringFraction * w.deflection_y_m / sigma_y) : w.slip_angle_rad;
-  tin.vx_mps = vx;
-  tin.mu_scale = mu_scale;
-  const TyreOutput f = tyre_->forces(tin);
-  // At low speed the deflection spring is damped (Pacejka's low-speed model), so a parked
-  // vehicle settles instead of ringing. The damping is a fraction of critical for the chassis
-  // share on the tyre's spring; longitudinally it is also capped so that the explicit wheel-spin
-  // integration stays stable (c dt / (I / R^2) < 1/2).
-  const double fade = low_speed_fade(std::fabs(vx));
-  if (fade > 0.0) {
-    const double mass_share = def_.chassis.mass_kg / def_.wheel_count();
-    const double wheel_mass = wheel_inertia(i) / (radius * radius);
-    const double c_x = std::min(0.5 * wheel_mass / dt, 0.5 * 2.0 * std::sqrt(k_x * mass_share));
-    const double c_y = 0.5 * 2.0 * std::sqrt(k_y * mass_share);
-    w.fx_n = f.fx_n + fade * c_x * slip_velocity_x;
-    w.fy_n = f.fy_n - fade * c_y * vy;
-    const double peak_mu_x = w.fz_n == fz_ref ? at_load.peak_mu_x : tyre_->peak_mu_x(w.fz_n);
-    const double limit = 1.2 * tin.mu_scale * peak_mu_x * w.fz_n;
-    w.fx_n = std::clamp(w.fx_n, -limit, limit);
-    w.fy_n = std::clamp(w.fy_n, -limit, limit);
-  } else {
-    w.fx_n = f.fx_n;
-    w.fy_n = f.fy_n;
-  }
-  w.fx_n = hold * stick_fx + (1.0 - hold) * w.fx_n;
-  w.fy_n = hold * stick_fy + (1.0 - hold) * w.fy_n;
-  w.mz_nm = f.mz_nm;
-  // A locked wheel slides: Coulomb friction acts against the contact patch's sliding velocity,
-  // whatever way the wheel points, so steering a locked wheel does not turn the vehicle. The
-  // Magic Formula's combined-slip force keeps its magnitude, not its direction.
-  const double sliding = std::hypot(vx, vy);
-  if (w.omega == 0.0 && sliding > 0.5) {
-    const double magnitude = std::hypot(w.fx_n, w.fy_n);
-    w.fx_n = -magnitude * vx / sliding;
-    w.fy_n = -magnitude * vy / sliding;
-    w.mz_nm = 0.0;
-  }
-
-  // On soft soil the thrust cannot exceed what the soil's shear strength gives (Mohr-Coulomb,
-  // from last tick's contact): a wheel in mud spins instead of pulling harder.
-  if (soil && w.soil_traction_limit_n > 0.0) w.fx_n = std::clamp(w.fx_n, -w.soil_traction_limit_n, w.soil_traction_limit_n);
-  const btVector3 force = up * static_cast<btScalar>(w.fz_n) + longitudinal * static_cast<btScalar>(w.fx_n) +
-                          lateral * static_cast<btScalar>(w.fy_n);
-  // As impulses: Bullet integrates velocities before it calls actions and clears forces after
-  // the step, so a force applied here would never act (btRaycastVehicle does the same). They are
-  // summed and applied once after all wheels (updateAction): applied wheel by wheel, each
-  // wheel's impulse changed the body velocity the next wheel measured (the left wheel's load
-  // impulse rolled the body before the right wheel looked), a bias of mm/s between the two
-  // sides of an axle every tick that wound the standstill deflections up against each other.
-  const btVector3 impulse = force * static_cast<btScalar>(dt);
-  pending_impulse_ += impulse;
-  pending_torque_impulse_ += rel.cross(impulse) + n * static_cast<btScalar>(w.mz_nm * dt);
-
-  // Rolling resistance acts on the wheel like a brake that cannot reverse it; on soft soil the
-  // work of pressing the rut (Bekker's compaction resistance) adds to it.
-  double rolling = (signals_->value(sig_->rolling_scale[static_cast<std::size_t>(w.surface)]) +
-                    (flat ? kFlatExtraRollingResistance : 0.0)) * w.fz_n * radius;
-  if (soil && w.fz_n > 0.0) {
-    terrain::WheelOnSoil on;
-    on.radius_m = radius;
-    on.width_m = def_.tyre.simple.width_m;
-    on.load_n = w.fz_n;
-    on.slip = std::clamp(std::fabs(w.slip_ratio), 0.0, 1.0);
-    // The soil remembers earlier passes: where the rut layer was pressed, the soil there is
-    // compacted to the rut's depth, so a second pass sinks less and resists less.
-    terrain::DeformationLayer* ruts = terrain_.deformation();
-    const terrain::SoilState state = ruts ? ruts->soil_state(hit.point[0], hit.point[1]) : terrain::SoilState{};
-    const terrain::SoilContact contact = terrain::wheel_on_soil(*soil, state, on);
-    // Sinkage follows the soil's answer with a 50 ms lag, as the tyre ploughs in or climbs out:
-    // no launch off a step, and no tick-to-tick ringing between load and sinkage (a rate clamp
-    // was tried and rang: the damper saw the sinkage's steps as suspension speed).
-    w.sinkage_m += (contact.depth_m - w.sinkage_m) * std::min(1.0, dt / 0.05);
-    rolling += contact.compaction_resistance_n * radius;
-    w.soil_traction_limit_n = contact.traction_limit_n;
-    // The rut: the patch pressed to the depth the wheel reached below the undisturbed surface.
-    // The layer limits each cell's rate, so the ray's ground moves gradually under the wheel and
-    // the sinkage above shrinks as the rut takes its place (no double counting).
-    double press_dt = dt;
-    if (ruts && w.rut.due(hit.point[0], hit.point[1], dt, ruts->settings().cell_m, press_dt)) {
-      terrain::WheelPatch patch;
-      patch.x = hit.point[0];
-      patch.y = hit.point[1];
-      patch.heading_rad = std::atan2(static_cast<double>(longitudinal.y()), static_cast<double>(longitudinal.x()));
-      patch.length_m = std::max(0.05, contact.contact_length_m);
-      patch.width_m = on.width_m;
-      patch.depth_m = contact.depth_m;
-      ruts->press(patch, press_dt);
-    }
-  } else {
-    w.soil_traction_limit_n = 0.0;
-  }
-  integrate_wheel(i, dt, drive_torque, brake_torque(i) + rolling);
-}
-
-void Vehicle::integrate_wheel(int i, double dt, double drive_torque, double brake_torque) {
-  WheelState& w = wheels_[static_cast<std::size_t>(i)];
-  const double radius = tyre_->unloaded_radius_m();
-  const double inertia = wheel_inertia(i);
-  // Free spin-up from drive and tyre force, then the brake removes speed up to its capacity but
-  // never reverses the wheel: a locked wheel stays exactly at rest.
-  double omega = w.omega + dt * (drive_torque - w.fx_n * radius) / inertia;
-  const double brake_step = dt * brake_torque / inertia;
-  if (std::fabs(omega) <= brake_step) omega = 0.0;
-  else omega -= std::copysign(brake_step, omega);
-  w.omega = omega;
-
-  // ABS: release a wheel whose braking slip passes the threshold, re-apply once it recovers.
-  // Below walking pace ABS is off, as in real systems, so the vehicle can come to rest.
-  if (def_.brakes.abs && input_.brake > 0.05) {
-    const double vx = speed_mps();
-    const double slip = (w.omega * radius - vx) / std::max(std::fabs(vx), 1.0);
-    // Past twice the threshold the held-back torque is not enough to spin the wheel up (an
-    // unloaded rear wheel on a heavy vehicle): the valve dumps the pressure entirely.
-    if (std::fabs(vx) < 2.0) w.abs_releasing = false;
-    else if (slip < -def_.brakes.abs_slip_threshold) w.abs_releasing = true;
-    else if (slip > -0.5 * def_.brakes.abs_slip_threshold) w.abs_releasing = false;
-    w.abs_dumping = w.abs_releasing && slip < -2.0 * def_.brakes.abs_slip_threshold;
-  } else {
-    w.abs_releasing = false;
-    w.abs_dumping = false;
-  }
 }
 
 void Vehicle::fail(const std::string& why) {

@@ -7,6 +7,7 @@
 // Hot per-wheel state is in WheelState (touched every tick); the definition (cold, read-only
 // while running) is VehicleDef. Wheel N: 0 front left, 1 front right, 2 next axle left ...
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include <BulletDynamics/Dynamics/btActionInterface.h>
@@ -89,7 +90,20 @@ public:
 private:
   struct Signals;
   void build_body(const StartPose& start);
-  void wheel_forces(int i, double dt, double drive_torque, const btVector3& gravity_free_up);
+  // One wheel's model for one tick, in named steps (wheel_model.cpp).
+  struct WheelTick;
+  struct ContactGrip;
+  void wheel_forces(int i, double dt, double drive_torque, const btVector3& up);
+  void steer(WheelTick& t);
+  bool suspension(WheelTick& t);
+  void contact_frame(WheelTick& t);
+  void tyre(WheelTick& t);
+  void relax_deflection(WheelTick& t);
+  ContactGrip grip(const WheelTick& t) const;
+  std::pair<double, double> standstill_stick(const WheelTick& t, const ContactGrip& g);
+  void apply_wheel_impulse(const WheelTick& t);
+  double rolling_resistance(const WheelTick& t);
+  double soil_and_rut(const WheelTick& t);
   void integrate_wheel(int i, double dt, double drive_torque, double brake_torque);
   double brake_torque(int i) const;
   double wheel_inertia(int i) const;
@@ -122,7 +136,6 @@ private:
   double angular_accel_body_[3] = {0, 0, 0};
   std::vector<double> static_axle_load_n_;  // for the load-sensing rear brakes
   std::vector<double> impulse_window_;
-  std::vector<std::unique_ptr<terrain::SoilParams>> soil_by_surface_;  // null: not deformable
   std::size_t impulse_slot_ = 0;
   bool failed_ = false;
   std::string failure_;
