@@ -31,11 +31,22 @@ find_package(PNG REQUIRED)
 # from another directory.
 set(CABSIM_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
-add_subdirectory(sim)
 # A developer may leave rooms out of a build while they are being worked on
-# (-DCABSIM_SKIP_ROOMS="render;motion"); the shipped build has them all.
-set(CABSIM_SKIP_ROOMS "" CACHE STRING "Rooms to leave out of this build")
-foreach(room motion cab_io render calibration)
+# (-DCABSIM_SKIP_ROOMS="render;motion"); the shipped build has them all. The tests of a room left
+# out are left out with it, and so are its options on `cabsim run` and `replay`.
+set(CABSIM_OPTIONAL_ROOMS motion cab_io calibration render sound console)
+set(CABSIM_SKIP_ROOMS "" CACHE STRING "Rooms to leave out of this build (of: ${CABSIM_OPTIONAL_ROOMS})")
+foreach(room IN LISTS CABSIM_SKIP_ROOMS)
+  if(NOT room IN_LIST CABSIM_OPTIONAL_ROOMS)
+    message(FATAL_ERROR "CABSIM_SKIP_ROOMS: no room '${room}' may be left out (rooms: ${CABSIM_OPTIONAL_ROOMS})")
+  endif()
+endforeach()
+if("calibration" IN_LIST CABSIM_SKIP_ROOMS AND NOT "render" IN_LIST CABSIM_SKIP_ROOMS)
+  message(FATAL_ERROR "CABSIM_SKIP_ROOMS: render draws through calibration's screen geometry; leave out both")
+endif()
+
+add_subdirectory(sim)  # sim/console is left out there when asked
+foreach(room motion cab_io calibration render sound)
   if(NOT room IN_LIST CABSIM_SKIP_ROOMS)
     add_subdirectory(${room})
   endif()

@@ -4,3 +4,8 @@ add_library(cabsim_motion
   link_protocol.cpp link.cpp moog.cpp motion_component.cpp outsim_component.cpp offline.cpp svg_plot.cpp png_plot.cpp cli.cpp)
 target_link_libraries(cabsim_motion PUBLIC cabsim_core Eigen3::Eigen Boost::headers Boost::system
   nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads PRIVATE PNG::PNG)
+
+# What the motion room adds to a session (sim/app/session_parts.cpp lists it): the glue to the
+# session, in a library of its own so that cabsim_motion depends on sim/core only.
+add_library(cabsim_motion_part session_part.cpp)
+target_link_libraries(cabsim_motion_part PUBLIC cabsim_session PRIVATE cabsim_motion CLI11::CLI11)

@@ -14,4 +14,8 @@ target_include_directories(cabsim_render SYSTEM PRIVATE ${OPENSCENEGRAPH_INCLUDE
 target_link_libraries(cabsim_render
   PUBLIC cabsim_core cabsim_terrain cabsim_calibration CLI11::CLI11
   PRIVATE cabsim_shaders ${OPENSCENEGRAPH_LIBRARIES} OpenGL::OpenGL OpenGL::EGL PkgConfig::LIBAV X11::X11)
-include(${CMAKE_CURRENT_SOURCE_DIR}/sound.cmake)
+
+# What the render room adds to a session (sim/app/session_parts.cpp lists it): the glue that
+# hands the session's state to the renderer, apart from cabsim_render, which reads no session.
+add_library(cabsim_render_part session_part.cpp)
+target_link_libraries(cabsim_render_part PUBLIC cabsim_session PRIVATE cabsim_render cabsim_calibration CLI11::CLI11)

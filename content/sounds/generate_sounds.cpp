@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "render/sound_wav.hpp"
+#include "sound/sound_wav.hpp"
 
 namespace {
 

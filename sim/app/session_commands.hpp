@@ -2,8 +2,7 @@
 #include <CLI/CLI.hpp>
 
 namespace cabsim::app {
-// `run`, `replay` and `list`: the session's commands. They live in the application because the
-// application composes the rooms (motion, cab I/O, render) around a session; sim/session itself
-// knows none of them.
+// `run`, `replay`, `report` and `list`: the session's commands. Run and replay build each session
+// from the rooms' parts (rooms.cpp), in their one order; sim/session itself knows none of them.
 void register_session_commands(CLI::App& app);
 }  // namespace cabsim::app

@@ -16,6 +16,7 @@
 #include "sim/core/crc32.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/paths.hpp"
+#include "sim/core/text_file.hpp"
 #include "sim/session/csv_logger.hpp"
 #include "sim/session/exercise.hpp"
 #include "sim/session/scenario_objects.hpp"
@@ -452,7 +453,15 @@ nlohmann::json Session::make_summary(double wall_s) const {
   return j;
 }
 
+// The session's three phases: set-up (the logger after every component, the recording's header
+// complete), the loop, and the finish (the summary, written once).
 nlohmann::json Session::run() {
+  start_run();
+  run_loop();
+  return finish_run();
+}
+
+void Session::start_run() {
   SignalTable& signals = manager_->signals();
   if (cab_link_) link_ok_signal_ = signals.add("cab/link_ok", {.unit = "bool", .kind = SignalKind::boolean, .initial = 1});
   if (replaying_ && replaying_->header.contains("externals"))
@@ -461,27 +470,28 @@ nlohmann::json Session::run() {
   if (replaying_ && replaying_->header.contains("log_columns"))
     columns = replaying_->header["log_columns"].get<std::vector<std::string>>();
   header_["log_columns"] = columns;
-  CsvLogger* logger = nullptr;
-  if (!options_.log_csv.empty()) logger = &manager_->add_component<CsvLogger>(signals, options_.log_csv, columns);
+  if (!options_.log_csv.empty()) logger_ = &manager_->add_component<CsvLogger>(signals, options_.log_csv, columns);
   header_["cab_link"] = cab_link_;
-  const bool every_tick = replaying_ ? replaying_->header.value("input_sampling", "step") == "tick" : source_->sampled_every_tick();
-  sampled_every_tick_ = every_tick;
-  if (!replaying_) header_["input_sampling"] = every_tick ? "tick" : "step";
-  if (!options_.record_file.empty() && !replaying_) recorder_ = std::make_unique<RecordingWriter>(options_.record_file, header_);
-
-  const double dt = manager_->clock().external_step_s();
-  const double duration = replaying_ ? replaying_->inputs.size() * dt : options_.duration_s.value_or(scenario_.duration_s);
-  const auto total_steps = static_cast<std::int64_t>(std::llround(duration / dt));
   // A live source is sampled before every tick and the loop paced tick by tick, so that a cab's
   // line is applied within a tick of its arrival; other sources once a step, paced by the step.
   // A replay does what the recording says its session did.
+  sampled_every_tick_ = replaying_ ? replaying_->header.value("input_sampling", "step") == "tick" : source_->sampled_every_tick();
+  if (!replaying_) header_["input_sampling"] = sampled_every_tick_ ? "tick" : "step";
+  if (!options_.record_file.empty() && !replaying_) recorder_ = std::make_unique<RecordingWriter>(options_.record_file, header_);
   // Real time: the loop at a real-time priority while it runs (RealTimePriority says why).
-  std::optional<RealTimePriority> priority;
-  if (!options_.fast && options_.realtime_priority > 0) priority.emplace(options_.realtime_priority);
-  realtime_priority_ = priority && priority->active();
-  if (priority && !realtime_priority_ && !options_.quiet) std::cerr << "cabsim: note: " << priority->why_not() << "\n";
-  const auto wall_start = std::chrono::steady_clock::now();
-  pacer_ = RealTimePacer(wall_start);
+  if (!options_.fast && options_.realtime_priority > 0) priority_.emplace(options_.realtime_priority);
+  realtime_priority_ = priority_ && priority_->active();
+  if (priority_ && !realtime_priority_ && !options_.quiet) std::cerr << "cabsim: note: " << priority_->why_not() << "\n";
+}
+
+void Session::run_loop() {
+  SignalTable& signals = manager_->signals();
+  const double dt = manager_->clock().external_step_s();
+  const double duration = replaying_ ? replaying_->inputs.size() * dt : options_.duration_s.value_or(scenario_.duration_s);
+  const auto total_steps = static_cast<std::int64_t>(std::llround(duration / dt));
+  const bool every_tick = sampled_every_tick_;
+  wall_start_ = std::chrono::steady_clock::now();
+  pacer_ = RealTimePacer(wall_start_);
   bool physics_reported = false;
   bool was_paused = false;
 
@@ -515,9 +525,13 @@ nlohmann::json Session::run() {
     }
     if (!options_.fast && !every_tick) pacer_.wait_until(manager_->clock().time_s());
   }
+  priority_.reset();  // restored after the loop, so threads started later do not inherit it
   if (stop_.load()) stopped_because_ = "stopped by signal";
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  if (logger) logger->flush();
+}
+
+nlohmann::json Session::finish_run() {
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+  if (logger_) logger_->flush();
   nlohmann::json summary = make_summary(wall_s);
   if (exercise_) summary["exercise"] = exercise_->result_json();
   if (recorder_) {
@@ -525,11 +539,7 @@ nlohmann::json Session::run() {
     if (exercise_) end["exercise"] = exercise_->result_json();
     recorder_->finish(end);
   }
-  if (!options_.summary_json.empty()) {
-    std::ofstream out(options_.summary_json);
-    if (!out) throw RuntimeFailure("cannot write " + options_.summary_json.string());
-    out << summary.dump(2) << "\n";
-  }
+  if (!options_.summary_json.empty()) write_text_file_checked(options_.summary_json, summary.dump(2) + "\n");
   return summary;
 }
 

@@ -5,9 +5,13 @@
 //   2. the input source is sampled once; the safe state is applied to it; it is recorded;
 //   3. the game manager runs its ticks: physics (Bullet step, which calls the vehicle's tyre and
 //      driveline forces), then the vehicle publishes its state;
-//   4. the components take the step: those the application added (motion, cab outputs, frames,
-//      console) in the order added, then the CSV logger last, so it logs their outputs too.
+//   4. the components take the step: those the rooms' parts added (sim/app/rooms.cpp lists them
+//      in their order: cab outputs, motion, frames, sound, exercise, console), then the CSV
+//      logger last, so it logs their outputs too.
+// run() is set-up (the logger and the recording's header), the loop, and the finish (the
+// summary, written once, with the exercise's result).
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -92,8 +96,10 @@ public:
   // Call before run(); the signal must exist.
   void record_external(const std::string& signal);
 
-  // Runs to the duration (or until stopped); returns the summary, also written if asked.
+  // Runs to the duration (or until stopped); returns the summary, also written if asked (a
+  // failed write throws RuntimeFailure naming the file and the cause).
   nlohmann::json run();
+  const SessionOptions& options() const { return options_; }
 
 private:
   void build(const TomlDocument& scenario_doc, const TomlDocument& vehicle_doc, const TomlDocument& terrain_doc,
@@ -106,6 +112,9 @@ private:
   StepContext run_step(std::int64_t step, bool every_tick, InputRecord& record);
   static void note_input(InputRecord& record, std::int64_t tick_in_step, const DriverInput& in, bool link_ok);
   nlohmann::json make_summary(double wall_s) const;
+  void start_run();
+  void run_loop();
+  nlohmann::json finish_run();
 
   SessionOptions options_;
   ScenarioDef scenario_;
@@ -133,6 +142,9 @@ private:
   SignalId estop_id_ = 0, paused_id_ = 0;
   double safe_brake_ = 0.0;
   RealTimePacer pacer_;
+  std::optional<RealTimePriority> priority_;  // held while the loop runs in real time
+  std::chrono::steady_clock::time_point wall_start_;
+  CsvLogger* logger_ = nullptr;
   bool sampled_every_tick_ = false;
   bool realtime_priority_ = false;  // the loop ran at a real-time priority
 

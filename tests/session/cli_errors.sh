@@ -23,7 +23,16 @@ expect_error "in.csv:1:1: header must be" run --fast --duration 1 --inputs "$dir
 expect_error "cabsim: error:" run --fast --duration -3
 expect_error "cabsim: error:" frobnicate
 expect_error "not a cabsim recording" replay "$dir/in.csv"
-expect_error "display-size: Value 10 not in range 16 to 4096" run --fast --duration 1 --display-size 10x270
-expect_error "display-view: bogus not in" run --fast --duration 1 --display-view bogus
+if [ "${CABSIM_WITH_RENDER:-0}" = 1 ]; then
+  expect_error "display-size: Value 10 not in range 16 to 4096" run --fast --duration 1 --display-size 10x270
+  expect_error "display-view: bogus not in" run --fast --duration 1 --display-view bogus
+fi
 expect_error "realtime-priority" run --duration 1 --realtime-priority 150
+# Output lost at run time (a full disk: /dev/full fails every write) is exit 1 with one line that
+# names the file and the cause, never exit 0 beside an empty summary.
+"$cabsim" run --fast --duration 0.5 --log "$dir/l.csv" --record "$dir/l.cbrec" --summary /dev/full >"$dir/out" 2>"$dir/err"
+rc=$?
+[ $rc -eq 1 ] || fail "a summary on a full disk exited $rc, expected 1 ($(cat "$dir/err"))"
+[ "$(cat "$dir/err")" = "cabsim: error: /dev/full: cannot write: No space left on device" ] ||
+  fail "a summary on a full disk: '$(cat "$dir/err")'"
 echo "cli errors: all passed"

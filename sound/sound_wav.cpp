@@ -1,4 +1,4 @@
-#include "render/sound_wav.hpp"
+#include "sound/sound_wav.hpp"
 
 #include <algorithm>
 #include <cmath>

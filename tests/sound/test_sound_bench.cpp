@@ -10,7 +10,7 @@
 #include <iostream>
 #include <vector>
 
-#include "render/sound_component.hpp"
+#include "sound/sound_component.hpp"
 #include "sim/core/signals.hpp"
 
 using namespace cabsim;

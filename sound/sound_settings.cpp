@@ -1,4 +1,4 @@
-#include "render/sound_settings.hpp"
+#include "sound/sound_settings.hpp"
 
 #include <algorithm>
 

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <string>
 
-#include "render/sound_settings.hpp"
+#include "sound/sound_settings.hpp"
 #include "sim/vehicle/vehicle_def.hpp"
 
 namespace cabsim::sound {

@@ -1,4 +1,4 @@
-#include "render/sound_component.hpp"
+#include "sound/sound_component.hpp"
 
 #include <AL/al.h>
 #include <AL/alc.h>
@@ -16,7 +16,7 @@
 #include <optional>
 #include <sstream>
 
-#include "render/sound_wav.hpp"
+#include "sound/sound_wav.hpp"
 #include "sim/core/error.hpp"
 
 namespace cabsim::sound {

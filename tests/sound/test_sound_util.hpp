@@ -15,8 +15,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include "render/sound_component.hpp"
-#include "render/sound_wav.hpp"
+#include "sound/sound_component.hpp"
+#include "sound/sound_wav.hpp"
 #include "sim/core/signals.hpp"
 
 namespace cabsim::sound::testing {

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <iterator>
 
-#include "render/sound_vehicle.hpp"
+#include "sound/sound_vehicle.hpp"
 #include "test_sound_util.hpp"
 #include "sim/core/error.hpp"
 

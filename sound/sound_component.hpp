@@ -34,7 +34,7 @@
 #include <string>
 #include <vector>
 
-#include "render/sound_settings.hpp"
+#include "sound/sound_settings.hpp"
 #include "sim/core/game_manager.hpp"
 #include "sim/core/signals.hpp"
 

@@ -1,0 +1,73 @@
+// The one list of the rooms: a room that adds subcommands or a part of a session is one entry
+// here (its header, under its CABSIM_WITH_<ROOM> where the room may be left out of a build).
+#include "sim/app/rooms.hpp"
+
+#include "sim/session/exercise_part.hpp"
+#include "sim/terrain/cli.hpp"
+#include "sim/vehicle/cli.hpp"
+#ifdef CABSIM_WITH_CAB_IO
+#include "cab_io/cli.hpp"
+#include "cab_io/session_part.hpp"
+#endif
+#ifdef CABSIM_WITH_MOTION
+#include "motion/cli.hpp"
+#include "motion/session_part.hpp"
+#endif
+#ifdef CABSIM_WITH_RENDER
+#include "render/cli.hpp"
+#include "render/session_part.hpp"
+#endif
+#ifdef CABSIM_WITH_SOUND
+#include "sound/session_part.hpp"
+#endif
+#ifdef CABSIM_WITH_CONSOLE
+#include "sim/console/session_part.hpp"
+#endif
+
+namespace cabsim::app {
+
+void register_room_commands(CLI::App& app) {
+#ifdef CABSIM_WITH_CAB_IO
+  register_cab_io_commands(app);
+#endif
+  register_terrain_commands(app);
+#ifdef CABSIM_WITH_MOTION
+  register_motion_commands(app);
+#endif
+#ifdef CABSIM_WITH_RENDER
+  register_render_commands(app);
+#endif
+  register_vehicle_commands(app);
+}
+
+// A session's run order, decided here and in Session (sim/session/session.hpp):
+//   1. the session's own world: terrain, physics, the vehicle, the scenario's objects;
+//   2. the actors on it: the driver's input source (the virtual driver, scripted inputs, or
+//      what a part below sets: the cab link, a controller) and the recorded inputs in a replay;
+//   3. the components the parts below add, each external step in this order (a part's
+//      components in the order it adds them), so each sees what the ones before it wrote;
+//   4. the CSV logger, last, added by Session::run, so the log holds everything above.
+// Signals are declared in this order too, and so are the log's columns: a new part goes at the
+// end (before the console, which shows the others), or the logs of old sessions change.
+std::vector<std::unique_ptr<session::SessionPart>> session_parts() {
+  std::vector<std::unique_ptr<session::SessionPart>> parts;
+#ifdef CABSIM_WITH_CAB_IO
+  parts.push_back(cab::make_session_part());  // the cab link or a controller; $CABOUT and feedback
+#endif
+#ifdef CABSIM_WITH_MOTION
+  parts.push_back(motion::make_session_part());  // washout, platform link; OutSim
+#endif
+#ifdef CABSIM_WITH_RENDER
+  parts.push_back(render::make_session_part());  // frames, video, the live display
+#endif
+#ifdef CABSIM_WITH_SOUND
+  parts.push_back(sound::make_session_part());
+#endif
+  parts.push_back(session::make_exercise_part());
+#ifdef CABSIM_WITH_CONSOLE
+  parts.push_back(console::make_session_part());  // last: it shows what the others wrote
+#endif
+  return parts;
+}
+
+}  // namespace cabsim::app
