@@ -34,6 +34,12 @@ public:
     replay.add_option("--audio-out", audio_out_, "Render the session's sound to a WAV file");
   }
 
+  // The live device's speaker layout, set while the process has no other thread yet.
+  void prepare(session::SessionOptions&, const session::SessionRequest& request) override {
+    if (plays_live(request) && sound_device_present())
+      prepare_live_sound(load_sound_settings(resolve_content_path("calibration/sound.toml")).layout);
+  }
+
   // A replay plays no sound on the device; it renders --audio-out alone.
   void attach(session::Session& s, const session::SessionRequest& request, session::SessionOffers&) override {
     // Declared in every session, so the log's columns do not depend on --audio-out.

@@ -76,20 +76,23 @@ const char* alsoft_channels(SpeakerLayout layout) {
   return "stereo";
 }
 
-// While it lives, ALSOFT_CONF names a file that holds the user's own ALSOFT_CONF file (so its
-// other keys stay) and then `[general] channels = ...` (later keys win); then the variable is
-// put back and the file removed. The system's and the user's usual files (/etc/openal/alsoft.conf,
+// ALSOFT_CONF names a file that holds the user's own ALSOFT_CONF file (so its other keys stay)
+// and then `[general] channels = ...` (later keys win), from prepare_live_sound() to the end of
+// the process: set before other threads start (setenv beside a thread's getenv is undefined),
+// and left set, because putting it back later would be a setenv while they run. The file is
+// removed at exit. The system's and the user's usual files (/etc/openal/alsoft.conf,
 // ~/.alsoftrc) are still read before it, so only `channels` is overridden. Rejected: writing
 // ~/.alsoftrc (the user's own file, and the change would outlive the session).
 class AlsoftLayoutConfig {
 public:
-  explicit AlsoftLayoutConfig(SpeakerLayout layout) {
-    if (const char* old = std::getenv("ALSOFT_CONF")) previous_ = std::string(old);
+  explicit AlsoftLayoutConfig(SpeakerLayout layout) : layout_(layout) {
+    std::optional<std::string> previous;
+    if (const char* old = std::getenv("ALSOFT_CONF")) previous = std::string(old);
     file_ = std::filesystem::temp_directory_path() /
             ("cabsim-alsoft-" + std::to_string(static_cast<long>(::getpid())) + ".conf");
     std::ofstream out(file_);
-    if (previous_) {
-      std::ifstream user(*previous_);
+    if (previous) {
+      std::ifstream user(*previous);
       std::ostringstream text;  // through a string: an empty file must not fail `out`
       if (user) text << user.rdbuf();
       out << text.str() << "\n";
@@ -101,20 +104,24 @@ public:
     written_ = true;
   }
   ~AlsoftLayoutConfig() {
-    if (previous_) ::setenv("ALSOFT_CONF", previous_->c_str(), 1);
-    else ::unsetenv("ALSOFT_CONF");
     std::error_code ec;
     std::filesystem::remove(file_, ec);
   }
   AlsoftLayoutConfig(const AlsoftLayoutConfig&) = delete;
   AlsoftLayoutConfig& operator=(const AlsoftLayoutConfig&) = delete;
-  bool written() const { return written_; }
+  // Whether a live device opened now plays `layout`.
+  bool plays(SpeakerLayout layout) const { return written_ && layout == layout_; }
 
 private:
-  std::optional<std::string> previous_;
+  SpeakerLayout layout_;
   std::filesystem::path file_;
   bool written_ = false;
 };
+
+std::optional<AlsoftLayoutConfig>& layout_config() {
+  static std::optional<AlsoftLayoutConfig> config;  // destroyed at exit: the file goes
+  return config;
+}
 
 constexpr std::uint16_t kIgnitionBit = 1u << 1;
 constexpr std::uint16_t kStarterBit = 1u << 2;
@@ -242,13 +249,10 @@ struct SoundComponent::Impl {
       note = "rendering " + std::string(layout_name(settings.layout)) + " to " + output.wav.string();
     } else {
       std::string layout_note = std::string("speaker layout ") + layout_name(settings.layout);
-      {
-        std::optional<AlsoftLayoutConfig> layout_config;
-        if (!g_openal_started.exchange(true)) layout_config.emplace(settings.layout);
-        if (!layout_config || !layout_config->written())
-          layout_note = "speaker layout from OpenAL's own configuration (it was read before this device opened)";
-        device = alcOpenDevice(settings.device.empty() ? nullptr : settings.device.c_str());
-      }
+      g_openal_started = true;
+      if (!layout_config() || !layout_config()->plays(settings.layout))
+        layout_note = "speaker layout from OpenAL's own configuration (prepare_live_sound was not called before it was read)";
+      device = alcOpenDevice(settings.device.empty() ? nullptr : settings.device.c_str());
       if (device == nullptr) {
         note = "no sound device" + (settings.device.empty() ? std::string() : " '" + settings.device + "'") +
                ": the session is silent";
@@ -535,6 +539,11 @@ struct SoundComponent::Impl {
     active = false;
   }
 };
+
+void prepare_live_sound(SpeakerLayout layout) {
+  if (g_openal_started.exchange(true)) return;  // read already: too late to change it
+  layout_config().emplace(layout);
+}
 
 void SoundComponent::declare_signals(SignalTable& signals) {
   signals.add("vehicle/impact_impulse_ns",

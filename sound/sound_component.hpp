@@ -19,11 +19,9 @@
 // of its dt (rounded on the running total, so any dt keeps the file's length true) and appends
 // them: deterministic (same signals, same samples) and as fast as the mixer runs; or the live
 // device (OpenAL's default or a named one), where no device means no sound and one note on stderr,
-// never an error. The live device plays sound.toml's speaker layout: OpenAL Soft 1.19 takes a
-// playback device's channels from its configuration only (ALC_FORMAT_CHANNELS_SOFT is the
-// loopback device's), read once when the library starts, so before the process's first OpenAL
-// call a configuration file is written — the user's own ALSOFT_CONF copied first, then
-// `channels = stereo|quad|surround51` — and ALSOFT_CONF points at it while the device opens. Paused (session/paused) is silent; an e-stopped session keeps its sound.
+// never an error. The live device plays sound.toml's speaker layout when prepare_live_sound()
+// named it before the process's first use of the sound library (see there). Paused
+// (session/paused) is silent; an e-stopped session keeps its sound.
 //
 // Every input signal is optional: one the table lacks reads as 0 (input/buttons as "ignition on").
 // The signals are resolved once, at construction; each step reads them through their slots.
@@ -58,6 +56,13 @@ struct SoundLevels {
   int impacts = 0;              // one-shots triggered so far
   int stalls = 0;
 };
+
+// The live device's speaker layout is the sound library's configuration, which it reads once,
+// at its first use in the process, from the environment and its files; this sets it (the user's
+// own configuration kept, its layout overridden). It changes the environment: call it before the
+// process starts other threads, and before any SoundComponent is made. A live device opened
+// without it plays the layout of the user's configuration (its note says so).
+void prepare_live_sound(SpeakerLayout layout);
 
 class SoundComponent final : public Component {
 public:

@@ -1,5 +1,5 @@
-// The live output's speaker layout comes from calibration/sound.toml: OpenAL Soft is pointed at
-// a configuration naming the layout before it starts. Here the "sound card" is OpenAL Soft's own
+// The live output's speaker layout comes from calibration/sound.toml: prepare_live_sound() points
+// OpenAL Soft at a configuration naming the layout before it starts. Here the "sound card" is OpenAL Soft's own
 // wave-file backend (chosen by the user's ALSOFT_CONF, which the component keeps), so the test
 // reads back what the live device played: four channels for a quad layout, and a source behind
 // the listener in the rear pair.
@@ -29,6 +29,7 @@ TEST(SoundLive, QuadLayoutFromTheSettingsReachesTheLiveDevice) {
 
   SoundSettings s = test_settings();
   s.layout = SpeakerLayout::quad;  // overrides the user's `channels = stereo`
+  prepare_live_sound(s.layout);
   Rig rig;
   rig.engine(1500.0);
   SoundVehicle v;
@@ -38,7 +39,6 @@ TEST(SoundLive, QuadLayoutFromTheSettingsReachesTheLiveDevice) {
     SoundComponent sound(rig.table, s, CABSIM_SOUNDS_DIR, SoundOutput::live(), v);
     ASSERT_TRUE(sound.active()) << sound.note();
     EXPECT_NE(sound.note().find("speaker layout quad"), std::string::npos) << sound.note();
-    EXPECT_STREQ(std::getenv("ALSOFT_CONF"), user_conf.c_str());  // put back once the device opened
     for (int k = 0; k < 50; ++k) {  // the wave backend plays in real time
       rig.run(sound, 0.01);
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
