@@ -31,10 +31,14 @@ find_package(PNG REQUIRED)
 # from another directory.
 set(CABSIM_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
-# A developer may leave rooms out of a build while they are being worked on
-# (-DCABSIM_SKIP_ROOMS="render;motion"); the shipped build has them all. The tests of a room left
-# out are left out with it, and so are its options on `cabsim run` and `replay`.
+# The rooms that a developer may leave out of a build while they are being worked on
+# (-DCABSIM_SKIP_ROOMS="render;motion"); the shipped build has them all. This is the one CMake
+# list of them: each is a folder (sim/console for the console) with a library cabsim_<room>, and
+# where it adds to a session a cabsim_<room>_part (sim/app/rooms.cpp lists the parts in run
+# order); the app links what the build has, tests/<room> goes with its room, and so do its
+# options on `cabsim run` and `replay`.
 set(CABSIM_OPTIONAL_ROOMS motion cab_io calibration render sound console)
+set(CABSIM_ROOM_DIR_console sim/console)
 set(CABSIM_SKIP_ROOMS "" CACHE STRING "Rooms to leave out of this build (of: ${CABSIM_OPTIONAL_ROOMS})")
 foreach(room IN LISTS CABSIM_SKIP_ROOMS)
   if(NOT room IN_LIST CABSIM_OPTIONAL_ROOMS)
@@ -45,10 +49,14 @@ if("calibration" IN_LIST CABSIM_SKIP_ROOMS AND NOT "render" IN_LIST CABSIM_SKIP_
   message(FATAL_ERROR "CABSIM_SKIP_ROOMS: render draws through calibration's screen geometry; leave out both")
 endif()
 
-add_subdirectory(sim)  # sim/console is left out there when asked
-foreach(room motion cab_io calibration render sound)
+add_subdirectory(sim)
+foreach(room IN LISTS CABSIM_OPTIONAL_ROOMS)
   if(NOT room IN_LIST CABSIM_SKIP_ROOMS)
-    add_subdirectory(${room})
+    if(DEFINED CABSIM_ROOM_DIR_${room})
+      add_subdirectory(${CABSIM_ROOM_DIR_${room}})
+    else()
+      add_subdirectory(${room})
+    endif()
   endif()
 endforeach()
 add_subdirectory(shaders)

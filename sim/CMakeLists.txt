@@ -2,6 +2,4 @@ add_subdirectory(core)
 add_subdirectory(terrain)
 add_subdirectory(vehicle)
 add_subdirectory(session)
-if(NOT "console" IN_LIST CABSIM_SKIP_ROOMS)
-  add_subdirectory(console)
-endif()
+# sim/console is an optional room: the top-level CMakeLists.txt adds it with the others.

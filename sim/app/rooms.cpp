@@ -1,5 +1,6 @@
-// The one list of the rooms: a room that adds subcommands or a part of a session is one entry
-// here (its header, under its CABSIM_WITH_<ROOM> where the room may be left out of a build).
+// The one list of the rooms: a room that adds subcommands or a part of a session is one entry in
+// kRooms (with its header, under its CABSIM_WITH_<ROOM> where the room may be left out of a
+// build: the top-level CMakeLists.txt's CABSIM_OPTIONAL_ROOMS).
 #include "sim/app/rooms.hpp"
 
 #include "sim/session/exercise_part.hpp"
@@ -26,21 +27,13 @@
 
 namespace cabsim::app {
 
-void register_room_commands(CLI::App& app) {
-#ifdef CABSIM_WITH_CAB_IO
-  register_cab_io_commands(app);
-#endif
-  register_terrain_commands(app);
-#ifdef CABSIM_WITH_MOTION
-  register_motion_commands(app);
-#endif
-#ifdef CABSIM_WITH_RENDER
-  register_render_commands(app);
-#endif
-  register_vehicle_commands(app);
-}
+namespace {
+struct Room {
+  void (*register_commands)(CLI::App&) = nullptr;                  // its subcommands, if any
+  std::unique_ptr<session::SessionPart> (*session_part)() = nullptr;  // what it adds to a session
+};
 
-// A session's run order, decided here and in Session (sim/session/session.hpp):
+// The rooms, in a session's run order, decided here and in Session (sim/session/session.hpp):
 //   1. the session's own world: terrain, physics, the vehicle, the scenario's objects;
 //   2. the actors on it: the driver's input source (the virtual driver, scripted inputs, or
 //      what a part below sets: the cab link, a controller) and the recorded inputs in a replay;
@@ -48,25 +41,39 @@ void register_room_commands(CLI::App& app) {
 //      components in the order it adds them), so each sees what the ones before it wrote;
 //   4. the CSV logger, last, added by Session::run, so the log holds everything above.
 // Signals are declared in this order too, and so are the log's columns: a new part goes at the
-// end (before the console, which shows the others), or the logs of old sessions change.
-std::vector<std::unique_ptr<session::SessionPart>> session_parts() {
-  std::vector<std::unique_ptr<session::SessionPart>> parts;
+// end, before the console (which shows the others), or the logs of old sessions change.
+// `cabsim --help` lists the subcommands in this order.
+const Room kRooms[] = {
 #ifdef CABSIM_WITH_CAB_IO
-  parts.push_back(cab::make_session_part());  // the cab link or a controller; $CABOUT and feedback
+    {register_cab_io_commands, cab::make_session_part},  // the cab link or a controller; $CABOUT, feedback
 #endif
+    {register_terrain_commands, nullptr},
 #ifdef CABSIM_WITH_MOTION
-  parts.push_back(motion::make_session_part());  // washout, platform link; OutSim
+    {register_motion_commands, motion::make_session_part},  // washout, platform link; OutSim
 #endif
 #ifdef CABSIM_WITH_RENDER
-  parts.push_back(render::make_session_part());  // frames, video, the live display
+    {register_render_commands, render::make_session_part},  // frames, video, the live display
 #endif
 #ifdef CABSIM_WITH_SOUND
-  parts.push_back(sound::make_session_part());
+    {nullptr, sound::make_session_part},
 #endif
-  parts.push_back(session::make_exercise_part());
+    {register_vehicle_commands, nullptr},
+    {nullptr, session::make_exercise_part},
 #ifdef CABSIM_WITH_CONSOLE
-  parts.push_back(console::make_session_part());  // last: it shows what the others wrote
+    {nullptr, console::make_session_part},  // last: it shows what the others wrote
 #endif
+};
+}  // namespace
+
+void register_room_commands(CLI::App& app) {
+  for (const Room& room : kRooms)
+    if (room.register_commands) room.register_commands(app);
+}
+
+std::vector<std::unique_ptr<session::SessionPart>> session_parts() {
+  std::vector<std::unique_ptr<session::SessionPart>> parts;
+  for (const Room& room : kRooms)
+    if (room.session_part) parts.push_back(room.session_part());
   return parts;
 }
 
