@@ -27,5 +27,11 @@ int main(int argc, char** argv) {
     std::cerr << "cabsim: error: " << e.what() << "\n";
     return 1;
   }
+  // What a command printed (`cabsim list`, a session's paths) is output too: lost to a full disk
+  // or a closed pipe, it is an error, not exit 0.
+  if (!std::cout.flush()) {
+    std::cerr << "cabsim: error: standard output: cannot write\n";
+    return 1;
+  }
   return 0;
 }

@@ -35,4 +35,8 @@ rc=$?
 [ $rc -eq 1 ] || fail "a summary on a full disk exited $rc, expected 1 ($(cat "$dir/err"))"
 [ "$(cat "$dir/err")" = "cabsim: error: /dev/full: cannot write: No space left on device" ] ||
   fail "a summary on a full disk: '$(cat "$dir/err")'"
+"$cabsim" list scenarios >/dev/full 2>"$dir/err"
+rc=$?
+[ $rc -eq 1 ] || fail "list to a full disk exited $rc, expected 1"
+[ "$(cat "$dir/err")" = "cabsim: error: standard output: cannot write" ] || fail "list to a full disk: '$(cat "$dir/err")'"
 echo "cli errors: all passed"
