@@ -1,8 +1,10 @@
 #include "sim/core/config.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
+
+#include "sim/core/error_text.hpp"
+#include "sim/core/input_file.hpp"
 
 namespace cabsim {
 
@@ -43,17 +45,14 @@ TomlDocument parse_toml_text(std::string text, std::string file_for_messages) {
     doc.root = std::make_shared<toml::table>(toml::parse(doc.text, doc.file));
   } catch (const toml::parse_error& e) {
     throw InputError(doc.file, static_cast<int>(e.source().begin.line),
-                     static_cast<int>(e.source().begin.column), std::string(e.description()));
+                     static_cast<int>(e.source().begin.column), printable(e.description(), 200));
   }
   return doc;
 }
 
 TomlDocument read_toml_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), 0, 0, "cannot open file (missing or unreadable)");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return parse_toml_text(buffer.str(), path.string());
+  // Settings files are a few KiB; 16 MiB leaves room for generated ones and bounds the rest.
+  return parse_toml_text(read_input_file(path, 16 * kMiB), path.string());
 }
 
 ConfigTable::ConfigTable(const toml::table& table, std::string file, std::string key_path)
@@ -67,7 +66,7 @@ void ConfigTable::fail(const std::string& key, const std::string& what) const {
   const toml::node* node = table_->get(key);
   const auto& region = node ? node->source() : table_->source();
   throw InputError(file_, static_cast<int>(region.begin.line), static_cast<int>(region.begin.column),
-                   "'" + qualified(key) + "': " + what);
+                   "'" + printable(qualified(key)) + "': " + what);
 }
 
 bool ConfigTable::has(const std::string& key) const {
@@ -85,7 +84,7 @@ const toml::node& ConfigTable::require(const std::string& key) const {
   if (!node) {
     const auto& region = table_->source();
     throw InputError(file_, static_cast<int>(region.begin.line), static_cast<int>(region.begin.column),
-                     "missing key '" + qualified(key) + "'");
+                     "missing key '" + printable(qualified(key)) + "'");
   }
   return *node;
 }
@@ -156,7 +155,7 @@ std::string ConfigTable::choice(const std::string& key, const std::vector<std::s
   std::string list;
   for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
   const std::string near = nearest_name(value, choices);
-  fail(key, "'" + value + "' is not one of: " + list + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+  fail(key, "'" + printable(value) + "' is not one of: " + list + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
 }
 
 std::vector<double> ConfigTable::reals(const std::string& key, Range range, std::size_t min_count,
@@ -230,7 +229,7 @@ void ConfigTable::finish() const {
     const std::string near = nearest_name(key, asked_);
     const auto& region = node.source();
     throw InputError(file_, static_cast<int>(region.begin.line), static_cast<int>(region.begin.column),
-                     "unknown key '" + qualified(key) + "'" +
+                     "unknown key '" + printable(qualified(key)) + "'" +
                          (near.empty() ? "" : " (did you mean '" + qualified(near) + "'?)"));
   }
 }

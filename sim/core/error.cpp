@@ -1,4 +1,5 @@
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
 
 #include <algorithm>
 #include <vector>
@@ -25,6 +26,54 @@ InputError::InputError(std::string file, int line, int column, const std::string
       what_(what) {}
 
 InputError::InputError(const std::string& what) : std::runtime_error(what), what_(what) {}
+
+namespace {
+std::string escaped(std::string_view text, std::size_t max_chars, char quote) {
+  std::string out;
+  std::size_t shown = 0;
+  for (; shown < text.size() && shown < max_chars; ++shown) {
+    const auto c = static_cast<unsigned char>(text[shown]);
+    if (c == static_cast<unsigned char>(quote) || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c < 0x20 || c >= 0x7f) {
+      static const char hex[] = "0123456789abcdef";
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+// Said after a text cut to its first characters: how long it really was.
+std::string cut_note(std::string_view text, std::size_t max_chars) {
+  return text.size() > max_chars ? "... (" + std::to_string(text.size()) + " bytes)" : "";
+}
+}  // namespace
+
+std::string quoted_text(std::string_view text, std::size_t max_chars) {
+  return "\"" + escaped(text, max_chars, '"') + "\"" + cut_note(text, max_chars);
+}
+
+std::string printable(std::string_view text, std::size_t max_chars) {
+  return escaped(text, max_chars, '\0') + cut_note(text, max_chars);
+}
+
+std::string library_message(std::string_view what) {
+  if (what.starts_with("[json.exception.")) {
+    const std::size_t end = what.find("] ");
+    if (end != std::string_view::npos) what.remove_prefix(end + 2);
+  }
+  return printable(what, 200);
+}
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
