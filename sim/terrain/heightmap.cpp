@@ -9,6 +9,8 @@
 #include <png.h>
 
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
+#include "sim/core/input_file.hpp"
 
 namespace cabsim::terrain {
 
@@ -76,6 +78,14 @@ void on_png_error(png_structp png, png_const_charp message) {
   png_longjmp(png, 1);
 }
 
+// libpng's warnings (an odd colour profile, a damaged ancillary chunk) do not stop the read and
+// must not reach the user's terminal as lines outside the error format.
+void on_png_warning(png_structp, png_const_charp) {}
+
+// A side of 16385 pixels (2^14 + 1, a ROAM size) is far past any shipped map and bounds the
+// rows a header can ask for: a 69-byte file may claim 65537 x 65537 pixels (4.2 GB).
+constexpr png_uint_32 kMaxPngSide = 16385;
+
 // Reads the whole image into rows after the caller's transforms. Returns bit depth and channels.
 struct Decoded {
   int width = 0, height = 0, channels = 0, bit_depth = 0;
@@ -85,18 +95,30 @@ struct Decoded {
 Decoded decode(const std::filesystem::path& path, bool to_rgb8) {
   PngReader r;
   std::string error;
+  check_input_file(path, 512 * kMiB, "PNG file");
   r.file = std::fopen(path.c_str(), "rb");
   if (!r.file) png_fail(path, "cannot open file (missing or unreadable)");
   unsigned char signature[8];
   if (std::fread(signature, 1, 8, r.file) != 8 || png_sig_cmp(signature, 0, 8) != 0)
     png_fail(path, "not a PNG file");
-  r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, on_png_error, nullptr);
+  r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, on_png_error, on_png_warning);
   r.info = png_create_info_struct(r.png);
   Decoded d;
-  if (setjmp(png_jmpbuf(r.png))) png_fail(path, "corrupt PNG: " + error);
+  if (setjmp(png_jmpbuf(r.png))) png_fail(path, "corrupt PNG: " + printable(error, 200));
   png_init_io(r.png, r.file);
   png_set_sig_bytes(r.png, 8);
   png_read_info(r.png, r.info);
+  const png_uint_32 width = png_get_image_width(r.png, r.info), height = png_get_image_height(r.png, r.info);
+  if (width > kMaxPngSide || height > kMaxPngSide)
+    png_fail(path, "image is " + std::to_string(width) + " x " + std::to_string(height) +
+                       " pixels, more than the limit of " + std::to_string(kMaxPngSide) + " on a side");
+  // Deflate packs at most 1032 bytes into one, so a file's size bounds the rows it can really
+  // hold: a header claiming more is refused before the rows are allocated.
+  const double claimed = (static_cast<double>(png_get_rowbytes(r.png, r.info)) + 1.0) * height;
+  const double holdable = 1032.0 * static_cast<double>(std::filesystem::file_size(path)) + 65536.0;
+  if (claimed > holdable)
+    png_fail(path, "image claims " + byte_size_text(claimed) + " of pixel rows, more than its " +
+                       byte_size_text(static_cast<double>(std::filesystem::file_size(path))) + " can hold (truncated?)");
   const int color = png_get_color_type(r.png, r.info);
   int depth = png_get_bit_depth(r.png, r.info);
   if (to_rgb8) {

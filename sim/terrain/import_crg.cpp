@@ -11,6 +11,8 @@
 #include <sstream>
 
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
+#include "sim/core/input_file.hpp"
 #include "sim/terrain/text_fields.hpp"
 
 namespace cabsim::terrain {
@@ -102,12 +104,12 @@ private:
   void road_line(const std::string& s, int line) {
     const std::string body = trim(s.substr(0, s.find('!')));
     const auto eq = body.find('=');
-    if (eq == std::string::npos) fail(line, "$ROAD_CRG line \"" + s + "\" is not KEY = value");
+    if (eq == std::string::npos) fail(line, "$ROAD_CRG line " + quoted_text(s) + " is not KEY = value");
     const std::string key = lower(trim(body.substr(0, eq)));
     if (std::find(std::begin(kRoadKeys), std::end(kRoadKeys), key) == std::end(kRoadKeys))
       fail(line, "unknown $ROAD_CRG key " + key);
     const auto v = to_number(body.substr(eq + 1));
-    if (!v) fail(line, key + ": bad number \"" + trim(body.substr(eq + 1)) + "\"");
+    if (!v) fail(line, key + ": bad number " + quoted_text(trim(body.substr(eq + 1))));
     h_.road[key] = {*v, line};
   }
 
@@ -120,7 +122,7 @@ private:
         fail(line, "data format " + h_.format + " is not supported; allowed: LRFI, LDFI, KRBI, KDBI");
       return;
     }
-    if (body.size() < 2 || body[1] != ':') fail(line, "$KD_Definition line \"" + s + "\" is not #:FORMAT, U:... or D:...");
+    if (body.size() < 2 || body[1] != ':') fail(line, "$KD_Definition line " + quoted_text(s) + " is not #:FORMAT, U:... or D:...");
     std::vector<std::string> parts;
     std::stringstream ss(body.substr(2));
     for (std::string p; std::getline(ss, p, ',');) parts.push_back(trim(p));
@@ -130,10 +132,10 @@ private:
       h_.u_virtual = true;
       return;
     }
-    if (body[0] != 'D') fail(line, "unknown channel kind '" + std::string(1, body[0]) + "'; allowed: U, D");
+    if (body[0] != 'D') fail(line, "unknown channel kind '" + printable(std::string(1, body[0])) + "'; allowed: U, D");
     const std::string unit = parts.size() > 1 ? lower(parts[1]) : "";
     const auto need_unit = [&](const char* u) {
-      if (unit != u) fail(line, "channel " + name + " unit '" + unit + "'; allowed: " + u);
+      if (unit != u) fail(line, "channel " + name + " unit '" + printable(unit) + "'; allowed: " + u);
     };
     if (name == "reference line phi") need_unit("rad"), h_.channels.push_back({Role::Phi, {}, line});
     else if (name == "reference line slope") need_unit("m/m"), h_.channels.push_back({Role::Slope, {}, line});
@@ -143,11 +145,11 @@ private:
       std::optional<double> v;
       if (const auto eq = name.find('='); name.find("at v") != std::string::npos && eq != std::string::npos) {
         v = to_number(name.substr(eq + 1));
-        if (!v) fail(line, "long section position \"" + name.substr(eq + 1) + "\" is not a number");
+        if (!v) fail(line, "long section position " + quoted_text(name.substr(eq + 1)) + " is not a number");
       }
       h_.channels.push_back({Role::Section, v, line});
     } else {
-      fail(line, "channel \"" + name + "\" is not supported; allowed: reference line phi, reference line slope, "
+      fail(line, "channel " + quoted_text(name) + " is not supported; allowed: reference line phi, reference line slope, "
                  "reference line banking, long section ...");
     }
   }
@@ -200,8 +202,15 @@ std::vector<double> section_positions(const Header& h, const HeaderReader& r) {
 // Reads the data records: nu records of `nd` values each. NaN marks a missing value.
 std::vector<double> read_records(const std::string& bytes, const Header& h, int nu, const std::string& file) {
   const std::size_t nd = h.channels.size(), want = static_cast<std::size_t>(nu) * nd;
+  // A header's counts are only a claim: a few lines may ask for a 240 GB reservation. 2^28
+  // values (2 GiB read, a 1 GiB grid) is far past real roads; the file's size bounds the rest.
+  constexpr std::size_t kMaxValues = std::size_t{1} << 28;
+  if (want > kMaxValues)
+    throw InputError(file, h.data_line, 0, "the header asks for " + std::to_string(want) + " values (" + std::to_string(nu) +
+                                               " u samples x " + std::to_string(nd) + " channels), more than the limit of " +
+                                               std::to_string(kMaxValues));
   std::vector<double> data;
-  data.reserve(want);
+  data.reserve(std::min(want, bytes.size() / 4 + 1));
   if (h.format[0] == 'K') {  // binary, big-endian IEEE
     const std::size_t size = h.format == "KRBI" ? 4 : 8;
     const std::size_t have = (bytes.size() - h.data_offset) / size;
@@ -252,7 +261,7 @@ std::vector<double> read_records(const std::string& bytes, const Header& h, int 
         continue;
       }
       const auto v = to_number(field);
-      if (!v) throw InputError(file, line, static_cast<int>(col) + 1, "bad number \"" + trim(field) + "\"");
+      if (!v) throw InputError(file, line, static_cast<int>(col) + 1, "bad number " + quoted_text(trim(field)));
       data.push_back(*v);
     }
     if (in_record == nd) in_record = 0;
@@ -348,9 +357,7 @@ void build_reference_line(CrgRoad& road, const Header& h, const std::vector<doub
 }  // namespace
 
 CrgRoad load_crg(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), 0, 0, "cannot open file");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string bytes = read_input_file(path, 1024 * kMiB, "OpenCRG file");
   HeaderReader reader(bytes, path.string());
   const Header h = reader.read();
   CrgRoad road;

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
+#include "sim/core/input_file.hpp"
 #include "sim/terrain/text_fields.hpp"
 
 namespace cabsim::terrain {
@@ -39,7 +41,9 @@ struct RdfText {
   std::string file;
   std::map<std::string, Section> sections;
 
-  [[noreturn]] void fail(int line, const std::string& what) const { throw InputError(file, line, 0, what); }
+  [[noreturn]] void fail(int line, const std::string& what, int column = 0) const {
+    throw InputError(file, line, column, what);
+  }
   const Section* section(const std::string& name) const {
     auto it = sections.find(name);
     return it == sections.end() ? nullptr : &it->second;
@@ -72,8 +76,7 @@ std::optional<double> to_number(const std::string& s) {
 }
 
 RdfText parse(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), 0, 0, "cannot open file");
+  std::istringstream in(read_input_file(path, 256 * kMiB, "road data file"));
   RdfText rdf{path.string(), {}};
   Section* section = nullptr;
   std::string raw;
@@ -83,17 +86,17 @@ RdfText parse(const std::filesystem::path& path) {
     const std::string s = trim(strip_comment(raw));
     if (s.empty()) continue;
     if (s.front() == '[') {
-      if (s.back() != ']') rdf.fail(line, "section header \"" + s + "\" has no closing ']'");
+      if (s.back() != ']') rdf.fail(line, "section header " + quoted_text(s) + " has no closing ']'");
       const std::string name = upper(trim(s.substr(1, s.size() - 2)));
       if (rdf.sections.count(name)) rdf.fail(line, "section [" + name + "] appears twice");
       section = &rdf.sections[name];
       section->line = line;
       continue;
     }
-    if (!section) rdf.fail(line, "\"" + s + "\" before the first [SECTION]");
+    if (!section) rdf.fail(line, quoted_text(s) + " before the first [SECTION]");
     if (s.front() == '{' || s.front() == '(') {
       const char close = s.front() == '{' ? '}' : ')';
-      if (s.back() != close) rdf.fail(line, std::string("table header \"") + s + "\" has no closing '" + close + "'");
+      if (s.back() != close) rdf.fail(line, "table header " + quoted_text(s) + " has no closing '" + close + "'");
       Table t;
       t.line = line;
       std::istringstream cols(s.substr(1, s.size() - 2));
@@ -116,14 +119,18 @@ RdfText parse(const std::filesystem::path& path) {
       continue;
     }
     if (s.front() == '\'') continue;  // a string row, as in (COMMENTS) {comment_string}
-    if (section->tables.empty()) rdf.fail(line, "data row \"" + s + "\" outside a table (no { header } or (BLOCK) before it)");
+    if (section->tables.empty()) rdf.fail(line, "data row " + quoted_text(s) + " outside a table (no { header } or (BLOCK) before it)");
     Table& t = section->tables.back();
-    std::istringstream fields(s);
     std::vector<double> row;
-    for (std::string f; fields >> f;) {
+    const std::size_t row_at = raw.find(s);  // where the row's text starts, for the column
+    constexpr const char* kBlank = " \t\r\v\f";
+    for (std::size_t at = s.find_first_not_of(kBlank); at != std::string::npos; at = s.find_first_not_of(kBlank, at)) {
+      const std::size_t end = std::min(s.find_first_of(kBlank, at), s.size());
+      const std::string f = s.substr(at, end - at);
       const auto v = to_number(f);
-      if (!v) rdf.fail(line, "bad number \"" + f + "\" in a data row");
+      if (!v) rdf.fail(line, "bad number " + quoted_text(f) + " in a data row", static_cast<int>(row_at + at) + 1);
       row.push_back(*v);
+      at = end;
     }
     t.rows.push_back(std::move(row));
     t.row_lines.push_back(line);
@@ -152,7 +159,7 @@ double unit_factor(const RdfText& rdf, const Section& units, const std::string& 
   if (found == allowed.end()) {
     std::string names;
     for (const auto& [n, f] : allowed) names += (names.empty() ? "" : ", ") + n;
-    rdf.fail(it->second.line, "unknown " + key + " unit '" + it->second.text + "'; allowed: " + names);
+    rdf.fail(it->second.line, "unknown " + key + " unit '" + printable(it->second.text) + "'; allowed: " + names);
   }
   return found->second;
 }
@@ -191,7 +198,7 @@ double number_key(const RdfText& rdf, const Section* s, const std::string& key, 
   auto it = s->keys.find(key);
   if (it == s->keys.end()) return fallback;
   const auto v = to_number(it->second.text);
-  if (!v) rdf.fail(it->second.line, key + ": bad number \"" + it->second.text + "\"");
+  if (!v) rdf.fail(it->second.line, key + ": bad number " + quoted_text(it->second.text));
   if (*v < lo || *v > hi)
     rdf.fail(it->second.line, key + " = " + it->second.text + " is out of range " + std::to_string(lo) + " .. " + std::to_string(hi));
   return *v;
@@ -228,7 +235,7 @@ void check_count(const RdfText& rdf, const Section& s, const std::string& sectio
   auto it = s.keys.find(key);
   if (it == s.keys.end()) rdf.fail(s.line, "[" + section + "] needs " + key);
   const auto v = to_number(it->second.text);
-  if (!v || *v < 0 || *v != std::floor(*v)) rdf.fail(it->second.line, key + ": bad count \"" + it->second.text + "\"");
+  if (!v || *v < 0 || *v != std::floor(*v)) rdf.fail(it->second.line, key + ": bad count " + quoted_text(it->second.text));
   if (static_cast<std::size_t>(*v) != rows)
     rdf.fail(it->second.line, key + " = " + it->second.text + " but the table has " + std::to_string(rows) + " rows (wrong count or truncated file)");
 }
@@ -275,7 +282,7 @@ SurfaceMesh load_2d(const RdfText& rdf, const Units& u, const Placement& place, 
   const std::string type = string_key(rdf, model, "ROAD_TYPE", "");
   if (type != "POLY_LINE")
     rdf.fail(model->keys.count("ROAD_TYPE") ? model->keys.at("ROAD_TYPE").line : model->line,
-             "2D ROAD_TYPE '" + type + "' is not supported; supported: 'poly_line'");
+             "2D ROAD_TYPE '" + printable(type) + "' is not supported; supported: 'poly_line'");
   if (!(o.width_2d_m > 0.0)) throw InputError(rdf.file, 0, 0, "2D road width must be > 0");
   const Table* xz = nullptr;
   for (const auto& [name, s] : rdf.sections)
@@ -321,7 +328,7 @@ SurfaceMesh load_rdf(const std::filesystem::path& file, const RdfOptions& option
   if (method == "3D") return load_3d(rdf, units, place, options);
   if (method == "2D") return load_2d(rdf, units, place, options);
   rdf.fail(model->keys.count("METHOD") ? model->keys.at("METHOD").line : model->line,
-           "[MODEL] METHOD '" + method + "' is not supported; allowed: '2D', '3D'");
+           "[MODEL] METHOD '" + printable(method) + "' is not supported; allowed: '2D', '3D'");
 }
 
 void write_rdf_3d(const std::filesystem::path& file, const SurfaceMesh& mesh, const std::string& comment) {

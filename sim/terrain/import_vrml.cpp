@@ -10,17 +10,42 @@
 #include <vector>
 
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
+#include "sim/core/input_file.hpp"
 
 namespace cabsim::terrain {
 
+namespace {
+// The shipped 80k-triangle terrain is 7 MB of text (a million triangles would be about 90 MB);
+// 128 MiB bounds what a small gzip file may inflate to (1 MB of zeros inflates to 1 GB).
+constexpr std::size_t kMaxVrmlTextBytes = 128 * kMiB;
+// Deeper nesting than any modelling tool writes; the parser recurses once per level.
+constexpr int kMaxNesting = 256;
+// The expanded scene (DEF/USE copies included) a driving surface may have: 4 M triangles and
+// vertices, about 170 MB of mesh, 50 times the shipped terrain.
+constexpr std::size_t kMaxTriangles = 4u << 20, kMaxVertices = 4u << 20;
+// Node visits, USE copies counted: a thousand times the shipped terrain's few hundred nodes.
+constexpr std::size_t kMaxNodesVisited = 1u << 20;
+// Ear clipping costs n^2 to n^3 in a face's corners; 1024 corners take well under a second.
+constexpr std::size_t kMaxEarClipCorners = 1024;
+}  // namespace
+
 std::string read_maybe_gzip(const std::filesystem::path& file) {
+  check_input_file(file, kMaxVrmlTextBytes, "VRML file");
   // gzread passes a file without the gzip magic through unchanged, so one path serves both.
   gzFile in = gzopen(file.string().c_str(), "rb");
   if (!in) throw InputError(file.string(), 0, 0, "cannot open file");
   std::string text;
   char buffer[1 << 16];
   int n = 0;
-  while ((n = gzread(in, buffer, sizeof buffer)) > 0) text.append(buffer, static_cast<std::size_t>(n));
+  while ((n = gzread(in, buffer, sizeof buffer)) > 0) {
+    if (text.size() + static_cast<std::size_t>(n) > kMaxVrmlTextBytes) {
+      gzclose(in);
+      throw InputError(file.string(), 0, 0, "VRML text inflates to more than the limit of " +
+                                                byte_size_text(static_cast<double>(kMaxVrmlTextBytes)));
+    }
+    text.append(buffer, static_cast<std::size_t>(n));
+  }
   int code = 0;
   const char* message = gzerror(in, &code);
   const std::string why = message ? message : "";
@@ -131,12 +156,12 @@ private:
     if (digits.size() > 2 && digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'X')) {  // SFImage pixels
       unsigned long long h = 0;
       auto [end, ec] = std::from_chars(digits.data() + 2, digits.data() + digits.size(), h, 16);
-      if (ec != std::errc() || end != digits.data() + digits.size()) fail(at, "bad number \"" + std::string(w) + "\"");
+      if (ec != std::errc() || end != digits.data() + digits.size()) fail(at, "bad number " + quoted_text(w));
       return static_cast<double>(h);
     }
     auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
     if (ec != std::errc() || end != digits.data() + digits.size() || !std::isfinite(v))
-      fail(at, "bad number \"" + std::string(w) + "\"");
+      fail(at, "bad number " + quoted_text(w));
     return v;
   }
   void string_literal() {
@@ -166,11 +191,12 @@ private:
   NodePtr parse_node() {
     if (peek() != Tok::Word) fail(line_, peek() == Tok::End ? "file ends early (truncated?): expected a node" : "expected a node");
     const int at = line_;
+    if (depth_ >= kMaxNesting) fail(at, "nodes nested deeper than " + std::to_string(kMaxNesting));
     std::string w(word());
     if (w == "USE") {
       const std::string name(word());
       auto it = defs_.find(name);
-      if (it == defs_.end()) fail(at, "USE " + name + " before any DEF " + name);
+      if (it == defs_.end()) fail(at, "USE " + printable(name) + " before any DEF " + printable(name));
       return it->second;
     }
     std::string def_name;
@@ -181,10 +207,11 @@ private:
     auto node = std::make_shared<Node>();
     node->type = w;
     node->line = at;
+    const Nesting nested(depth_);
     expect(Tok::LBrace, "'{' after a node type", at);
     while (peek() != Tok::RBrace) {
-      if (peek() == Tok::End) fail(line_, "file ends early (truncated?): node " + w + " opened at line " + std::to_string(at) + " is not closed");
-      if (peek() != Tok::Word) fail(line_, "expected a field name in " + w);
+      if (peek() == Tok::End) fail(line_, "file ends early (truncated?): node " + printable(w) + " opened at line " + std::to_string(at) + " is not closed");
+      if (peek() != Tok::Word) fail(line_, "expected a field name in " + printable(w));
       if (skip_route_or_proto()) continue;
       const int field_line = line_;
       const std::string name(word());
@@ -209,7 +236,7 @@ private:
           else if (t == Tok::String) string_literal();
           else if (word_is("TRUE") || word_is("FALSE")) f.numbers.push_back(word() == "TRUE" ? 1.0 : 0.0);
           else if (t == Tok::Word) f.nodes.push_back(parse_node());
-          else fail(line_, "unexpected '" + std::string(1, text_[pos_]) + "' in a list");
+          else fail(line_, "unexpected " + quoted_text(std::string_view(text_).substr(pos_, 1)) + " in a list");
         }
         ++pos_;
         return;
@@ -224,7 +251,7 @@ private:
         else f.nodes.push_back(parse_node());
         return;
       case Tok::End: fail(line_, "file ends early (truncated?): a field has no value");
-      default: fail(line_, "unexpected '" + std::string(1, text_[pos_]) + "' where a field value belongs");
+      default: fail(line_, "unexpected " + quoted_text(std::string_view(text_).substr(pos_, 1)) + " where a field value belongs");
     }
   }
 
@@ -272,10 +299,18 @@ private:
     }
   }
 
+  // Counts a node's level while its fields are parsed (they may hold nodes).
+  struct Nesting {
+    explicit Nesting(int& depth) : depth_(depth) { ++depth_; }
+    ~Nesting() { --depth_; }
+    int& depth_;
+  };
+
   std::string text_;
   std::string file_;
   std::size_t pos_ = 0;
   int line_ = 1;
+  int depth_ = 0;
   std::map<std::string, NodePtr> defs_;
 };
 
@@ -332,7 +367,11 @@ public:
   }
 
   void walk(const Node& node, const Eigen::Affine3d& parent, int depth) {
-    if (depth > 256) parser_.fail(node.line, "nodes nested deeper than 256 (a USE cycle?)");
+    if (depth > kMaxNesting) parser_.fail(node.line, "nodes nested deeper than " + std::to_string(kMaxNesting));
+    // Each USE walks its node again, so a chain of doubling USEs is exponential in the file's size.
+    if (++nodes_visited_ > kMaxNodesVisited)
+      parser_.fail(node.line, "the scene expands to more than " + std::to_string(kMaxNodesVisited) +
+                                  " nodes with its USE copies (the limit)");
     const std::string& t = node.type;
     if (t == "Transform") {
       walk_children(node, "children", parent * transform_of(node), depth);
@@ -418,6 +457,7 @@ private:
     if (have != static_cast<std::size_t>(nx) * nz)
       parser_.fail(h ? h->line : g.line, "ElevationGrid height has " + std::to_string(have) + " values, xDimension*zDimension = " +
                                              std::to_string(static_cast<std::size_t>(nx) * nz));
+    check_room(g, static_cast<std::size_t>(nx) * nz, 2 * static_cast<std::size_t>(nx - 1) * (nz - 1));
     const auto base = static_cast<std::uint32_t>(mesh_.vertices.size());
     for (int j = 0; j < nz; ++j)
       for (int i = 0; i < nx; ++i) add_vertex(m, i * xs, h->numbers[static_cast<std::size_t>(j) * nx + i], j * zs);
@@ -439,6 +479,8 @@ private:
       parser_.fail(point->line, "Coordinate point has " + std::to_string(point->numbers.size()) + " numbers, not a multiple of 3");
     const Field* index = g.find("coordIndex");
     if (!index) return;
+    // A face of k corners gives at most k - 2 triangles, so the index count bounds them all.
+    check_room(g, n_points, index->numbers.size());
     const auto base = static_cast<std::uint32_t>(mesh_.vertices.size());
     for (std::size_t i = 0; i < n_points; ++i)
       add_vertex(m, point->numbers[3 * i], point->numbers[3 * i + 1], point->numbers[3 * i + 2]);
@@ -447,6 +489,10 @@ private:
     std::vector<std::uint32_t> face;
     const auto flush = [&] {
       if (!convex && face.size() > 3) {
+        if (face.size() > kMaxEarClipCorners)
+          parser_.fail(index->line, "a face marked convex FALSE has " + std::to_string(face.size()) +
+                                        " corners, more than the limit of " + std::to_string(kMaxEarClipCorners) +
+                                        " for triangulating it (split it into smaller faces)");
         std::vector<std::array<double, 3>> corners;
         for (std::uint32_t v : face) corners.push_back(mesh_.vertices[v]);
         const auto ears = ear_clip(corners);
@@ -474,7 +520,18 @@ private:
     flush();
   }
 
+  // Refuses geometry that would take the mesh past its limits, before any of it is added.
+  void check_room(const Node& g, std::size_t vertices, std::size_t triangles) const {
+    if (mesh_.vertices.size() + vertices > kMaxVertices)
+      parser_.fail(g.line, "the scene has more than " + std::to_string(kMaxVertices) +
+                               " vertices with its USE copies (the limit)");
+    if (mesh_.triangles.size() + triangles > kMaxTriangles)
+      parser_.fail(g.line, "the scene has more than " + std::to_string(kMaxTriangles) +
+                               " triangles with its USE copies (the limit)");
+  }
+
   const Parser& parser_;
+  std::size_t nodes_visited_ = 0;
   VrmlOptions options_;
   SurfaceMesh& mesh_;
   Eigen::Affine3d world_from_vrml_;

@@ -10,6 +10,8 @@
 #include <sstream>
 
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
+#include "sim/core/input_file.hpp"
 #include "sim/terrain/text_fields.hpp"
 #include "sim/terrain/heightmap.hpp"
 
@@ -32,8 +34,7 @@ const char* const kColumns[] = {"x_m", "y_m", "s_m", "z_m", "cross_slope_pct", "
 
 std::vector<RoadAxisPoint> load_road_axis_csv(const std::filesystem::path& path) {
   const std::string file = path.string();
-  std::ifstream in(path);
-  if (!in) throw InputError(file, 0, 0, "cannot open file");
+  std::istringstream in(read_input_file(path, 64 * kMiB, "road survey"));
   std::map<std::string, std::size_t> column;
   std::vector<RoadAxisPoint> axis;
   std::string raw;
@@ -46,7 +47,7 @@ std::vector<RoadAxisPoint> load_road_axis_csv(const std::filesystem::path& path)
     if (column.empty()) {
       for (std::size_t i = 0; i < fields.size(); ++i) {
         if (std::find(std::begin(kColumns), std::end(kColumns), fields[i]) == std::end(kColumns))
-          throw InputError(file, line, 0, "unknown column \"" + fields[i] + "\"; allowed: x_m, y_m or s_m, z_m, cross_slope_pct, width_m, mu");
+          throw InputError(file, line, 0, "unknown column " + quoted_text(fields[i]) + "; allowed: x_m, y_m or s_m, z_m, cross_slope_pct, width_m, mu");
         if (!column.emplace(fields[i], i).second) throw InputError(file, line, 0, "column " + fields[i] + " appears twice");
       }
       const bool xy = column.count("x_m") && column.count("y_m"), along = column.count("s_m");
@@ -65,7 +66,7 @@ std::vector<RoadAxisPoint> load_road_axis_csv(const std::filesystem::path& path)
       double v = 0.0;
       auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
       if (f.empty() || ec != std::errc() || end != f.data() + f.size() || !std::isfinite(v))
-        throw InputError(file, line, 0, name + ": bad number \"" + f + "\"");
+        throw InputError(file, line, 0, name + ": bad number " + quoted_text(f));
       if (v < lo || v > hi)
         throw InputError(file, line, 0, name + " " + f + " is out of range " + std::to_string(lo) + " .. " + std::to_string(hi));
       return v;

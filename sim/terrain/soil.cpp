@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
+#include "sim/core/input_file.hpp"
 
 namespace cabsim::terrain {
 
@@ -56,11 +58,7 @@ std::vector<std::optional<SoilParams>> soil_by_surface(const SurfaceTable& surfa
 }
 
 SoilParams load_scm_soil(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string(), 0, 0, "cannot open soil file (missing or unreadable)");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  const std::string text = read_input_file(file, 16 * kMiB, "soil file");
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text, nullptr, true, /*ignore_comments=*/true);
@@ -68,7 +66,7 @@ SoilParams load_scm_soil(const std::filesystem::path& file) {
     const auto [line, col] = position_of(text, e.byte > 0 ? e.byte - 1 : 0);
     std::string what = e.what();
     if (const auto p = what.find("syntax error"); p != std::string::npos) what = what.substr(p);
-    throw InputError(file.string(), line, col, "not valid JSON: " + what);
+    throw InputError(file.string(), line, col, "not valid JSON: " + printable(what, 200));
   }
   const std::string section = "Soil parameters";
   if (!j.is_object() || !j.contains(section) || !j[section].is_object())

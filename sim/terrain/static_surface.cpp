@@ -32,6 +32,10 @@ void unit_normal(const Vec& p0, const Vec& p1, const Vec& p2, double n[3]) {
 // Grid cells hold this many triangles on average: a few tests per query, small memory.
 constexpr double kTrianglesPerCell = 2.0;
 constexpr int kMaxCellsPerSide = 4096;
+// Triangles stacked over one another each land in every cell they cover: 100 000 overlapping
+// road triangles asked for 5e9 entries, past the 32-bit offsets. 256 M entries (1 GiB) is far
+// past a real road (a few entries per triangle) and is refused with the reason.
+constexpr std::uint64_t kMaxIndexEntries = 256u << 20;
 
 }  // namespace
 
@@ -95,8 +99,17 @@ void StaticSurface::build_index() {
     r[3] = std::clamp(static_cast<int>((hi[1] - min_[1]) / cell_m_), 0, rows_ - 1);
   };
   // Counting sort of triangles into cells: two passes, one flat array.
-  cell_start_.assign(static_cast<std::size_t>(columns_) * rows_ + 1, 0);
   int r[4];
+  std::uint64_t entries = 0;
+  for (const auto& tri : mesh_.triangles) {
+    cell_range(tri, r);
+    entries += static_cast<std::uint64_t>(r[1] - r[0] + 1) * static_cast<std::uint64_t>(r[3] - r[2] + 1);
+  }
+  if (entries > kMaxIndexEntries)
+    throw InputError(mesh_.source, 0, 0, "the surface's triangles overlap too much to index: " + std::to_string(entries) +
+                                             " triangle-cell entries, more than the limit of " +
+                                             std::to_string(kMaxIndexEntries));
+  cell_start_.assign(static_cast<std::size_t>(columns_) * rows_ + 1, 0);
   for (const auto& tri : mesh_.triangles) {
     cell_range(tri, r);
     for (int y = r[2]; y <= r[3]; ++y)

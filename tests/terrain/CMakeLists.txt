@@ -11,7 +11,8 @@ gtest_discover_tests(terrain_lod_tests DISCOVERY_TIMEOUT 60)
 
 # Real terrain formats (issue 4): VRML, Adams RDF, OpenCRG, `cabsim road`.
 find_package(ZLIB REQUIRED)
-add_executable(terrain_import_tests test_import_vrml.cpp test_import_rdf.cpp test_import_crg.cpp test_road_tool.cpp)
+add_executable(terrain_import_tests test_import_vrml.cpp test_import_rdf.cpp test_import_crg.cpp test_road_tool.cpp
+  test_import_limits.cpp)
 target_link_libraries(terrain_import_tests PRIVATE cabsim_terrain ZLIB::ZLIB GTest::gtest_main)
 target_compile_definitions(terrain_import_tests PRIVATE CABSIM_SHARED_DATA="${CABSIM_SHARED_DATA}"
                            CABSIM_SOURCE_DIR="${CABSIM_SOURCE_DIR}")
