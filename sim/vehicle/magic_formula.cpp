@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "sim/core/error_text.hpp"
+
 namespace cabsim::vehicle {
 
 namespace {
@@ -73,6 +75,19 @@ std::set<std::string> known_names(const std::vector<Key>& keys) {
   return out;
 }
 
+// The plausible size of a coefficient. Published MF 5.2 ... 6.2 fits (Pacejka, "Tire and
+// Vehicle Dynamics", 3rd ed., tables 4.2 and 4.3; the MFeval and Chrono parameter sets) have
+// dimensionless coefficients of order 1 to 1000 (RBY4 1747 the largest seen), and the shifts,
+// fractions of the load or of a radian, well under 1. A value far outside is a typo or a
+// damaged file, and would make the forces diverge in the first step (PVY1 = 1e30).
+Range plausible(const std::string& key) {
+  static const std::set<std::string> shifts = {"PHX1", "PHX2", "PVX1", "PVX2", "PHY1", "PHY2", "PHY3",
+                                               "PVY1", "PVY2", "PVY3", "PVY4", "RHX1", "RHY1", "RHY2",
+                                               "RVY1", "RVY2", "RVY3", "QHZ1", "QHZ2", "QHZ3", "QHZ4"};
+  const double bound = shifts.count(key) ? 10.0 : 1e4;
+  return Range::between(-bound, bound);
+}
+
 bool unit_is(const std::string& value, const std::vector<const char*>& accepted) {
   std::string v;
   for (char ch : value)
@@ -112,7 +127,7 @@ MagicFormulaTyre::MagicFormulaTyre(const TirFile& tir) : file_(tir.file()) {
     equations_ = MfEquations::mf52;
   } else if (format) {
     tir.fail("MODEL", "PROPERTY_FILE_FORMAT",
-             "'" + *format + "' without FITTYP is not supported; allowed 'PAC2002', 'MF_05', or a FITTYP key");
+             "'" + printable(*format) + "' without FITTYP is not supported; allowed 'PAC2002', 'MF_05', or a FITTYP key");
   } else {
     tir.fail("MODEL", "FITTYP",
              "missing: the file names neither FITTYP nor PROPERTY_FILE_FORMAT (not a Magic Formula file, "
@@ -120,7 +135,7 @@ MagicFormulaTyre::MagicFormulaTyre(const TirFile& tir) : file_(tir.file()) {
   }
   if (auto fe = tir.string_if("MODEL", "FE_METHOD")) {
     if (unit_is(*fe, {"yes"})) friction_ellipse_ = true;
-    else if (!unit_is(*fe, {"no"})) tir.fail("MODEL", "FE_METHOD", "'" + *fe + "' must be 'YES' or 'NO'");
+    else if (!unit_is(*fe, {"no"})) tir.fail("MODEL", "FE_METHOD", "'" + printable(*fe) + "' must be 'YES' or 'NO'");
   }
 
   // SI only: the coefficients of a file in other units would need conversion.
@@ -129,7 +144,7 @@ MagicFormulaTyre::MagicFormulaTyre(const TirFile& tir) : file_(tir.file()) {
       {"MASS", {"kg", "kilogram"}},        {"TIME", {"second", "s", "sec"}}, {"PRESSURE", {"pascal", "pa"}}};
   for (const auto& [key, accepted] : units) {
     if (auto u = tir.string_if("UNITS", key); u && !unit_is(*u, accepted))
-      tir.fail("UNITS", key, "'" + *u + "' is not supported; cabsim reads SI tyre files only (meter, newton, "
+      tir.fail("UNITS", key, "'" + printable(*u) + "' is not supported; cabsim reads SI tyre files only (meter, newton, "
                              "radian(s), kg, second, pascal)");
   }
 
@@ -168,7 +183,7 @@ MagicFormulaTyre::MagicFormulaTyre(const TirFile& tir) : file_(tir.file()) {
     if (g.keys != &kScaling && tir.section(g.section) == nullptr)
       tir.fail(g.section, "", "missing section (file truncated?)");
     tir.check_known_keys(g.section, known_names(*g.keys));
-    for (const auto& k : *g.keys) c_.*k.member = tir.number(g.section, k.name, any, c_.*k.member);
+    for (const auto& k : *g.keys) c_.*k.member = tir.number(g.section, k.name, g.keys == &kScaling ? any : plausible(k.name), c_.*k.member);
   }
   // Scaling factors: non-negative; the nominal-load scale strictly positive. An old spelling
   // LFZ0 (zero) stands for LFZO.

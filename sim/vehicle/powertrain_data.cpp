@@ -14,6 +14,8 @@
 
 #include "sim/core/config.hpp"  // cabsim::Range
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
+#include "sim/core/input_file.hpp"
 
 namespace cabsim::vehicle {
 
@@ -142,7 +144,7 @@ public:
       const auto [line, col] = position(e.byte > 0 ? e.byte - 1 : 0);
       std::string what = e.what();
       if (const auto p = what.find("syntax error"); p != std::string::npos) what = what.substr(p);
-      throw InputError(file_, line, col, "invalid JSON: " + what);
+      throw InputError(file_, line, col, "invalid JSON: " + printable(what, 200));
     }
     locator_.emplace(text_);
     if (!root_.is_object()) fail("", "the file must hold one JSON object");
@@ -275,11 +277,7 @@ private:
 };
 
 std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), 0, 0, "cannot open file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return read_input_file(path, 16 * kMiB);
 }
 
 const Range kRpm = Range::between(-2000.0, 20000.0);

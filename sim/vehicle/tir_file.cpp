@@ -6,6 +6,8 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include "sim/core/error_text.hpp"
+#include "sim/core/input_file.hpp"
 
 namespace cabsim::vehicle {
 
@@ -38,16 +40,12 @@ std::string number_text(double v) {
   return s.str();
 }
 
-std::string display(const TirEntry& e) { return e.quoted ? "'" + e.text + "'" : e.text; }
+std::string display(const TirEntry& e) { return e.quoted ? "'" + printable(e.text) + "'" : printable(e.text); }
 
 }  // namespace
 
 TirFile TirFile::read(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), 0, 0, "cannot open tyre property file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return parse(buffer.str(), path.string());
+  return parse(read_input_file(path, 4 * kMiB, "tyre property file"), path.string());
 }
 
 TirFile TirFile::parse(std::string_view text, std::string file_for_messages) {
@@ -129,7 +127,7 @@ TirFile TirFile::parse(std::string_view text, std::string file_for_messages) {
                           return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
                         });
     if (!key_ok)
-      tir.fail_at(line_no, static_cast<int>(i) + 1, "invalid key name '" + std::string(key_text) + "'");
+      tir.fail_at(line_no, static_cast<int>(i) + 1, "invalid key name '" + printable(std::string(key_text)) + "'");
     const std::string key = upper(key_text);
     if (current == nullptr)
       tir.fail_at(line_no, static_cast<int>(i) + 1, key + " appears before the first [SECTION] header");
@@ -206,7 +204,7 @@ std::optional<double> TirFile::number_if(std::string_view section_name, std::str
   if (!e->is_number)
     fail(section_name, key, "value " + display(*e) + " is not a number; allowed range " + range.describe());
   if (!std::isfinite(e->number))
-    fail(section_name, key, "value " + e->text + " is not finite; allowed range " + range.describe());
+    fail(section_name, key, "value " + printable(e->text) + " is not finite; allowed range " + range.describe());
   if (!range.contains(e->number))
     fail(section_name, key,
          "value " + number_text(e->number) + " is out of range; allowed range " + range.describe());

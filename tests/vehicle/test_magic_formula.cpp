@@ -457,6 +457,27 @@ TEST(MagicFormulaErrors, ZeroRadiusAndOtherNonPhysicalValues) {
   EXPECT_NE(e.what_only().find("LMUX"), std::string::npos) << e.what();
 }
 
+// Regression (issue 22): PVY1 = 1e30 and PVY3 = 1e308 loaded, and the physics diverged at t = 0.
+TEST(MagicFormulaErrors, AbsurdCoefficientsAreRefusedWithTheirPlausibleRange) {
+  const struct {
+    const char* key;
+    const char* value;
+    const char* range;
+  } cases[] = {{"PVY1", "1e30", "[-10, 10]"}, {"PVY3", "1e308", "[-10, 10]"}, {"PKY1", "-3e7", "[-10000, 10000]"},
+               {"QBZ9", "1e12", "[-10000, 10000]"}};
+  for (const auto& c : cases) {
+    const std::string text = with_value("HMMWV_Pac02Tire.tir", c.key, c.value);
+    const auto e = error_of([&] { MagicFormulaTyre(TirFile::parse(text, "absurd.tir")); });
+    EXPECT_EQ(e.file(), "absurd.tir");
+    EXPECT_EQ(e.line(), 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(
+                                                                                         text.find(std::string("\n") + c.key) + 1),
+                                                        '\n')))
+        << e.what();
+    EXPECT_NE(e.what_only().find(c.key), std::string::npos) << e.what();
+    EXPECT_NE(e.what_only().find("out of range; allowed range " + std::string(c.range)), std::string::npos) << e.what();
+  }
+}
+
 TEST(MagicFormulaErrors, UnknownKeyInACoefficientSectionAndNonSiUnits) {
   std::string text = slurp(kTyres + "MagicFormula61_Parameters.tir");
   const std::size_t at_pdy2 = text.find("PDY2 ");
