@@ -16,6 +16,7 @@
 #include "cab_io/link_transport.hpp"
 #include "sim/core/driver_input.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/input_file.hpp"
 #include "sim/core/mailbox.hpp"
 
 namespace cabsim::cab {
@@ -193,9 +194,8 @@ std::uint64_t run_interactive(LinkTransport& link, double rate_hz, std::istream&
 }  // namespace
 
 std::vector<ScriptRow> read_scripted_inputs(const std::filesystem::path& path) {
-  std::ifstream file(path);
   const std::string name = path.string();
-  if (!file) throw InputError(name, 0, 0, "cannot open file (missing or unreadable)");
+  std::istringstream file(read_input_file(path, 64 * kMiB));
   std::string line;
   if (!std::getline(file, line) || trim(line) != kHeader)
     throw InputError(name, 1, 1, std::string("expected the header '") + kHeader + "'");

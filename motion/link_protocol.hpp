@@ -51,15 +51,13 @@ public:
         bad_ = escaped_ = false;
       } else if (escaped_) {
         escaped_ = false;
-        if (b == kEscEnd) buffer_.push_back(kEnd);
-        else if (b == kEscEsc) buffer_.push_back(kEsc);
+        if (b == kEscEnd) append(kEnd);
+        else if (b == kEscEsc) append(kEsc);
         else bad_ = true;
       } else if (b == kEsc) {
         escaped_ = true;
-      } else if (buffer_.size() < kMaxFrame) {
-        buffer_.push_back(b);
       } else {
-        bad_ = true;  // runaway frame: never grows without bound
+        append(b);
       }
     }
   }
@@ -68,6 +66,12 @@ public:
   static constexpr std::uint8_t kEnd = 0xC0, kEsc = 0xDB, kEscEnd = 0xDC, kEscEsc = 0xDD;
 
 private:
+  // Escaped bytes count too: a stream of escapes must not grow the frame without bound.
+  void append(std::uint8_t b) {
+    if (buffer_.size() < kMaxFrame) buffer_.push_back(b);
+    else bad_ = true;  // runaway frame, dropped at its END
+  }
+
   static constexpr std::size_t kMaxFrame = 1024;
   std::vector<std::uint8_t> buffer_;
   bool escaped_ = false, bad_ = false;

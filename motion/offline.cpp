@@ -11,11 +11,14 @@
 #include "motion/png_plot.hpp"
 #include "motion/svg_plot.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
+#include "sim/core/input_file.hpp"
 
 namespace cabsim::motion {
 
 namespace {
 constexpr double kG = 9.80665;
+constexpr double kMaxInputSpan_s = 36000.0;  // as --duration's limit
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;
@@ -36,9 +39,8 @@ const std::vector<std::string>& profile_names() {
 }
 
 std::vector<InputSample> read_input_csv(const std::filesystem::path& path) {
-  std::ifstream in(path);
   const std::string file = path.string();
-  if (!in) throw InputError(file, 0, 0, "cannot open file (missing or unreadable)");
+  std::istringstream in(read_input_file(path, 256 * kMiB, "input file"));
   std::string line;
   if (!std::getline(in, line)) throw InputError(file, 1, 0, "empty file: expected the header t,fx,fy,fz,p,q,r");
   if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -75,7 +77,7 @@ std::vector<InputSample> read_input_csv(const std::filesystem::path& path) {
       const std::string& f = fields[static_cast<std::size_t>(cols[k])];
       const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), v[k]);
       if (f.empty() || ec != std::errc() || ptr != f.data() + f.size() || !std::isfinite(v[k]))
-        throw InputError(file, line_no, cols[k] + 1, std::string("column '") + names[k] + "': '" + f +
+        throw InputError(file, line_no, cols[k] + 1, std::string("column '") + names[k] + "': '" + printable(f) +
                                                          "' is not a finite number");
       const double bound = k == 0 ? 1e7 : k <= 3 ? 1000.0 : 100.0;
       if (std::abs(v[k]) > bound)
@@ -85,6 +87,10 @@ std::vector<InputSample> read_input_csv(const std::filesystem::path& path) {
     }
     if (!out.empty() && v[0] <= out.back().t)
       throw InputError(file, line_no, cols[0] + 1, "time " + fields[static_cast<std::size_t>(cols[0])] + " is not after the previous row's");
+    // The run steps through every dt of the span, so a span of 1e7 s would run for hours.
+    if (!out.empty() && v[0] - out.front().t > kMaxInputSpan_s)
+      throw InputError(file, line_no, cols[0] + 1, "time " + fields[static_cast<std::size_t>(cols[0])] + " is more than the limit of " +
+                                                       std::to_string(static_cast<int>(kMaxInputSpan_s)) + " s after the first row's");
     InputSample s;
     s.t = v[0];
     s.in.specific_force = Vec3(v[1], v[2], v[3]);

@@ -130,6 +130,26 @@ TEST(Link, SlipEscapesAndResynchronises) {
   }
 }
 
+// Regression (issue 22): escaped bytes bypassed the frame limit, so a stream of escapes grew
+// the buffer without bound and came out as one huge frame.
+TEST(Link, SlipFrameOfEscapedBytesIsBoundedAndDropped) {
+  std::vector<std::uint8_t> stream{0xC0};
+  for (int i = 0; i < 100000; ++i) stream.insert(stream.end(), {0xDB, 0xDC});
+  stream.push_back(0xC0);
+  SlipDecoder slip;
+  std::size_t frames = 0, largest = 0;
+  slip.feed(stream, [&](std::span<const std::uint8_t> f) {
+    ++frames;
+    largest = std::max(largest, f.size());
+  });
+  EXPECT_EQ(frames, 0u) << "a frame of " << largest << " bytes came through";
+  EXPECT_EQ(slip.dropped(), 1u);
+  const LinkRecord r = sample_record();
+  const auto framed = slip_encode(encode(r));
+  slip.feed(framed, [&](std::span<const std::uint8_t> f) { frames += f.size() == encode(r).size(); });
+  EXPECT_EQ(frames, 1u) << "the next good frame is read";
+}
+
 TEST(Link, UriParsing) {
   EXPECT_EQ(parse_link_uri("udp:127.0.0.1:5600").port, 5600);
   const LinkUri s = parse_link_uri("serial:/dev/ttyS0@57600");
