@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <functional>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -15,6 +16,7 @@
 
 #include "sim/app/rooms.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
 #include "sim/core/paths.hpp"
 #include "sim/session/exercise_report.hpp"
 #include "sim/session/report_files.hpp"
@@ -89,6 +91,10 @@ void print_outputs(const nlohmann::json& summary, const session::SessionOptions&
   if (!o.log_csv.empty()) std::cout << "cabsim: log      " << o.log_csv.string() << "\n";
   if (!o.summary_json.empty()) std::cout << "cabsim: summary  " << o.summary_json.string() << "\n";
   if (!o.record_file.empty()) std::cout << "cabsim: recording " << o.record_file.string() << "\n";
+  // Diverged physics ended the session (its outputs are written): the exit code says so.
+  if (!summary.value("physics_ok", true))
+    throw RuntimeFailure(summary.value("failure", std::string("vehicle physics failed")) +
+                         "; the session stopped, platform and cab in their safe state");
 }
 
 // Runs the loop while a watcher turns the process signals into session requests.
@@ -195,6 +201,16 @@ void replay_command(const ReplayOptions& r, Parts& parts) {
   }
 }
 
+// A recording whose JSON has a wrong type (a hand-edited header, an event without its step) is
+// the file's fault, said in the project's words rather than the JSON library's.
+void with_recording(const std::string& file, const std::function<void()>& use) {
+  try {
+    use();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file, 0, 0, "malformed recording: " + library_message(e.what()));
+  }
+}
+
 void report_command(const std::string& file, const std::string& out_file) {
   const session::ReportFiles files = session::write_exercise_report(file, out_file);
   std::cout << "cabsim: report " << files.html.string() << "\n";
@@ -268,7 +284,7 @@ void register_session_commands(CLI::App& app) {
 
   for (auto& part : *parts) part->add_options(*run, *replay);
   run->callback([r, parts] { run_command(*r, *parts); });
-  replay->callback([p, parts] { replay_command(*p, *parts); });
+  replay->callback([p, parts] { with_recording(p->file, [&] { replay_command(*p, *parts); }); });
 
   auto report_file = std::make_shared<std::string>();
   auto report_out = std::make_shared<std::string>("report.html");
@@ -276,7 +292,7 @@ void register_session_commands(CLI::App& app) {
   report->add_option("RECORDING", *report_file, "Recording of a session run with --exercise")->required();
   report->add_option("--out", *report_out, "HTML file, or FILE.pdf for a PDF too (printed by headless Chromium)")
       ->capture_default_str();
-  report->callback([=] { report_command(*report_file, *report_out); });
+  report->callback([=] { with_recording(*report_file, [&] { report_command(*report_file, *report_out); }); });
 
   auto what = std::make_shared<std::string>();
   CLI::App* list = app.add_subcommand("list", "List shipped vehicles, scenarios or surfaces as JSON");

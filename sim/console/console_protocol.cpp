@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
 #include "sim/session/scenario.hpp"
 #include "sim/terrain/surfaces.hpp"
 #include "sim/terrain/terrain.hpp"
@@ -271,7 +272,7 @@ json handle_command(std::string_view text, const SignalCatalog* catalog, const C
   try {
     msg = json::parse(text);
   } catch (const json::exception& e) {
-    return Reply{}.error(std::string("malformed JSON: ") + e.what());
+    return Reply{}.error(std::string("malformed JSON: ") + library_message(e.what()));
   }
   try {
     return run_command(msg, catalog, sink);

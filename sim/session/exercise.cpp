@@ -9,6 +9,7 @@
 #include <ostream>
 
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
 #include "sim/session/recording.hpp"
 
 namespace cabsim::session {
@@ -31,14 +32,14 @@ public:
     if (i_ >= s_.size()) fail(i_, "empty condition");
     const int root = parse_or();
     skip();
-    if (i_ < s_.size()) fail(i_, "unexpected '" + std::string(s_.substr(i_, 1)) + "' (expected 'and', 'or' or the end)");
+    if (i_ < s_.size()) fail(i_, "unexpected '" + printable(std::string(s_.substr(i_, 1))) + "' (expected 'and', 'or' or the end)");
     return root;
   }
 
 private:
   [[noreturn]] void fail(std::size_t at, const std::string& what) const {
     throw InputError(c_.file, c_.pos.line, c_.pos.column + static_cast<int>(at),
-                     "condition \"" + std::string(s_) + "\": " + what);
+                     "condition \"" + printable(s_, 200) + "\": " + what);
   }
   void skip() {
     while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_;
@@ -83,6 +84,7 @@ private:
     if (word_at("not")) {
       const std::size_t at = i_;
       i_ += 3;
+      const Nested nested(*this, at);
       return binary(Kind::not_, parse_not(), -1, at);
     }
     return parse_cmp();
@@ -117,6 +119,7 @@ private:
     skip();
     if (i_ < s_.size() && s_[i_] == '-') {
       const std::size_t at = i_++;
+      const Nested nested(*this, at);
       return binary(Kind::neg, parse_unary(), -1, at);
     }
     return parse_primary();
@@ -128,6 +131,7 @@ private:
     const char ch = s_[i_];
     if (ch == '(') {
       ++i_;
+      const Nested nested(*this, at);
       const int inner = parse_or();
       skip();
       if (i_ >= s_.size() || s_[i_] != ')') fail(i_, "expected ')' to close the '(' at column " +
@@ -143,7 +147,7 @@ private:
       const std::string literal(s_.substr(i_, end - i_));
       char* stop = nullptr;
       const double v = std::strtod(literal.c_str(), &stop);
-      if (stop != literal.c_str() + literal.size() || !std::isfinite(v)) fail(at, "malformed number '" + literal + "'");
+      if (stop != literal.c_str() + literal.size() || !std::isfinite(v)) fail(at, "malformed number '" + printable(literal) + "'");
       i_ = end;
       ConditionNode n;
       n.kind = Kind::number;
@@ -156,7 +160,7 @@ private:
       const std::string word(s_.substr(i_, end - i_));
       i_ = end;
       ConditionNode n;
-      if (word == "and" || word == "or" || word == "not") fail(at, "expected a value, found '" + word + "'");
+      if (word == "and" || word == "or" || word == "not") fail(at, "expected a value, found '" + printable(word) + "'");
       if (word == "t") {
         n.kind = Kind::time;
         return add(std::move(n), at);
@@ -171,14 +175,14 @@ private:
       if (word == "route_offset") return parse_call(at, Kind::route_offset, word, &routes_, "route");
       if (word == "hit") return parse_call(at, Kind::hit, word, nullptr, "object");
       if (!SignalTable::valid_name(word) || !name_start(word[0]))
-        fail(at, "malformed signal name '" + word + "' (lower snake case with '/')");
+        fail(at, "malformed signal name '" + printable(word) + "' (lower snake case with '/')");
       for (char w : word)
-        if (std::isupper(static_cast<unsigned char>(w))) fail(at, "malformed signal name '" + word + "' (lower snake case with '/')");
+        if (std::isupper(static_cast<unsigned char>(w))) fail(at, "malformed signal name '" + printable(word) + "' (lower snake case with '/')");
       n.kind = Kind::signal;
       n.name = word;
       return add(std::move(n), at);
     }
-    fail(at, "unexpected '" + std::string(1, ch) + "'");
+    fail(at, "unexpected '" + printable(std::string(1, ch)) + "'");
   }
   // fn("name"): a zone or a route (looked up now, in `names`) or an object (`names` null:
   // resolved when bound; hit() with no name means any object).
@@ -209,14 +213,25 @@ private:
         if ((*names)[z] == n.name) n.zone = static_cast<int>(z);
       if (n.zone < 0) {
         const std::string near = nearest_name(n.name, *names);
-        fail(name_at, "unknown " + what + " '" + n.name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+        fail(name_at, "unknown " + what + " '" + printable(n.name) + "'" + (near.empty() ? "" : " (did you mean '" + printable(near) + "'?)"));
       }
     }
     return add(std::move(n), at);
   }
 
+  // The parser recurses once per '(', 'not' and '-': "((((..." a few KB long overflowed the stack.
+  static constexpr int kMaxNesting = 64;
+  struct Nested {
+    Nested(Parser& p, std::size_t at) : p_(p) {
+      if (++p_.depth_ > kMaxNesting) p_.fail(at, "nested deeper than " + std::to_string(kMaxNesting));
+    }
+    ~Nested() { --p_.depth_; }
+    Parser& p_;
+  };
+
   std::string_view s_;
   std::size_t i_ = 0;
+  int depth_ = 0;
   Condition& c_;
   const std::vector<std::string>& zones_;
   const std::vector<std::string>& routes_;
@@ -298,7 +313,7 @@ std::string checked_name(const ConfigTable& t, const std::vector<std::string>& b
   if (name.empty() || name.find_first_of("\"'") != std::string::npos)
     t.fail("name", "a " + what + " name must be non-empty, without quotes");
   for (const auto& n : before)
-    if (n == name) t.fail("name", what + " '" + name + "' is defined twice");
+    if (n == name) t.fail("name", what + " '" + printable(name) + "' is defined twice");
   return name;
 }
 
@@ -315,7 +330,7 @@ std::string name_key(const ConfigTable& t, const std::string& key, const std::ve
   for (const auto& name : names)
     if (name == z) return z;
   const std::string near = nearest_name(z, names);
-  t.fail(key, "unknown " + key + " '" + z + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+  t.fail(key, "unknown " + key + " '" + printable(z) + "'" + (near.empty() ? "" : " (did you mean '" + printable(near) + "'?)"));
 }
 std::string zone_key(const ConfigTable& t, const Names& names, bool required) {
   return name_key(t, "zone", names.zones, required);
@@ -343,7 +358,7 @@ void bind_condition(Condition& c, const SignalTable& signals, const std::vector<
         if (it == object_names.end()) {
           const std::string near = nearest_name(n.name, object_names);
           throw InputError(c.file, c.pos.line, c.pos.column + n.offset,
-                           "condition \"" + c.text + "\": the scenario has no object '" + n.name + "'" +
+                           "condition \"" + printable(c.text, 200) + "\": the scenario has no object '" + printable(n.name) + "'" +
                                (near.empty() ? "" : " (did you mean '" + near + "'?)"));
         }
         signal = "object/" + std::to_string(it - object_names.begin()) + "/hit";
@@ -351,7 +366,7 @@ void bind_condition(Condition& c, const SignalTable& signals, const std::vector<
       const auto id = signals.find(signal);
       if (!id)
         throw InputError(c.file, c.pos.line, c.pos.column + n.offset,
-                         "condition \"" + c.text + "\": hit() needs the session's scenario objects");
+                         "condition \"" + printable(c.text, 200) + "\": hit() needs the session's scenario objects");
       n.id = *id;
       continue;
     }
@@ -362,7 +377,7 @@ void bind_condition(Condition& c, const SignalTable& signals, const std::vector<
     }
     const std::string near = nearest_name(n.name, signals.names());
     throw InputError(c.file, c.pos.line, c.pos.column + n.offset,
-                     "condition \"" + c.text + "\": unknown signal '" + n.name + "'" +
+                     "condition \"" + printable(c.text, 200) + "\": unknown signal '" + printable(n.name) + "'" +
                          (near.empty() ? "" : " (did you mean '" + near + "'?)"));
   }
   c.bound = true;
@@ -468,7 +483,7 @@ ExerciseDef load_exercise_def(const TomlDocument& doc, bool standalone) {
         if (auto f = v.value_exact<double>()) a.value = *f;
         else if (auto i = v.value_exact<std::int64_t>()) a.value = static_cast<double>(*i);
         else if (auto bo = v.value_exact<bool>()) a.value = *bo ? 1.0 : 0.0;
-        else e.fail("set", "the value for '" + a.signal + "' is not a number");
+        else e.fail("set", "the value for '" + printable(a.signal) + "' is not a number");
         ev.sets.push_back(std::move(a));
       }
     }

@@ -7,6 +7,8 @@
 
 #include "sim/core/crc32.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
+#include "sim/core/input_file.hpp"
 
 namespace cabsim::session {
 
@@ -150,9 +152,7 @@ TomlDocument document_from(const nlohmann::json& j) {
 }
 
 Recording read_recording(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string(), 0, 0, "cannot open recording (missing or unreadable)");
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string data = read_input_file(file, 2048 * kMiB, "recording");
   if (data.size() < sizeof kMagic || std::memcmp(data.data(), kMagic, sizeof kMagic) != 0)
     throw InputError(file.string(), 0, 0, "not a cabsim recording (bad magic)");
   Recording rec;
@@ -224,7 +224,7 @@ Recording read_recording(const std::filesystem::path& file) {
           throw std::runtime_error("unknown chunk type " + std::to_string(static_cast<std::uint32_t>(type)));
       }
     } catch (const std::exception& e) {
-      rec.damage = std::string("malformed chunk at byte ") + std::to_string(at) + ": " + e.what();
+      rec.damage = std::string("malformed chunk at byte ") + std::to_string(at) + ": " + library_message(e.what());
       break;
     }
     at += 12 + length;

@@ -3,9 +3,12 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
+#include "sim/core/input_file.hpp"
 
 namespace cabsim::session {
 
@@ -28,8 +31,7 @@ std::vector<std::string> split(const std::string& line) {
 }  // namespace
 
 std::vector<ScriptedRow> load_scripted_inputs(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string(), 0, 0, "cannot open file (missing or unreadable)");
+  std::istringstream in(read_input_file(file, 64 * kMiB));
   std::string line;
   int line_no = 0;
   if (!std::getline(in, line)) throw InputError(file.string(), 1, 1, "empty file; expected the header t,steer,throttle,brake,clutch,gear,handbrake");
@@ -53,7 +55,7 @@ std::vector<ScriptedRow> load_scripted_inputs(const std::filesystem::path& file)
       const std::string& f = fields[i];
       const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), v[i]);
       if (f.empty() || ec != std::errc() || ptr != f.data() + f.size() || !std::isfinite(v[i]))
-        throw InputError(file.string(), line_no, column, std::string(kColumns[i]) + " '" + f + "' is not a finite number");
+        throw InputError(file.string(), line_no, column, std::string(kColumns[i]) + " '" + printable(f) + "' is not a finite number");
       column += static_cast<int>(f.size()) + 1;
     }
     auto check = [&](int i, double lo, double hi) {

@@ -15,6 +15,7 @@
 
 #include "sim/core/crc32.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/input_file.hpp"
 #include "sim/core/paths.hpp"
 #include "sim/core/text_file.hpp"
 #include "sim/session/csv_logger.hpp"
@@ -28,9 +29,7 @@ namespace cabsim::session {
 
 namespace {
 std::uint32_t file_crc(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string(), 0, 0, "cannot open file (missing or unreadable)");
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string data = read_input_file(file, 1024 * kMiB);
   return crc32_ieee(data.data(), data.size());
 }
 
@@ -492,7 +491,6 @@ void Session::run_loop() {
   const bool every_tick = sampled_every_tick_;
   wall_start_ = std::chrono::steady_clock::now();
   pacer_ = RealTimePacer(wall_start_);
-  bool physics_reported = false;
   bool was_paused = false;
 
   for (std::int64_t step = 0; step < total_steps && !stop_.load();) {
@@ -519,9 +517,9 @@ void Session::run_loop() {
     const double speed = std::fabs(vehicle_->speed_mps());
     distance_m_ += speed * dt;
     max_speed_mps_ = std::max(max_speed_mps_, speed);
-    if (vehicle_->failed() && !physics_reported) {
-      std::cerr << "cabsim: error: " << vehicle_->failure() << "; physics stopped, platform and cab in their safe state\n";
-      physics_reported = true;
+    if (vehicle_->failed()) {  // diverged physics: the session ends here, its outputs closed cleanly
+      stopped_because_ = vehicle_->failure();
+      break;
     }
     if (!options_.fast && !every_tick) pacer_.wait_until(manager_->clock().time_s());
   }

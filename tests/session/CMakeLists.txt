@@ -37,3 +37,6 @@ if(NOT CABSIM_SKIP_ROOMS)
   add_test(NAME session.golden_logs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden_logs.sh $<TARGET_FILE:cabsim> ${PROJECT_SOURCE_DIR})
   set_tests_properties(session.golden_logs PROPERTIES TIMEOUT 900)
 endif()
+# Hostile input through the command line (issue 22): devices, FIFOs, long spans, wrong JSON types.
+add_test(NAME cli.hostile_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_input.sh $<TARGET_FILE:cabsim>)
+set_tests_properties(cli.hostile_input PROPERTIES TIMEOUT 300)

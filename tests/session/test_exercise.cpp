@@ -117,6 +117,26 @@ TEST(ExerciseCondition, SyntaxErrorsCarryTheirColumn) {
   }
 }
 
+// Regression (issue 22): the parser recursed once per '(' or 'not', so a condition of a few
+// hundred KB overflowed the stack; deep nesting is refused at its column.
+TEST(ExerciseCondition, DeepNestingIsRefusedNotAStackOverflow) {
+  for (const std::string& text : {std::string(200000, '(') + "1" + std::string(200000, ')'),
+                                  [] {
+                                    std::string t;
+                                    for (int i = 0; i < 100000; ++i) t += "not ";
+                                    return t + "1";
+                                  }(),
+                                  std::string(200000, '-') + "1"}) {
+    try {
+      parse_condition(text, "c.toml", {3, 10}, {});
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(e.what_only().find("nested deeper than 64"), std::string::npos) << e.what_only().substr(0, 300);
+      EXPECT_LT(e.what_only().size(), 400u) << "the condition's text is cut in the message";
+    }
+  }
+}
+
 TEST(ExerciseCondition, UnknownSignalNamesTheNearestAtItsPosition) {
   Bench b;
   const InputError e = load_error("[[event]]\nwhen = \"t > 2 and vehicle/sped > 1\"\nmessage = \"m\"\n", &b.table);
