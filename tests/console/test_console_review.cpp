@@ -435,8 +435,9 @@ TEST_F(ConsoleReviewServerTest, RecordingsAreListedAndReviewedByNameOnly) {
   EXPECT_TRUE(speeding);
   // Without a limit: the default, 50 km/h.
   EXPECT_NEAR(get("/api/recordings/session.cbrec/review").j()["speed_limit_used_mps"].get<double>(), 50.0 / 3.6, 1e-12);
-  for (const auto& e : get("/api/recordings/session.cbrec/review?speed_limit_kmh=200").j()["events"])
-    EXPECT_NE(e["kind"], "speeding");
+  // Held in a variable: a range-for over j()["events"] would walk a destroyed temporary.
+  json fast_limit = get("/api/recordings/session.cbrec/review?speed_limit_kmh=200").j();
+  for (const auto& e : fast_limit["events"]) EXPECT_NE(e["kind"], "speeding");
 }
 
 TEST_F(ConsoleReviewServerTest, ScenariosAndConfigsAreServed) {

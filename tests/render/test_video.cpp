@@ -134,7 +134,8 @@ TEST(Video, OneFramePerPeriodAtSimulationTimesShowingTheRedBodyWhereItWasDrawn) 
   for (std::size_t k = 0; k < d.frames.size(); ++k) EXPECT_NEAR(d.frames[k].time_s, 0.04 * (k + 1), 1e-6) << k;
 
   // The body's top seen from the eye (world (2.7, 0.3, 0.9)), in front_left (the second channel).
-  const calibration::ScreenFrustum& f = calibration::compute_frusta(cab)[1];
+  const auto frusta = calibration::compute_frusta(cab);  // kept: f refers into it
+  const calibration::ScreenFrustum& f = frusta[1];
   const Vector3d cab_point = Vector3d(2.7, 0.3, 0.9) - (Vector3d(0.5, 0.0, 1.5) - cab.eye);
   const Vector3d ndc = calibration::project_ndc(f, cab_point);
   const int column = W + static_cast<int>((ndc.x() + 1) / 2 * W), row = static_cast<int>((1 - ndc.y()) / 2 * H);
