@@ -27,6 +27,16 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS system)
 find_package(PNG REQUIRED)
 
+# The fuzzing configuration (issue 22): clang's libFuzzer targets for every parser, built with
+# AddressSanitizer and UBSan from the parser sources alone (not the whole project a second
+# time); scripts/fuzz.sh configures, builds and runs it.
+option(CABSIM_FUZZ "Build only the libFuzzer targets and the parser sources they read (clang)" OFF)
+if(CABSIM_FUZZ)
+  set(CABSIM_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
 # Where shipped content lives, so the program finds content/ and calibration/ when it is started
 # from another directory.
 set(CABSIM_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
