@@ -103,7 +103,10 @@ Decoded decode(const std::filesystem::path& path, bool to_rgb8) {
     png_fail(path, "not a PNG file");
   r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, on_png_error, on_png_warning);
   r.info = png_create_info_struct(r.png);
+  // Every object a libpng error's longjmp passes must live before setjmp: the jump back skips
+  // the destructors of anything made after it (the fuzzer found the rows' vector leaking).
   Decoded d;
+  std::vector<png_bytep> rows;
   if (setjmp(png_jmpbuf(r.png))) png_fail(path, "corrupt PNG: " + printable(error, 200));
   png_init_io(r.png, r.file);
   png_set_sig_bytes(r.png, 8);
@@ -139,7 +142,7 @@ Decoded decode(const std::filesystem::path& path, bool to_rgb8) {
   d.bit_depth = png_get_bit_depth(r.png, r.info);
   const std::size_t row_bytes = png_get_rowbytes(r.png, r.info);
   d.data.resize(row_bytes * d.height);
-  std::vector<png_bytep> rows(d.height);
+  rows.assign(static_cast<std::size_t>(d.height), nullptr);
   for (int y = 0; y < d.height; ++y) rows[y] = d.data.data() + row_bytes * y;
   png_read_image(r.png, rows.data());
   return d;

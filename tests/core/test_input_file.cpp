@@ -12,18 +12,12 @@
 #include "sim/core/error.hpp"
 #include "sim/core/error_text.hpp"
 #include "sim/core/input_file.hpp"
+#include "tests/support/test_support.hpp"
 
 using namespace cabsim;
 
 namespace {
-std::string refusal(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+std::string refusal(const std::function<void()>& f) { return test::error_of(f).what(); }
 std::filesystem::path temp(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("cabsim_core_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);

@@ -15,16 +15,16 @@ set(root ${PROJECT_SOURCE_DIR})
 set(CABSIM_SHARED_DATA "${root}/../shared/data")
 add_library(cabsim_parsers STATIC
   ${root}/sim/core/error.cpp ${root}/sim/core/input_file.cpp ${root}/sim/core/config.cpp ${root}/sim/core/paths.cpp
-  ${root}/sim/core/signals.cpp ${root}/sim/core/driver_input.cpp
+  ${root}/sim/core/signals.cpp ${root}/sim/core/driver_input.cpp ${root}/sim/core/clock.cpp
   ${root}/sim/terrain/import_vrml.cpp ${root}/sim/terrain/import_rdf.cpp ${root}/sim/terrain/import_crg.cpp
   ${root}/sim/terrain/static_surface.cpp ${root}/sim/terrain/heightmap.cpp ${root}/sim/terrain/terrain.cpp
-  ${root}/sim/terrain/surfaces.cpp
+  ${root}/sim/terrain/surfaces.cpp ${root}/sim/terrain/soil.cpp ${root}/sim/terrain/deformation.cpp
   ${root}/sim/vehicle/tir_file.cpp ${root}/sim/vehicle/magic_formula.cpp ${root}/sim/vehicle/vehicle_def.cpp
   ${root}/sim/session/recording.cpp ${root}/sim/session/scenario.cpp ${root}/sim/session/exercise.cpp
   ${root}/sim/console/console_protocol.cpp
   ${root}/calibration/cab.cpp
   ${root}/cab_io/cab_protocol.cpp ${root}/cab_io/input_calibration.cpp
-  ${root}/motion/link_protocol.cpp ${root}/motion/moog.cpp ${root}/motion/settings.cpp)
+  ${root}/motion/link_protocol.cpp ${root}/motion/moog.cpp ${root}/motion/settings.cpp ${root}/motion/stewart.cpp)
 target_include_directories(cabsim_parsers PUBLIC ${root} ${BULLET_INCLUDE_DIRS})
 target_compile_definitions(cabsim_parsers PUBLIC CABSIM_SOURCE_DIR="${root}")
 target_link_libraries(cabsim_parsers PUBLIC tomlplusplus::tomlplusplus Eigen3::Eigen Boost::headers Boost::system

@@ -189,3 +189,16 @@ TEST(ImportLimits, BadNumberInARoadNamesItsColumn) {
     EXPECT_NE(std::string(e.what()).find("bad number \"0\\x1b[31m\""), std::string::npos) << e.what();
   }
 }
+
+// Found by fuzz_png: a libpng error inside the rows' read jumped (longjmp) past the destructor
+// of the rows' vector, leaking it (ASan's leak check in scripts/fuzz.sh's sanitized tests).
+TEST(ImportLimits, TruncatedPngIsRefusedAndLeaksNothing) {
+  const auto good = temp_path("whole.png");
+  std::vector<std::uint16_t> grey(64 * 64);
+  for (std::size_t i = 0; i < grey.size(); ++i) grey[i] = static_cast<std::uint16_t>(i * 977);
+  write_grey16_png(good, 64, 64, grey);
+  const std::string png = read_bytes(good);
+  const auto f = write_text("cut.png", png.substr(0, png.size() / 2));
+  expect_refused([&] { load_heightmap_png(f, {}); }, f, 0, "corrupt PNG");
+  expect_refused([&] { load_rgb_png(f); }, f, 0, "corrupt PNG");
+}
