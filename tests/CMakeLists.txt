@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
-# Each room's tests in their own folder; data files shared by tests come from ../shared/data.
-set(CABSIM_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data")
+# Each room's tests in their own folder; the real data files they read are in tests/data (SOURCES.md).
+set(CABSIM_TEST_DATA "${PROJECT_SOURCE_DIR}/tests/data")
 add_subdirectory(core)
 add_subdirectory(terrain)
 add_subdirectory(vehicle)

@@ -1,4 +1,4 @@
-// Magic Formula tyre on the five real .tir files of shared/data/tyres.
+// Magic Formula tyre on the five real .tir files of tests/data/tyres.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -23,7 +23,7 @@ using cabsim::vehicle::TyreInput;
 
 namespace {
 
-const std::string kTyres = std::string(CABSIM_SHARED_DATA) + "/tyres/";
+const std::string kTyres = std::string(CABSIM_TEST_DATA) + "/tyres/";
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 std::string slurp(const std::string& path) {

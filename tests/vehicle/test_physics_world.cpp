@@ -1,5 +1,5 @@
 // Imported static surfaces are solid for bodies, not only for the wheel rays: a box dropped on
-// the real Adams road of ../shared/data rests on the road's surface, not on the ground below it.
+// the real Adams road of tests/data rests on the road's surface, not on the ground below it.
 #include <gtest/gtest.h>
 
 #include <btBulletDynamicsCommon.h>
@@ -49,7 +49,7 @@ double settle_box(vehicle::PhysicsWorld& physics, double x, double y, double sta
 }  // namespace
 
 TEST(PhysicsWorld, BodiesRestOnImportedRoadNotOnTheGroundBelow) {
-  const auto road = terrain::load_static_surface(std::filesystem::path(CABSIM_SHARED_DATA) / "roads/Plateau_Road.rdf");
+  const auto road = terrain::load_static_surface(std::filesystem::path(CABSIM_TEST_DATA) / "roads/Plateau_Road.rdf");
   auto terrain = ground_under(*road, 3.0);
   const double x = 0.5 * (road->min_corner()[0] + road->max_corner()[0]);
   const double y = 0.5 * (road->min_corner()[1] + road->max_corner()[1]);

@@ -1,4 +1,4 @@
-// Loaders of the real HMMWV Chrono powertrain JSON files in shared/data/vehicles.
+// Loaders of the real HMMWV Chrono powertrain JSON files in tests/data/vehicles.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -16,7 +16,7 @@ using namespace cabsim::vehicle;
 
 namespace {
 
-const std::string kVehicles = std::string(CABSIM_SHARED_DATA) + "/vehicles/";
+const std::string kVehicles = std::string(CABSIM_TEST_DATA) + "/vehicles/";
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

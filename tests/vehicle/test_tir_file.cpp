@@ -1,4 +1,4 @@
-// TeimOrbit .tir reader: the five real files of shared/data/tyres, and the syntax it refuses.
+// TeimOrbit .tir reader: the five real files of tests/data/tyres, and the syntax it refuses.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -15,7 +15,7 @@ using cabsim::vehicle::TirFile;
 
 namespace {
 
-const std::string kTyres = std::string(CABSIM_SHARED_DATA) + "/tyres/";
+const std::string kTyres = std::string(CABSIM_TEST_DATA) + "/tyres/";
 
 }  // namespace
 
