@@ -37,9 +37,9 @@ if(CABSIM_FUZZ)
   return()
 endif()
 
-# Where shipped content lives, so the program finds content/ and calibration/ when it is started
-# from another directory.
-set(CABSIM_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+# The build tree's programs find content/, shaders/ and calibration/ in the source tree this file
+# names (sim/core/paths.hpp); an installed cabsim finds them at ../share/cabsim instead.
+file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/cabsim-data-root.txt CONTENT "${PROJECT_SOURCE_DIR}\n")
 
 # The rooms that a developer may leave out of a build while they are being worked on
 # (-DCABSIM_SKIP_ROOMS="render;motion"); the shipped build has them all. This is the one CMake
@@ -69,9 +69,11 @@ foreach(room IN LISTS CABSIM_OPTIONAL_ROOMS)
     endif()
   endif()
 endforeach()
-add_subdirectory(shaders)
 add_subdirectory(content)
 add_subdirectory(sim/app)
+
+# cmake --install and cpack -G DEB (P/bin/cabsim beside P/share/cabsim).
+include(cmake/package.cmake)
 
 include(CTest)
 if(BUILD_TESTING)

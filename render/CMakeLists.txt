@@ -13,7 +13,7 @@ add_library(cabsim_render
 target_include_directories(cabsim_render SYSTEM PRIVATE ${OPENSCENEGRAPH_INCLUDE_DIRS})
 target_link_libraries(cabsim_render
   PUBLIC cabsim_core cabsim_terrain cabsim_calibration CLI11::CLI11
-  PRIVATE cabsim_shaders ${OPENSCENEGRAPH_LIBRARIES} OpenGL::OpenGL OpenGL::EGL PkgConfig::LIBAV X11::X11)
+  PRIVATE ${OPENSCENEGRAPH_LIBRARIES} OpenGL::OpenGL OpenGL::EGL PkgConfig::LIBAV X11::X11)
 
 # What the render room adds to a session (sim/app/session_parts.cpp lists it): the glue that
 # hands the session's state to the renderer, apart from cabsim_render, which reads no session.

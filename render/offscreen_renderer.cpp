@@ -27,10 +27,8 @@
 #include "render/rut_patches.hpp"
 #include "render/wheel_meshes.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/paths.hpp"
 
-#ifndef CABSIM_SHADER_DIR
-#error "CABSIM_SHADER_DIR must be defined by the build (shaders/ target)"
-#endif
 
 namespace cabsim::render {
 
@@ -52,7 +50,7 @@ osg::Matrixf to_osgf(const Eigen::Matrix4d& m) {
 }
 
 std::string read_shader(const std::string& name) {
-  const std::string path = std::string(CABSIM_SHADER_DIR) + "/" + name;
+  const std::string path = (data_root() / "shaders" / name).string();
   std::ifstream in(path, std::ios::binary);
   if (!in) throw RuntimeFailure("cannot read shader " + path);
   std::ostringstream s;

@@ -11,7 +11,8 @@ packages=(cmake g++ make pkg-config
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libpng-dev zlib1g-dev socat sox
   libsndfile1-dev libsdl2-dev libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
   libx11-dev xvfb  # the live display's windows (X11); its tests run them on an Xvfb of their own
-  clang libclang-rt-14-dev)  # libFuzzer and the sanitizers' runtimes (scripts/fuzz.sh)
+  clang libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes (scripts/fuzz.sh)
+  dpkg-dev)  # cpack -G DEB finds the package's library dependencies with dpkg-shlibdeps
 if [ "${CABSIM_WITH_BROWSER:-1}" = 1 ]; then
   packages+=(chromium)
   command -v npm >/dev/null || packages+=(nodejs npm)

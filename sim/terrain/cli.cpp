@@ -28,9 +28,10 @@ using terrain::Roam;
 using terrain::RoamSettings;
 using terrain::RoamView;
 
-// Defaults: the real 1025 x 1025 DEM of ../shared/data at 10 m cells (a 10.24 km square) and
-// 500 m from black to white, the scale the height-map tests use; a driver's eye 2 m above ground.
-constexpr const char* kDefaultHeightmap = "../shared/data/heightmaps/ps_height_1k.png";
+// Defaults: the shipped training ground's height map at its own scale (content/terrains/
+// training_ground.toml: 513 x 513 samples at 1 m cells, 40 m from black to white), so an installed
+// cabsim has it; a driver's eye 2 m above ground.
+constexpr const char* kDefaultHeightmap = "content/terrains/training_ground_height.png";
 constexpr double kEyeHeight_m = 2.0;
 // Pixels per radian of a cab window: 1280 px across 50 degrees. Only used to express the angular
 // error bound in pixels for the reader.
@@ -39,8 +40,8 @@ constexpr double kPxPerRad = 1280.0 / (50.0 * M_PI / 180.0);
 struct TerrainOptions {
   std::string heightmap;
   std::string mask;
-  double cell_m = 10.0;
-  double height_scale_m = 500.0;
+  double cell_m = 1.0;
+  double height_scale_m = 40.0;
   double max_error_rad = 0.001;
   long target_tris = 40000;
   double heading_deg = 0.0;
@@ -63,8 +64,8 @@ void add_terrain_options(CLI::App* cmd, TerrainOptions& o) {
   cmd->add_option("--heightmap", o.heightmap,
                   std::string("8/16-bit greyscale PNG, (2^n+1)^2 samples (default ") + kDefaultHeightmap + ")");
   cmd->add_option("--mask", o.mask, "RGB material mask PNG of the same size (mesh: triangles grouped by colour)");
-  cmd->add_option("--cell", o.cell_m, "grid spacing, m (default 10)");
-  cmd->add_option("--height-scale", o.height_scale_m, "height of full white above black, m (default 500)");
+  cmd->add_option("--cell", o.cell_m, "grid spacing, m (default 1)");
+  cmd->add_option("--height-scale", o.height_scale_m, "height of full white above black, m (default 40)");
   cmd->add_option("--target-tris", o.target_tris, "triangle budget (default 40000)");
   cmd->add_option("--max-error-rad", o.max_error_rad,
                   "frame variance threshold: angular error bound, rad (default 0.001 = 1.5 px of a 1280 px, 50 deg window)");
@@ -81,8 +82,7 @@ void check_range(const std::string& name, double v, double lo, double hi) {
 }
 
 std::filesystem::path heightmap_path(const TerrainOptions& o) {
-  if (!o.heightmap.empty()) return resolve_content_path(o.heightmap);
-  return source_dir() / kDefaultHeightmap;
+  return resolve_content_path(o.heightmap.empty() ? kDefaultHeightmap : o.heightmap);
 }
 
 struct LoadedTerrain {

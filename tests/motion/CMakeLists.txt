@@ -2,7 +2,7 @@
 add_executable(motion_tests test_stewart.cpp test_washout.cpp test_envelope.cpp test_link.cpp test_moog.cpp test_component.cpp
   test_plot_png.cpp)
 target_link_libraries(motion_tests PRIVATE cabsim_motion PNG::PNG GTest::gtest_main)
-target_compile_definitions(motion_tests PRIVATE CABSIM_SOURCE_DIR="${CABSIM_SOURCE_DIR}")
+target_compile_definitions(motion_tests PRIVATE CABSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(motion_tests TEST_PREFIX "motion.")
 
 # Benchmark (not a test): prints JSON with washout_step_us.
@@ -13,7 +13,7 @@ target_link_libraries(bench_motion PRIVATE cabsim_motion Boost::system)
 if(TARGET cabsim_session)
   add_executable(motion_session_tests test_outsim.cpp)
   target_link_libraries(motion_session_tests PRIVATE cabsim_motion cabsim_session GTest::gtest_main)
-  target_compile_definitions(motion_session_tests PRIVATE CABSIM_SOURCE_DIR="${CABSIM_SOURCE_DIR}")
+  target_compile_definitions(motion_session_tests PRIVATE CABSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(motion_session_tests TEST_PREFIX "motion." DISCOVERY_TIMEOUT 60)
 endif()
 
@@ -22,6 +22,6 @@ endif()
 if(TARGET cabsim_cab_io AND TARGET cabsim)
   add_executable(bench_end_to_end bench_end_to_end.cpp)
   target_link_libraries(bench_end_to_end PRIVATE cabsim_motion cabsim_cab_io Boost::system)
-  target_compile_definitions(bench_end_to_end PRIVATE CABSIM_SOURCE_DIR="${CABSIM_SOURCE_DIR}"
+  target_compile_definitions(bench_end_to_end PRIVATE CABSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              CABSIM_BINARY="$<TARGET_FILE:cabsim>")
 endif()

@@ -1,5 +1,5 @@
 // A scenario can lay an imported road on the terrain ([[road_surface]]): the real Adams road
-// profile of ../shared/data (10 m wide, along x), raised over the training ground, carries the
+// profile of tests/data (10 m wide, along x), raised over the training ground, carries the
 // vehicle, and a malformed entry is refused with the scenario's file and line.
 #include <gtest/gtest.h>
 
@@ -26,7 +26,7 @@ namespace {
 fs::path write_scenario(const std::string& name, const std::string& road_table) {
   const fs::path dir = fs::temp_directory_path() / ("cabsim_road_surface_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const fs::path content = source_dir() / "content";
+  const fs::path content = data_root() / "content";
   std::ofstream out(dir / name);
   out << "title = \"Road surface\"\n"
       << "terrain = \"" << (content / "terrains/training_ground.toml").string() << "\"\n"
@@ -39,7 +39,7 @@ fs::path write_scenario(const std::string& name, const std::string& road_table) 
 }  // namespace
 
 TEST(RoadSurface, AnImportedRoadCarriesTheVehicle) {
-  const fs::path crg = fs::path(CABSIM_SHARED_DATA) / "roads/Plateau_Road.rdf";
+  const fs::path crg = fs::path(CABSIM_TEST_DATA) / "roads/Plateau_Road.rdf";
   const auto road = terrain::load_static_surface(crg);
   // Lay the road so that its first reference-line point is under the start, 1.5 m above ground.
   terrain::SurfaceHit hit;
