@@ -56,3 +56,5 @@ target_link_libraries(cab_io_controller_tests PRIVATE cabsim_cab_io SDL2::SDL2 G
 target_compile_definitions(cab_io_controller_tests PRIVATE
   CABSIM_CALIBRATION_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../calibration")
 gtest_discover_tests(cab_io_controller_tests PROPERTIES ENVIRONMENT "SDL_VIDEODRIVER=dummy;SDL_AUDIODRIVER=dummy")
+cabsim_run_serial(cab_io_tests CabLink.UdpLinesArriveCountAndTimeOut CabEndToEnd.LostLinkEntersAndLeavesTheSafeState
+                  CabCommands.CalibrateInputsJoinsAnExistingCalibrateAndPrintsLiveValues)

@@ -5,6 +5,10 @@ target_link_libraries(console_tests PRIVATE cabsim_console GTest::gtest_main)
 target_compile_definitions(console_tests PRIVATE CABSIM_CONSOLE_CONTENT="${PROJECT_SOURCE_DIR}/content/console"
                                                  CABSIM_SOURCE_TREE="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(console_tests DISCOVERY_TIMEOUT 30)
+cabsim_run_serial(console_tests ConsoleServerTest.StateAndSignalsAreJson ConsoleServerTest.WebSocketStreamsTelemetryAtTwentyHertz
+                  ConsoleServerTest.SetChangesAWritableSignalAndPauseStopsTime
+                  ConsoleServerTest.SixteenClientsAtTwentyHertzNeverSlowTheSimulation
+                  ConsoleServerBigTableTest.AStalledClientNeverSlowsTheSimulationOrOthers)
 
 # A real session (default scenario, paced in real time) with the console on an ephemeral port:
 # the browser test's server. It prints one line "CONSOLE_URL http://127.0.0.1:PORT/?token=T".
@@ -18,5 +22,6 @@ if(CABSIM_NODE)
                    ${CABSIM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.mjs
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   # 77: chromium or node_modules/playwright-core missing; the test says which.
-  set_tests_properties(console_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+  # RUN_SERIAL: it checks the telemetry rate and a paused clock in real time.
+  set_tests_properties(console_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
 endif()

@@ -9,6 +9,7 @@
 
 #include "motion/link.hpp"
 #include "motion/moog.hpp"
+#include "tests/support/test_support.hpp"
 
 using namespace cabsim::motion;
 
@@ -115,7 +116,8 @@ TEST(Moog, LinkTalksToAFakeBase) {
   }
   EXPECT_EQ(words.front(), 170u);  // DOF mode first
   EXPECT_EQ(words.back(), 210u);   // parked: park
-  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // The link's I/O thread takes the last answer in its own time: wait for it, never a fixed sleep.
+  EXPECT_TRUE(cabsim::test::wait_until([&] { return link.moog_status().machine_state == 2 && link.moog_status().answered; }));
   const auto st = link.moog_status();
   EXPECT_TRUE(st.answered);
   EXPECT_EQ(st.machine_state, 2);

@@ -1,7 +1,7 @@
 add_executable(session_tests test_session.cpp test_soil_wheels.cpp test_scenario_errors.cpp test_scripted_inputs.cpp test_recording.cpp test_exercise.cpp test_training.cpp
   test_road_surface.cpp)
 target_link_libraries(session_tests PRIVATE cabsim_session GTest::gtest_main)
-target_compile_definitions(session_tests PRIVATE CABSIM_SHARED_DATA="${CABSIM_SHARED_DATA}")
+target_compile_definitions(session_tests PRIVATE CABSIM_TEST_DATA="${CABSIM_TEST_DATA}")
 gtest_discover_tests(session_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The command as a user runs it: exit codes, one error line, SIGKILL then replay.
@@ -40,3 +40,6 @@ endif()
 # Hostile input through the command line (issue 22): devices, FIFOs, long spans, wrong JSON types.
 add_test(NAME cli.hostile_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_input.sh $<TARGET_FILE:cabsim>)
 set_tests_properties(cli.hostile_input PROPERTIES TIMEOUT 300)
+cabsim_run_serial(session_tests Session.RealTimePacingNeverRunsAheadOfTheClock Session.LiveSourcePacesTickByTick)
+# Fixed sleeps against a real-time session.
+set_tests_properties(cli.killed_session_replays cli.reload_then_replay cli.cab_session_replays PROPERTIES RUN_SERIAL TRUE)

@@ -221,6 +221,8 @@ TEST(Session, LiveSourcePacesTickByTick) {
   const nlohmann::json summary = s.run();
   EXPECT_EQ(summary["pacing"]["unit"], "tick");
   EXPECT_EQ(summary["pacing"]["waits"].get<int>(), 500);
-  EXPECT_GE(summary["pacing"]["lateness_p99_ms"].get<double>(), 0.0);
-  EXPECT_LE(summary["pacing"]["lateness_median_ms"].get<double>(), summary["pacing"]["lateness_max_ms"].get<double>());
+  // The figures are order statistics of the same 500 wake-ups.
+  const nlohmann::json& p = summary["pacing"];
+  EXPECT_LE(p["lateness_median_ms"].get<double>(), p["lateness_p99_ms"].get<double>());
+  EXPECT_LE(p["lateness_p99_ms"].get<double>(), p["lateness_max_ms"].get<double>());
 }

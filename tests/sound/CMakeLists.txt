@@ -13,6 +13,7 @@ add_executable(sound_live_tests test_sound_live.cpp)
 target_link_libraries(sound_live_tests PRIVATE cabsim_sound GTest::gtest_main)
 target_compile_definitions(sound_live_tests PRIVATE ${sound_test_data})
 gtest_discover_tests(sound_live_tests DISCOVERY_TIMEOUT 60)
+cabsim_run_serial(sound_live_tests SoundLive.QuadLayoutFromTheSettingsReachesTheLiveDevice)
 
 # Benchmark, not a test: prints sound_update_us per external step (goal <= 50 us).
 add_executable(bench_sound test_sound_bench.cpp)
