@@ -1,6 +1,7 @@
 #include "sim/core/paths.hpp"
 
 #include <dlfcn.h>
+#include <link.h>
 
 #include <fstream>
 #include <string>
@@ -25,12 +26,13 @@ std::vector<fs::path> program_dirs() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) dirs.push_back(exe.parent_path());
+  // The loader's record of the object holding this function: its name is empty for the main
+  // program and the path it was loaded from for a shared library.
   Dl_info info{};
-  if (dladdr(reinterpret_cast<const void*>(&program_dirs), &info) != 0 && info.dli_fname != nullptr) {
-    const fs::path object = fs::weakly_canonical(info.dli_fname, ec);
-    if (!ec && object.is_absolute() && (dirs.empty() || object.parent_path() != dirs.front()))
-      dirs.push_back(object.parent_path());
-  }
+  link_map* object = nullptr;
+  if (dladdr1(reinterpret_cast<const void*>(&program_dirs), &info, reinterpret_cast<void**>(&object), RTLD_DL_LINKMAP) != 0 &&
+      object != nullptr && object->l_name != nullptr && object->l_name[0] == '/')
+    dirs.push_back(fs::path(object->l_name).parent_path());
   return dirs;
 }
 
