@@ -12,6 +12,8 @@ endif()
 add_test(NAME cli.killed_session_replays COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_replay.sh $<TARGET_FILE:cabsim>)
 add_test(NAME cli.run_defaults_and_list COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_defaults.sh $<TARGET_FILE:cabsim>)
 set_tests_properties(cli.killed_session_replays cli.run_defaults_and_list PROPERTIES TIMEOUT 120)
+# RUN_SERIAL (with the cab and reload scripts below): fixed sleeps against a real-time session.
+set_tests_properties(cli.killed_session_replays PROPERTIES RUN_SERIAL TRUE)
 target_compile_definitions(session_tests PRIVATE CABSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET cabsim_motion AND TARGET cabsim_render)  # stewart and washout; screens
   add_test(NAME cli.engineer_tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tools.sh $<TARGET_FILE:cabsim>)
@@ -20,14 +22,14 @@ endif()
 if(TARGET cabsim_cab_io)
   add_test(NAME cli.cab_session_replays COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cab_session_replay.sh $<TARGET_FILE:cabsim>
            ${PROJECT_SOURCE_DIR}/tests/cab_io/data/short_drive.csv)
-  set_tests_properties(cli.cab_session_replays PROPERTIES TIMEOUT 120)
+  set_tests_properties(cli.cab_session_replays PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 endif()
 add_test(NAME cli.exercise_and_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_exercise.sh $<TARGET_FILE:cabsim>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.exercise_and_report PROPERTIES TIMEOUT 120)
 if(TARGET cabsim_motion)
   add_test(NAME cli.reload_then_replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reload_replay.sh $<TARGET_FILE:cabsim> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(cli.reload_then_replay PROPERTIES TIMEOUT 120)
+  set_tests_properties(cli.reload_then_replay PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 endif()
 # Every shipped scenario and exercise logs what it logged before the redesign (tests/data/golden),
 # and replays to the same log. Regenerate with `golden_logs.sh build/cabsim . --update` only for a
@@ -41,5 +43,3 @@ endif()
 add_test(NAME cli.hostile_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_input.sh $<TARGET_FILE:cabsim>)
 set_tests_properties(cli.hostile_input PROPERTIES TIMEOUT 300)
 cabsim_run_serial(session_tests Session.RealTimePacingNeverRunsAheadOfTheClock Session.LiveSourcePacesTickByTick)
-# Fixed sleeps against a real-time session.
-set_tests_properties(cli.killed_session_replays cli.reload_then_replay cli.cab_session_replays PROPERTIES RUN_SERIAL TRUE)
