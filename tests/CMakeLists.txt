@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 # Each room's tests in their own folder; the real data files they read are in tests/data (SOURCES.md).
-set(CABSIM_TEST_DATA "${PROJECT_SOURCE_DIR}/tests/data")
+set(CABSIM_SAMPLE_DATA "${PROJECT_SOURCE_DIR}/tests/data")
 
 # Tests whose verdict depends on the wall clock (elapsed-time bounds, rates, p99 thresholds, fixed
 # sleeps) run alone, never beside the rest of a parallel ctest. Plain add_test tests get

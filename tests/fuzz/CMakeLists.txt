@@ -12,7 +12,7 @@ add_compile_options(-O1 -g ${sanitizers} -fsanitize=fuzzer-no-link)
 add_link_options(${sanitizers})
 
 set(root ${PROJECT_SOURCE_DIR})
-set(CABSIM_SHARED_DATA "${root}/../shared/data")
+set(CABSIM_SAMPLE_DATA "${root}/tests/data")
 add_library(cabsim_parsers STATIC
   ${root}/sim/core/error.cpp ${root}/sim/core/input_file.cpp ${root}/sim/core/config.cpp ${root}/sim/core/paths.cpp
   ${root}/sim/core/signals.cpp ${root}/sim/core/driver_input.cpp ${root}/sim/core/clock.cpp
@@ -51,5 +51,5 @@ add_executable(sanitized_parser_tests
   ${root}/tests/vehicle/test_tir_file.cpp ${root}/tests/vehicle/test_magic_formula.cpp)
 target_include_directories(sanitized_parser_tests PRIVATE ${root}/tests/terrain)
 target_link_libraries(sanitized_parser_tests PRIVATE cabsim_parsers GTest::gtest_main)
-target_compile_definitions(sanitized_parser_tests PRIVATE CABSIM_SHARED_DATA="${CABSIM_SHARED_DATA}"
+target_compile_definitions(sanitized_parser_tests PRIVATE CABSIM_SAMPLE_DATA="${CABSIM_SAMPLE_DATA}"
                            CABSIM_TEST_DATA="${root}/tests/core/data")

@@ -23,5 +23,5 @@ target_link_libraries(bench_live_display PRIVATE cabsim_render cabsim_session)
 # Benchmark, not a test: prints render_frame_ms for the four channels.
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE cabsim_render)
-target_compile_definitions(bench_render PRIVATE CABSIM_TEST_DATA="${CABSIM_TEST_DATA}")
+target_compile_definitions(bench_render PRIVATE CABSIM_SAMPLE_DATA="${CABSIM_SAMPLE_DATA}")
 cabsim_run_serial(render_live_tests LiveDisplay.PublishingNeverWaitsForAHeldRenderThreadWhichThenDrawsTheNewest)

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   double error_px = 0;   // ROAM error threshold in pixels; 0: the renderer's default
   std::string png;  // --png FILE: the last frame as a mosaic, to look at
   std::string mask;
-  std::string heightmap = std::string(CABSIM_TEST_DATA) + "/heightmaps/ps_height_1k.png";
+  std::string heightmap = std::string(CABSIM_SAMPLE_DATA) + "/heightmaps/ps_height_1k.png";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     if (k == "--width") width = std::atoi(argv[i + 1]);

@@ -39,7 +39,7 @@ fs::path write_scenario(const std::string& name, const std::string& road_table) 
 }  // namespace
 
 TEST(RoadSurface, AnImportedRoadCarriesTheVehicle) {
-  const fs::path crg = fs::path(CABSIM_TEST_DATA) / "roads/Plateau_Road.rdf";
+  const fs::path crg = fs::path(CABSIM_SAMPLE_DATA) / "roads/Plateau_Road.rdf";
   const auto road = terrain::load_static_surface(crg);
   // Lay the road so that its first reference-line point is under the start, 1.5 m above ground.
   terrain::SurfaceHit hit;

@@ -93,7 +93,7 @@ void print(const char* name, double distance_m, const Result& r, bool comma) {
 
 int main(int argc, char** argv) {
   const double distance_m = argc > 1 ? std::atof(argv[1]) : 10000.0;
-  const SoilParams soil = load_scm_soil(std::filesystem::path(CABSIM_TEST_DATA) / "soil/scm_soft.json");
+  const SoilParams soil = load_scm_soil(std::filesystem::path(CABSIM_SAMPLE_DATA) / "soil/scm_soft.json");
   // Both on the same first kilometre for the cost comparison, then the scheduled one the whole way.
   const double compare_m = std::min(1000.0, distance_m);
   const Result every = drive(soil, compare_m, false), sched_short = drive(soil, compare_m, true);

@@ -13,7 +13,7 @@ TEST(Heightmap, LoadsTheReal16BitDem) {
   HeightmapDef def;
   def.cell_m = 10.0;
   def.height_scale_m = 500.0;
-  const Heightmap h = load_heightmap_png(std::string(CABSIM_TEST_DATA) + "/heightmaps/ps_height_1k.png", def);
+  const Heightmap h = load_heightmap_png(std::string(CABSIM_SAMPLE_DATA) + "/heightmaps/ps_height_1k.png", def);
   EXPECT_EQ(h.columns(), 1025);
   EXPECT_EQ(h.rows(), 1025);
   EXPECT_GE(h.min_height_m(), 0.0);

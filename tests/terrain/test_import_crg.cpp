@@ -12,7 +12,7 @@ using import_test::expect_refused;
 using import_test::write_text;
 
 namespace {
-const std::string kRoads = std::string(CABSIM_TEST_DATA) + "/roads/";
+const std::string kRoads = std::string(CABSIM_SAMPLE_DATA) + "/roads/";
 const std::string kHandmade = kRoads + "handmade_curved_banked_sloped.crg";
 const std::string kHorstwalde = kRoads + "Horstwalde.crg";
 const std::string kDetrended = kRoads + "detrended_rms_course_2in.crg";

@@ -122,7 +122,7 @@ TEST(ImportLimits, OverlappingRoadTrianglesAreRefusedNotAHeapOverflow) {
 
 // A header's counts alone asked for a 240 GB reservation (std::bad_alloc, exit 1).
 TEST(ImportLimits, CrgHeaderAskingForHugeMemoryIsRefused) {
-  std::string text = read_bytes(std::string(CABSIM_SHARED_DATA) + "/roads/handmade_curved_banked_sloped.crg");
+  std::string text = read_bytes(std::string(CABSIM_SAMPLE_DATA) + "/roads/handmade_curved_banked_sloped.crg");
   const std::string key = "REFERENCE_LINE_END_U     = 22.0";
   const auto at = text.find(key);
   ASSERT_NE(at, std::string::npos);

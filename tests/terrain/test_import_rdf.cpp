@@ -13,7 +13,7 @@ using import_test::expect_refused;
 using import_test::write_text;
 
 namespace {
-const std::string kPlateau = std::string(CABSIM_TEST_DATA) + "/roads/Plateau_Road.rdf";
+const std::string kPlateau = std::string(CABSIM_SAMPLE_DATA) + "/roads/Plateau_Road.rdf";
 
 double height(const StaticSurface& s, double x, double y) {
   SurfaceHit h;

@@ -14,7 +14,7 @@ using import_test::write_text;
 
 namespace {
 
-const std::string kMars = std::string(CABSIM_TEST_DATA) + "/vrml/terrain_full_80k.wrl.gz";
+const std::string kMars = std::string(CABSIM_SAMPLE_DATA) + "/vrml/terrain_full_80k.wrl.gz";
 
 // Counted from the file itself: 96 IndexedFaceSets holding 59616 Coordinate points and 84231
 // three-index faces; the points the faces use span these bounds (the file's z is up).

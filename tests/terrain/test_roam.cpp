@@ -23,7 +23,7 @@ const Heightmap& dem() {
     HeightmapDef def;
     def.cell_m = 10.0;
     def.height_scale_m = 500.0;
-    return load_heightmap_png(std::string(CABSIM_TEST_DATA) + "/heightmaps/ps_height_1k.png", def);
+    return load_heightmap_png(std::string(CABSIM_SAMPLE_DATA) + "/heightmaps/ps_height_1k.png", def);
   }();
   return map;
 }

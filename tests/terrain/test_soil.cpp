@@ -12,7 +12,7 @@ using namespace cabsim;
 using namespace cabsim::terrain;
 
 namespace {
-const std::string kSoil = std::string(CABSIM_TEST_DATA) + "/soil/";
+const std::string kSoil = std::string(CABSIM_SAMPLE_DATA) + "/soil/";
 
 std::filesystem::path write_temp(const std::string& name, const std::string& text) {
   const auto path = std::filesystem::temp_directory_path() / name;

@@ -1,7 +1,7 @@
 add_executable(vehicle_tests test_tir_file.cpp test_magic_formula.cpp test_powertrain_data.cpp test_maneuvers.cpp test_impact.cpp
   test_driveline.cpp test_physics_world.cpp test_puncture.cpp)
 target_link_libraries(vehicle_tests PRIVATE cabsim_vehicle GTest::gtest_main)
-target_compile_definitions(vehicle_tests PRIVATE CABSIM_TEST_DATA="${CABSIM_TEST_DATA}")
+target_compile_definitions(vehicle_tests PRIVATE CABSIM_SAMPLE_DATA="${CABSIM_SAMPLE_DATA}")
 # The maneuver tests run whole vehicles for tens of simulated seconds each: give them time on a
 # shared 2-core CI machine.
 gtest_discover_tests(vehicle_tests PROPERTIES TIMEOUT 300)
@@ -10,7 +10,7 @@ gtest_discover_tests(vehicle_tests PROPERTIES TIMEOUT 300)
 find_package(benchmark REQUIRED)
 add_executable(bench_tyre bench_tyre.cpp)
 target_link_libraries(bench_tyre PRIVATE cabsim_vehicle benchmark::benchmark)
-target_compile_definitions(bench_tyre PRIVATE CABSIM_TEST_DATA="${CABSIM_TEST_DATA}")
+target_compile_definitions(bench_tyre PRIVATE CABSIM_SAMPLE_DATA="${CABSIM_SAMPLE_DATA}")
 
 # The C API from plain C (C11), linked to the shared library alone: what an outside tool sees.
 add_executable(test_c_api test_c_api.c)

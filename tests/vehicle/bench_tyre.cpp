@@ -10,7 +10,7 @@ using namespace cabsim::vehicle;
 
 namespace {
 
-const std::string kTyres = std::string(CABSIM_TEST_DATA) + "/tyres/";
+const std::string kTyres = std::string(CABSIM_SAMPLE_DATA) + "/tyres/";
 
 // A sweep of combined-slip operating points, so branch prediction and the argument values vary
 // as they do in a running vehicle.

@@ -23,7 +23,7 @@ using cabsim::vehicle::TyreInput;
 
 namespace {
 
-const std::string kTyres = std::string(CABSIM_TEST_DATA) + "/tyres/";
+const std::string kTyres = std::string(CABSIM_SAMPLE_DATA) + "/tyres/";
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 std::string slurp(const std::string& path) {

@@ -49,7 +49,7 @@ double settle_box(vehicle::PhysicsWorld& physics, double x, double y, double sta
 }  // namespace
 
 TEST(PhysicsWorld, BodiesRestOnImportedRoadNotOnTheGroundBelow) {
-  const auto road = terrain::load_static_surface(std::filesystem::path(CABSIM_TEST_DATA) / "roads/Plateau_Road.rdf");
+  const auto road = terrain::load_static_surface(std::filesystem::path(CABSIM_SAMPLE_DATA) / "roads/Plateau_Road.rdf");
   auto terrain = ground_under(*road, 3.0);
   const double x = 0.5 * (road->min_corner()[0] + road->max_corner()[0]);
   const double y = 0.5 * (road->min_corner()[1] + road->max_corner()[1]);

@@ -16,7 +16,7 @@ using namespace cabsim::vehicle;
 
 namespace {
 
-const std::string kVehicles = std::string(CABSIM_TEST_DATA) + "/vehicles/";
+const std::string kVehicles = std::string(CABSIM_SAMPLE_DATA) + "/vehicles/";
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -15,7 +15,7 @@ using cabsim::vehicle::TirFile;
 
 namespace {
 
-const std::string kTyres = std::string(CABSIM_TEST_DATA) + "/tyres/";
+const std::string kTyres = std::string(CABSIM_SAMPLE_DATA) + "/tyres/";
 
 }  // namespace
 
