@@ -40,12 +40,6 @@ struct CabOutputComponent::OutGaugeSocket {
 
 namespace {
 
-SignalId bind(SignalTable& t, std::string_view name, SignalKind kind, std::string_view unit) {
-  if (auto id = t.find(name)) return *id;
-  t.add(name, SignalSpec{.unit = unit, .kind = kind});
-  return t.resolve(name);
-}
-
 bool bit(double buttons, CabButton b) {
   return (static_cast<std::uint32_t>(buttons) & static_cast<std::uint32_t>(b)) != 0;
 }
@@ -54,21 +48,20 @@ bool bit(double buttons, CabButton b) {
 
 CabOutputComponent::CabOutputComponent(SignalTable& signals, CabLink& link, CabOutputDef def)
     : signals_(signals), link_(link), def_(def) {
-  in_.speed = bind(signals, "vehicle/speed", SignalKind::real, "m/s");
-  in_.rpm = bind(signals, "engine/rpm", SignalKind::real, "rpm");
-  in_.gear = bind(signals, "driveline/gear", SignalKind::integer, "index");
-  in_.torque = bind(signals, "steering/wheel_torque_nm", SignalKind::real, "N*m");
-  in_.abs = bind(signals, "brakes/abs_active", SignalKind::boolean, "bool");
-  in_.oil_low = bind(signals, "engine/oil_pressure_low", SignalKind::boolean, "bool");
-  in_.fault = bind(signals, "engine/fault", SignalKind::boolean, "bool");
-  in_.motion_state = bind(signals, "motion/state", SignalKind::integer, "index");
-  in_.buttons = bind(signals, "input/buttons", SignalKind::integer, "");
-  in_.indicator_left = bind(signals, "lamp/indicator_left", SignalKind::boolean, "bool");
-  in_.indicator_right = bind(signals, "lamp/indicator_right", SignalKind::boolean, "bool");
-  in_.safe_state = bind(signals, "session/safe_state", SignalKind::boolean, "bool");
-  in_.throttle = signals.find("input/throttle");
-  in_.brake = signals.find("input/brake");
-  in_.clutch = signals.find("input/clutch");
+  in_.speed = signals.resolve("vehicle/speed");
+  in_.rpm = signals.resolve("engine/rpm");
+  in_.gear = signals.resolve("driveline/gear");
+  in_.torque = signals.resolve("steering/wheel_torque_nm");
+  in_.abs = signals.resolve("brakes/abs_active");
+  in_.oil_low = signals.resolve("engine/oil_pressure_low");
+  in_.fault = signals.resolve("engine/fault");
+  in_.buttons = signals.resolve("input/buttons");
+  in_.indicator_left = signals.resolve("lamp/indicator_left");
+  in_.indicator_right = signals.resolve("lamp/indicator_right");
+  in_.safe_state = signals.resolve("session/safe_state");
+  in_.throttle = signals.resolve("input/throttle");
+  in_.brake = signals.resolve("input/brake");
+  in_.clutch = signals.resolve("input/clutch");
 
   link_ok_ = signals.add("cab/link_ok", {.unit = "bool", .kind = SignalKind::boolean,
                                          .description = "a valid $CABIN line within the link timeout"});
@@ -101,6 +94,7 @@ void CabOutputComponent::on_external_step(const StepContext& ctx) {
 
   if (!started_) {
     next_send_s_ = ctx.time_s;  // the first step sends
+    in_.motion_state = signals_.find("motion/state");
     started_ = true;
   }
   if (ctx.time_s + 1e-9 < next_send_s_) return;
@@ -124,7 +118,7 @@ void CabOutputComponent::send_cabout() {
   lamp(read(in_.abs) != 0.0, CabLamp::abs_active);
   lamp(read(in_.oil_low) != 0.0, CabLamp::oil_pressure_low);
   lamp(read(in_.fault) != 0.0, CabLamp::engine_fault);
-  lamp(read(in_.motion_state) == 2.0, CabLamp::motion_engaged);  // CBMP state 2: engaged
+  lamp(in_.motion_state && read(*in_.motion_state) == 2.0, CabLamp::motion_engaged);  // CBMP state 2: engaged
 
   auto whole = [](double v, double lo, double hi) {
     return std::isfinite(v) ? static_cast<int>(std::lround(std::clamp(v, lo, hi))) : 0;
@@ -161,9 +155,9 @@ void CabOutputComponent::send_outgauge(const StepContext& ctx) {
   light(read(in_.abs) != 0.0, L::abs);
   light(read(in_.fault) != 0.0, L::engine_damage);
   light(bit(buttons, CabButton::headlights), L::dipped_beam);
-  if (in_.throttle) d.throttle = static_cast<float>(read(*in_.throttle));
-  if (in_.brake) d.brake = static_cast<float>(read(*in_.brake));
-  if (in_.clutch) d.clutch = static_cast<float>(read(*in_.clutch));
+  d.throttle = static_cast<float>(read(in_.throttle));
+  d.brake = static_cast<float>(read(in_.brake));
+  d.clutch = static_cast<float>(read(in_.clutch));
   outgauge_->send(encode_outgauge(d));
 }
 

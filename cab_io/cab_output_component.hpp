@@ -8,8 +8,10 @@
 // not ramped — when `session/safe_state` is 1, the emergency-stop button is pressed or the
 // link is down: a motor that keeps pushing a wheel nobody controls is the hazard.
 //
-// Signals this component reads are declared here (read-only, value 0) when their owner has not
-// declared them yet; an owner declaring one later re-binds to the same slot.
+// It owns the cab/* signals and reads the others from their owners (the vehicle, the session):
+// a missing one is an InputError when the component is made. motion/state alone is optional
+// (no motion room, no "engaged" lamp); it is looked up at the first step, once every component
+// of the session has declared its signals.
 #include <memory>
 #include <optional>
 
@@ -39,9 +41,10 @@ public:
 
 private:
   struct Inputs {
-    SignalId speed, rpm, gear, torque, abs, oil_low, fault, motion_state, buttons, safe_state;
+    SignalId speed, rpm, gear, torque, abs, oil_low, fault, buttons, safe_state;
     SignalId indicator_left, indicator_right;  // the lamps as the flasher lights them
-    std::optional<SignalId> throttle, brake, clutch;  // for OutGauge, when present
+    SignalId throttle, brake, clutch;          // for OutGauge
+    std::optional<SignalId> motion_state;      // only with the motion room
   };
   struct OutGaugeSocket;
 

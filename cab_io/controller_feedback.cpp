@@ -7,18 +7,6 @@
 
 namespace cabsim::cab {
 
-namespace {
-
-// As CabOutputComponent: a signal this component reads is declared (read-only, 0) when its
-// owner has not declared it yet; the owner declaring it later re-binds to the same slot.
-SignalId bind(SignalTable& t, std::string_view name, SignalKind kind, std::string_view unit) {
-  if (auto id = t.find(name)) return *id;
-  t.add(name, SignalSpec{.unit = unit, .kind = kind});
-  return t.resolve(name);
-}
-
-}  // namespace
-
 double FeedbackShaper::next(double wanted_torque_nm, double dt_s, bool must_be_zero) {
   if (must_be_zero || !def_.enabled) {
     torque_nm_ = 0.0;  // a motor pushing a wheel nobody controls is the hazard: no ramp down
@@ -34,9 +22,9 @@ double FeedbackShaper::next(double wanted_torque_nm, double dt_s, bool must_be_z
 
 ControllerFeedbackComponent::ControllerFeedbackComponent(SignalTable& signals, ControllerLink& link, FeedbackDef def)
     : signals_(signals), link_(link), shaper_(def) {
-  torque_ = bind(signals, "steering/wheel_torque_nm", SignalKind::real, "N*m");
-  safe_state_ = bind(signals, "session/safe_state", SignalKind::boolean, "bool");
-  buttons_ = bind(signals, "input/buttons", SignalKind::integer, "");
+  torque_ = signals.resolve("steering/wheel_torque_nm");  // the vehicle's and the session's
+  safe_state_ = signals.resolve("session/safe_state");
+  buttons_ = signals.resolve("input/buttons");
   // Real-valued, as a replay re-declares the recorded externals: the log reads the same in both.
   connected_ = signals.add("controller/connected", {.unit = "bool", .description = "1 while the mapped game controller or wheel is open"});
   level_signal_ = signals.add("controller/ffb_level", {.description = "force asked of the wheel, -1..1 of its full force, + left"});

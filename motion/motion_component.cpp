@@ -7,31 +7,15 @@
 
 namespace cabsim::motion {
 
-namespace {
-SignalId input(SignalTable& t, const std::string& name, const SignalSpec& spec) {
-  if (auto id = t.find(name)) return *id;
-  t.add(name, spec);
-  return t.resolve(name);
-}
-}  // namespace
-
 MotionComponent::MotionComponent(SignalTable& signals, const MotionSettings& settings, const char* link_uri,
                                  double external_step_s)
     : signals_(signals), settings_(settings), dt_(external_step_s),
       cue_(std::make_unique<MotionCueing>(settings, external_step_s)) {
+  // The vehicle's motion at the driver's head and the session's safe state (their owners'
+  // signals); the cab's e-stop button where there is one.
   static const std::array<const char*, 6> names{"driver/fx", "driver/fy", "driver/fz", "vehicle/p", "vehicle/q", "vehicle/r"};
-  for (std::size_t i = 0; i < 6; ++i) {
-    const bool force = i < 3;
-    in_[i] = input(signals, names[i],
-                   SignalSpec{.unit = force ? "m/s^2" : "rad/s", .access = SignalAccess::writable,
-                              .min = force ? -1000.0 : -100.0, .max = force ? 1000.0 : 100.0,
-                              .initial = i == 2 ? settings.washout.gravity : 0.0,
-                              .description = force ? "specific force at the driver's head, vehicle frame"
-                                                   : "vehicle angular rate"});
-  }
-  safe_state_ = input(signals, "session/safe_state",
-                      SignalSpec{.unit = "bool", .kind = SignalKind::integer, .access = SignalAccess::writable,
-                                 .min = 0, .max = 1, .description = "1: lost link, e-stop or physics failure"});
+  for (std::size_t i = 0; i < 6; ++i) in_[i] = signals.resolve(names[i]);
+  safe_state_ = signals.resolve("session/safe_state");
   buttons_ = signals.find("input/buttons");
   command_ = signals.add("motion/command", SignalSpec{.unit = "index", .kind = SignalKind::integer,
                                                       .access = SignalAccess::writable, .min = 0, .max = 4,

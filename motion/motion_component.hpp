@@ -9,7 +9,7 @@
 // motion/command (writable: 1 engage, 2 park, 3 e-stop, 4 reset; consumed and set back to 0),
 // input/buttons where the table has it (bit 9, the cab's emergency-stop button, CONTRACT:
 // e-stop, latched until a reset).
-// Inputs missing from the table are declared here, writable, at rest values.
+// Those are their owners' (the vehicle, the session): a missing one is an InputError.
 // Publishes: motion/x, y, z, roll, pitch, yaw, motion/actuator/N/length and /velocity (N 0..5),
 // motion/state (CONTRACT numbering), motion/felt/fx, fy, fz, p, q, r; with a Moog link also
 // motion/link_ok, motion/moog/state (the base's machine state) and motion/moog/faults (its fault

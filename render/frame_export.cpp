@@ -8,6 +8,9 @@
 namespace cabsim::render {
 
 void FrameExportComponent::declare_free_view_signals(SignalTable& signals) {
+  // One free camera per session, however many views fly it (the frames and the live display):
+  // the first asks for it, the others find it declared.
+  if (signals.find(kFreeViewSignals[0])) return;
   const double initial[5] = {0.0, 0.0, 40.0, 0.0, -0.35};
   for (int k = 0; k < 5; ++k) {
     const bool angle = k >= 3;

@@ -55,21 +55,17 @@ void add_view_options(CLI::App* cmd, ViewOutputs& v) {
       ->capture_default_str()->check(CLI::IsMember({"driver", "chase", "fixed", "free"}));
 }
 
-// The wheels as the vehicle places them (sim/vehicle/vehicle.cpp): wheel 2k left and 2k+1 right
-// of axle k, the hub rest_length_m below the hard point less the start's compression; the
+// The wheels where the vehicle places them (vehicle::wheel_layout), at ride height, with the
 // tyre's own dimensions (a .tir's [DIMENSION] WIDTH and RIM_RADIUS).
 std::vector<render::WheelDef> render_wheels(const vehicle::Vehicle& v) {
-  const vehicle::VehicleDef& def = v.def();
   std::vector<render::WheelDef> wheels;
-  for (int i = 0; i < def.wheel_count(); ++i) {
-    const vehicle::AxleDef& axle = def.axles[static_cast<std::size_t>(i / 2)];
+  for (const vehicle::WheelPlace& place : v.layout()) {
     render::WheelDef w;
-    w.ride_compression_m = v.wheels()[static_cast<std::size_t>(i)].compression_m;
-    w.center_m = Eigen::Vector3d(axle.x_m, (i % 2 ? -0.5 : 0.5) * axle.track_m,
-                                 axle.hardpoint_z_m - axle.suspension.rest_length_m + w.ride_compression_m);
-    w.radius_m = v.tyre().unloaded_radius_m();
-    w.width_m = v.tyre().width_m();
-    w.rim_radius_m = v.tyre().rim_radius_m();
+    w.ride_compression_m = place.ride_compression_m;
+    w.center_m = Eigen::Vector3d(place.centre_m[0], place.centre_m[1], place.centre_m[2]);
+    w.radius_m = place.radius_m;
+    w.width_m = place.width_m;
+    w.rim_radius_m = place.rim_radius_m;
     wheels.push_back(w);
   }
   return wheels;

@@ -42,8 +42,6 @@ public:
 
   // A replay plays no sound on the device; it renders --audio-out alone.
   void attach(session::Session& s, const session::SessionRequest& request, session::SessionOffers&) override {
-    // Declared in every session, so the log's columns do not depend on --audio-out.
-    SoundComponent::declare_signals(s.signals());
     if (audio_out_.empty() && !plays_live(request)) return;
     if (audio_out_.empty() && !sound_device_present()) {
       // Opening OpenAL's default device here would only fill the terminal with ALSA's complaints.
@@ -55,7 +53,7 @@ public:
     auto& sound = s.manager().add_component<SoundComponent>(
         s.signals(), load_sound_settings(resolve_content_path("calibration/sound.toml")),
         resolve_content_path("content/sounds"), audio_out_.empty() ? SoundOutput::live() : SoundOutput::wav_file(audio_out_),
-        sound_vehicle_from(s.vehicle().def()), surfaces);
+        sound_vehicle_from(s.vehicle().def(), s.vehicle().layout()), surfaces);
     if (audio_out_.empty() && sound.active()) std::cout << "cabsim: sound: " << sound.note() << "\n";
   }
 

@@ -545,11 +545,6 @@ void prepare_live_sound(SpeakerLayout layout) {
   layout_config().emplace(layout);
 }
 
-void SoundComponent::declare_signals(SignalTable& signals) {
-  signals.add("vehicle/impact_impulse_ns",
-              {.unit = "N s", .min = 0.0, .description = "collision impulse on the body during the last external step"});
-}
-
 SoundComponent::SoundComponent(const SignalTable& signals, const SoundSettings& settings,
                                const std::filesystem::path& sounds_dir, const SoundOutput& output,
                                const SoundVehicle& vehicle, const std::vector<std::string>& surface_names)

@@ -66,11 +66,6 @@ void prepare_live_sound(SpeakerLayout layout);
 
 class SoundComponent final : public Component {
 public:
-  // Declares the signals this component reads that no other room owns yet
-  // (vehicle/impact_impulse_ns), so a later collision model and the console find them. Call once
-  // on the session's table before constructing; the component works without it (no impacts).
-  static void declare_signals(SignalTable& signals);
-
   // Loads the sound bank from sounds_dir (sounds.toml and its WAVs) and opens the output.
   // Throws InputError for a bad bank or settings, RuntimeFailure when the WAV file or the loopback
   // device cannot be made. A missing live device is not an error (see active()).

@@ -6,25 +6,24 @@
 
 #include "sound/sound_settings.hpp"
 #include "sim/vehicle/vehicle_def.hpp"
+#include "sim/vehicle/wheel_layout.hpp"
 
 namespace cabsim::sound {
 
-// Wheels in the signal order (axle by axle, left then right), at the wheel centres at rest; the
+// Wheels in the signal order (axle by axle, left then right), at the wheel centres where the
+// vehicle places them (vehicle::wheel_layout, at ride height) with their tyre's radius; the
 // engine over the front axle, the exhaust out at the rear right, the body source at the
 // windscreen in front of the driver's head, the gear whine at the rearmost axle's differential.
-// `wheel_radius_m`: the tyre's unloaded radius where the caller knows it (the vehicle's tyre
-// model), else the simple tyre's.
-inline SoundVehicle sound_vehicle_from(const vehicle::VehicleDef& def, double wheel_radius_m = 0.0) {
+inline SoundVehicle sound_vehicle_from(const vehicle::VehicleDef& def, const std::vector<vehicle::WheelPlace>& places) {
   SoundVehicle v;
   const auto& c = def.chassis;
   v.head = c.driver_head_m;
   v.wheels.clear();
   double front_x = 0.0, rear_x = 0.0, rear_track = 1.6, hub_z = -0.4;
-  for (std::size_t i = 0; i < def.axles.size(); ++i) {
+  for (const vehicle::WheelPlace& p : places) v.wheels.push_back({p.centre_m[0], p.centre_m[1], p.centre_m[2]});
+  for (std::size_t i = 0; i < def.axles.size() && 2 * i < places.size(); ++i) {
     const auto& a = def.axles[i];
-    const double z = a.hardpoint_z_m - a.suspension.rest_length_m + 0.5 * a.suspension.travel_m;
-    v.wheels.push_back({a.x_m, 0.5 * a.track_m, z});
-    v.wheels.push_back({a.x_m, -0.5 * a.track_m, z});
+    const double z = places[2 * i].centre_m[2];
     if (i == 0 || a.x_m > front_x) front_x = a.x_m;
     if (i == 0 || a.x_m < rear_x) {
       rear_x = a.x_m;
@@ -40,7 +39,7 @@ inline SoundVehicle sound_vehicle_from(const vehicle::VehicleDef& def, double wh
   // The pinion turns with the propshaft: wheel speed through the hub reduction and the final
   // drive (the transfer case sits before the propshaft, so its range does not change this).
   v.shaft_per_wheel = def.transmission.final_drive_ratio * def.transmission.hub_ratio;
-  v.wheel_radius_m = wheel_radius_m > 0.0 ? wheel_radius_m : def.tyre.simple.radius_m;
+  v.wheel_radius_m = places.empty() ? def.tyre.simple.radius_m : places.front().radius_m;
   v.idle_rpm = def.engine.idle_rpm;
   const auto& torque = def.engine.full_load_torque_nm.y;
   if (!torque.empty()) v.full_load_torque_nm = std::max(1.0, *std::max_element(torque.begin(), torque.end()));

@@ -1,8 +1,11 @@
 #pragma once
 // One kind of error for bad input: a file, a position in it, and what is wrong. The program
 // prints it as the one line of CONTRACT ("cabsim: error: FILE:LINE:COL: what") and exits 2.
+#include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace cabsim {
 
@@ -33,19 +36,27 @@ public:
 // to be a plausible typo.
 std::string nearest_name(const std::string& word, const auto& candidates);
 
+// Up to `count` names of `candidates` close enough to `word` to be a plausible typo, nearest first
+// (ties in the candidates' order): for errors that name several ("did you mean 'a', 'b'?").
+std::vector<std::string> nearest_names(const std::string& word, const auto& candidates, std::size_t count = 3);
+
 std::size_t edit_distance(const std::string& a, const std::string& b);
 
-std::string nearest_name(const std::string& word, const auto& candidates) {
-  std::string best;
-  std::size_t best_distance = word.size() / 2 + 2;
+std::vector<std::string> nearest_names(const std::string& word, const auto& candidates, std::size_t count) {
+  std::vector<std::pair<std::size_t, std::string>> close;
+  const std::size_t limit = word.size() / 2 + 2;
   for (const auto& c : candidates) {
     const std::size_t d = edit_distance(word, std::string(c));
-    if (d < best_distance) {
-      best_distance = d;
-      best = std::string(c);
-    }
+    if (d < limit) close.emplace_back(d, std::string(c));
   }
-  return best;
+  std::stable_sort(close.begin(), close.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < close.size() && k < count; ++k) out.push_back(close[k].second);
+  return out;
 }
 
+std::string nearest_name(const std::string& word, const auto& candidates) {
+  const std::vector<std::string> near = nearest_names(word, candidates, 1);
+  return near.empty() ? std::string() : near.front();
+}
 }  // namespace cabsim

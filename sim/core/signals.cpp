@@ -8,6 +8,23 @@
 
 namespace cabsim {
 
+namespace {
+// A declaration's place relative to the source tree: the compiler gives the path it was handed
+// (absolute, or relative to the build folder under ccache's base_dir), so the part up to the
+// tree's top and any leading "../" are dropped.
+std::string place(const std::source_location& where) {
+  std::string_view file = where.file_name();
+  const std::string_view self = std::source_location::current().file_name();
+  const std::string_view own = "sim/core/signals.cpp";
+  if (self.ends_with(own)) {
+    const std::string_view root = self.substr(0, self.size() - own.size());
+    if (!root.empty() && file.starts_with(root)) file.remove_prefix(root.size());
+  }
+  while (file.starts_with("../") || file.starts_with("./")) file.remove_prefix(file.find('/') + 1);
+  return std::string(file) + ":" + std::to_string(where.line());
+}
+}  // namespace
+
 bool SignalTable::valid_name(std::string_view name) {
   if (name.empty() || name.front() == '/' || name.back() == '/') return false;
   char previous = '/';
@@ -20,24 +37,32 @@ bool SignalTable::valid_name(std::string_view name) {
   return true;
 }
 
-Signal SignalTable::add(std::string_view name, const SignalSpec& spec) {
+Signal SignalTable::add(std::string_view name, const SignalSpec& spec, std::source_location where) {
   if (!valid_name(name))
     throw std::invalid_argument("signal name '" + std::string(name) + "' is not lower snake case joined by '/'");
+  SignalInfo declared{std::string(name), std::string(spec.unit), spec.kind, spec.access, spec.min, spec.max,
+                      std::string(spec.description), place(where), false};
   if (auto existing = find(name)) {
     SignalInfo& info = infos_[*existing];
+    if (!info.released)
+      throw std::logic_error("signal '" + info.name + "' declared twice: at " + declared.declared_at +
+                             ", already at " + info.declared_at + " (a signal has one owner; readers resolve it)");
     if (info.kind != spec.kind)
-      throw std::invalid_argument("signal '" + std::string(name) + "' re-declared with another kind");
-    info.access = spec.access;
-    info.min = spec.min;
-    info.max = spec.max;
-    return Signal(&values_[*existing]);
+      throw std::logic_error("signal '" + info.name + "' re-declared at " + declared.declared_at +
+                             " with another kind than at " + info.declared_at);
+    info = std::move(declared);
+    values_[*existing] = spec.initial;
+    return Signal(&values_[*existing], *existing);
   }
   const auto id = static_cast<SignalId>(values_.size());
   values_.push_back(spec.initial);
-  infos_.push_back(SignalInfo{std::string(name), std::string(spec.unit), spec.kind, spec.access, spec.min,
-                              spec.max, std::string(spec.description)});
+  infos_.push_back(std::move(declared));
   index_.emplace(std::string(name), id);
-  return Signal(&values_.back());
+  return Signal(&values_.back(), id);
+}
+
+void SignalTable::release(const Signal& signal) {
+  if (signal.bound()) infos_.at(signal.id()).released = true;
 }
 
 std::optional<SignalId> SignalTable::find(std::string_view name) const {
@@ -48,10 +73,11 @@ std::optional<SignalId> SignalTable::find(std::string_view name) const {
 
 SignalId SignalTable::resolve(std::string_view name) const {
   if (auto id = find(name)) return *id;
-  std::vector<std::string> all = names();
-  const std::string near = nearest_name(std::string(name), all);
-  throw InputError("unknown signal '" + std::string(name) + "'" +
-                   (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+  const std::vector<std::string> near = nearest_names(std::string(name), names());
+  std::string hint;
+  for (const std::string& n : near) hint += (hint.empty() ? " (did you mean '" : "', '") + n;
+  throw InputError("unknown signal '" + std::string(name) + "': no component declares it" +
+                   (hint.empty() ? "" : hint + "'?)"));
 }
 
 std::string SignalTable::try_set(SignalId id, double value) {

@@ -2,19 +2,28 @@
 // The signal table: one place where every named value of the simulation lives (JSBSim's
 // property tree, without its string lookups at run time).
 //
-// An owner declares a signal once, at load time, and keeps the returned handle; writing it is a
-// store to a double. Readers (logger, recorder, console, scenario scripts) resolve a name to a
-// SignalId once and read by index afterwards. Values are stored as double whatever their kind:
-// integers up to 2^53 and booleans are exact in a double, and one storage type keeps the hot path
-// free of type switches (the kind is kept only for formatting and validation).
+// The rules (docs/ARCHITECTURE.md, "Signals"):
+// - A signal has one owner, which declares it once, at load time, and keeps the returned handle;
+//   writing it is a store to a double. A second declaration of a name is an error naming both
+//   places (std::logic_error: a programming error, found when the session is built).
+// - An owner that is rebuilt in the same session releases its signals first (release()); its
+//   new declaration then binds to the same slot, so every reader keeps working.
+// - A reader asks for what it reads: resolve() for a signal it needs (an unknown name is an
+//   InputError naming it and the nearest declared names), find() only where the reader does
+//   without the signal and says what it does then. Readers never declare what they read, so a
+//   name nobody owns cannot silently read zero.
+// - Outside writes (console, scripts, recorded events) go through try_set(), which checks the
+//   owner's access and range.
 //
-// Storage is a std::deque so that handles stay valid as signals are added. Declaring a name that
-// already exists with the same kind returns the existing slot: a subsystem rebuilt on reload
-// re-binds to the same signals and every reader keeps working.
+// Values are stored as double whatever their kind: integers up to 2^53 and booleans are exact in
+// a double, and one storage type keeps the hot path free of type switches (the kind is kept only
+// for formatting and validation). Storage is a std::deque so that handles stay valid as signals
+// are added.
 #include <cstdint>
 #include <deque>
 #include <limits>
 #include <optional>
+#include <source_location>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -36,6 +45,8 @@ struct SignalInfo {
   double min = -std::numeric_limits<double>::infinity();
   double max = std::numeric_limits<double>::infinity();
   std::string description;
+  std::string declared_at;  // the owner's declaration, "path/file.cpp:line"
+  bool released = false;    // the owner gave it up (it is being rebuilt)
 };
 
 using SignalId = std::uint32_t;
@@ -44,13 +55,15 @@ using SignalId = std::uint32_t;
 class Signal {
 public:
   Signal() = default;
-  explicit Signal(double* slot) : slot_(slot) {}
+  Signal(double* slot, SignalId id) : slot_(slot), id_(id) {}
   void set(double v) const { *slot_ = v; }
   double get() const { return *slot_; }
   bool bound() const { return slot_ != nullptr; }
+  SignalId id() const { return id_; }
 
 private:
   double* slot_ = nullptr;
+  SignalId id_ = 0;
 };
 
 struct SignalSpec {
@@ -65,15 +78,23 @@ struct SignalSpec {
 
 class SignalTable {
 public:
-  // Declares (or re-binds) a signal. Throws std::invalid_argument for a malformed name or a kind
-  // that differs from an existing declaration: those are programming errors, found at load time.
-  Signal add(std::string_view name, const SignalSpec& spec = {});
-  Signal add_real(std::string_view name, std::string_view unit, std::string_view description = "") {
-    return add(name, SignalSpec{.unit = unit, .description = description});
+  // Declares a signal; the caller is its owner. Throws std::invalid_argument for a malformed name,
+  // std::logic_error for a name already declared (naming both places) or a released one
+  // re-declared with another kind.
+  Signal add(std::string_view name, const SignalSpec& spec = {},
+             std::source_location where = std::source_location::current());
+  Signal add_real(std::string_view name, std::string_view unit, std::string_view description = "",
+                  std::source_location where = std::source_location::current()) {
+    return add(name, SignalSpec{.unit = unit, .description = description}, where);
   }
+  // The owner gives a signal up before it is rebuilt: the slot keeps its value for the readers
+  // until the next declaration of the name binds to it again (with that declaration's spec).
+  void release(const Signal& signal);
 
+  // A signal the reader can do without (it says what it does then); nullopt when undeclared.
   std::optional<SignalId> find(std::string_view name) const;
-  // Like find, but an unknown name throws InputError naming the nearest known signal.
+  // A signal the reader needs: an unknown name throws InputError naming it and the nearest
+  // declared names.
   SignalId resolve(std::string_view name) const;
 
   double value(SignalId id) const { return values_[id]; }

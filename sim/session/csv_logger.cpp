@@ -14,14 +14,6 @@ void append_number(std::string& out, double v) {
 }
 }  // namespace
 
-namespace {
-SignalId declare_switch(SignalTable& signals) {
-  signals.add("log/enabled", {.unit = "bool", .kind = SignalKind::boolean, .access = SignalAccess::writable,
-                              .min = 0, .max = 1, .initial = 1, .description = "CSV logging on or off"});
-  return signals.resolve("log/enabled");
-}
-}  // namespace
-
 std::vector<std::string> CsvLogger::default_columns(SignalTable& signals) {
   const SignalId enabled = declare_switch(signals);
   std::vector<std::string> names;
@@ -30,12 +22,17 @@ std::vector<std::string> CsvLogger::default_columns(SignalTable& signals) {
   return names;
 }
 
-CsvLogger::CsvLogger(SignalTable& signals, const std::filesystem::path& file, const std::vector<std::string>& columns)
-    : signals_(signals), enabled_(declare_switch(signals)) {
+SignalId CsvLogger::declare_switch(SignalTable& signals) {
+  signals.add("log/enabled", {.unit = "bool", .kind = SignalKind::boolean, .access = SignalAccess::writable,
+                              .min = 0, .max = 1, .initial = 1, .description = "CSV logging on or off"});
+  return signals.resolve("log/enabled");
+}
+
+CsvLogger::CsvLogger(const SignalTable& signals, const std::filesystem::path& file, const std::vector<std::string>& columns)
+    : signals_(signals), enabled_(signals.resolve("log/enabled")) {
   std::string header = "t";
   for (const std::string& name : columns) {
-    const auto existing = signals.find(name);
-    columns_.push_back(existing ? *existing : (signals.add(name), signals.resolve(name)));
+    columns_.push_back(signals.resolve(name));
     header += ',';
     header += name;
   }

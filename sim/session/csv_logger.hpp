@@ -14,18 +14,20 @@ namespace cabsim::session {
 
 class CsvLogger final : public Component {
 public:
-  // Logs the named signals in that order (a replay logs the recorded session's columns); any
-  // that does not exist is declared, so it logs as the recorded session did.
-  CsvLogger(SignalTable& signals, const std::filesystem::path& file, const std::vector<std::string>& columns);
-  // The columns a logger made now would have: every signal declared so far, in declaration
-  // order, but the logger's own switch.
+  // Logs the named signals in that order (a replay logs the recorded session's columns); a name
+  // nobody declares is an InputError naming it and the nearest declared names. The switch must
+  // have been declared (default_columns()).
+  CsvLogger(const SignalTable& signals, const std::filesystem::path& file, const std::vector<std::string>& columns);
+  // Declares the logger's switch, once per session, and gives the columns a logger made now would
+  // have: every signal declared so far, in declaration order, but the switch.
   static std::vector<std::string> default_columns(SignalTable& signals);
   ~CsvLogger() override;
   void on_external_step(const StepContext& ctx) override;
   void flush();
 
 private:
-  SignalTable& signals_;
+  static SignalId declare_switch(SignalTable& signals);
+  const SignalTable& signals_;
   std::vector<SignalId> columns_;
   SignalId enabled_;
   std::FILE* file_ = nullptr;

@@ -168,6 +168,7 @@ void Session::build(const TomlDocument& scenario_doc, const TomlDocument& vehicl
   estop_id_ = signals.resolve("session/estop");
   paused_id_ = signals.resolve("session/paused");
 
+  terrain::declare_surface_signals(signals, terrain_->surfaces());
   // Run order: the physics step (which calls the vehicle's forces), then the vehicle publishes.
   physics_ = &manager_->add_game_actor<vehicle::PhysicsWorld>(*terrain_);
   vehicle_ = &manager_->add_game_actor<vehicle::Vehicle>(vehicle_def, *physics_, signals, scenario_.start);
@@ -275,15 +276,13 @@ void Session::record_external(const std::string& signal) {
 
 namespace {
 // In a replay, puts back the recorded outside values before the logger (the last component)
-// reads them.
+// reads them. It owns them there: the links that owned them in the recorded session are not part
+// of a replay.
 class RecordedExternals final : public Component {
 public:
   RecordedExternals(SignalTable& signals, const Recording& rec) : rec_(rec) {
-    for (const auto& name : rec.header["externals"]) {
-      const std::string n = name.get<std::string>();
-      const auto existing = signals.find(n);
-      ids_.push_back(signals.add(n, {.kind = existing ? signals.info(*existing).kind : SignalKind::real}));
-    }
+    for (const auto& name : rec.header["externals"])
+      ids_.push_back(signals.add(name.get<std::string>(), {.description = "recorded outside value (replay)"}));
   }
   void on_external_step(const StepContext& ctx) override {
     const auto& values = rec_.inputs.at(static_cast<std::size_t>(ctx.step)).externals;
@@ -381,7 +380,6 @@ StepContext Session::run_step(std::int64_t step, bool every_tick, InputRecord& r
       in = sanitized(source_->sample(manager_->clock().time_s()));
       link_ok = source_->link_ok();
     }
-    if (link_ok_signal_.bound()) link_ok_signal_.set(link_ok ? 1.0 : 0.0);
     in = apply_safe_state(in, link_ok, every_tick ? tick_s : manager_->clock().external_step_s());
     vehicle_->set_input(in);
     note_input(record, k, in, link_ok);
@@ -462,7 +460,6 @@ nlohmann::json Session::run() {
 
 void Session::start_run() {
   SignalTable& signals = manager_->signals();
-  if (cab_link_) link_ok_signal_ = signals.add("cab/link_ok", {.unit = "bool", .kind = SignalKind::boolean, .initial = 1});
   if (replaying_ && replaying_->header.contains("externals"))
     manager_->add_component<RecordedExternals>(signals, *replaying_);
   std::vector<std::string> columns = CsvLogger::default_columns(signals);

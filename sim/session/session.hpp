@@ -138,7 +138,7 @@ private:
   std::vector<Reloadable> reloadables_;
   std::size_t replay_event_ = 0;
 
-  Signal safe_state_, link_ok_signal_, time_signal_;
+  Signal safe_state_, time_signal_;
   SignalId estop_id_ = 0, paused_id_ = 0;
   double safe_brake_ = 0.0;
   RealTimePacer pacer_;

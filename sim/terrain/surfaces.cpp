@@ -52,4 +52,14 @@ int SurfaceTable::index_of(const std::string& name) const {
   throw InputError("unknown surface '" + name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
 }
 
+void declare_surface_signals(SignalTable& signals, const SurfaceTable& surfaces) {
+  for (const Surface& surface : surfaces.all()) {
+    const std::string base = "surface/" + surface.name + "/";
+    signals.add(base + "mu_scale", {.access = SignalAccess::writable, .min = 0.0, .max = 2.0, .initial = surface.mu_scale,
+                                    .description = "friction scaling of the surface"});
+    signals.add(base + "rolling_resistance", {.access = SignalAccess::writable, .min = 0.0, .max = 0.5,
+                                              .initial = surface.rolling_resistance});
+  }
+}
+
 }  // namespace cabsim::terrain

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sim/core/config.hpp"
+#include "sim/core/signals.hpp"
 
 namespace cabsim::terrain {
 
@@ -47,5 +48,10 @@ public:
 private:
   std::vector<Surface> surfaces_;
 };
+
+// The surfaces' settings that the console and scripts change during a session, owned here:
+// surface/NAME/mu_scale (0..2) and surface/NAME/rolling_resistance (0..0.5), starting at the
+// table's values. Declared once per signal table, before the vehicle that reads them.
+void declare_surface_signals(SignalTable& signals, const SurfaceTable& surfaces);
 
 }  // namespace cabsim::terrain

@@ -212,6 +212,7 @@ int init(cabsim_vehicle& v) {
   if (!v.terrain) v.terrain = v.build_ground();
   check_start_point(v, *v.terrain);
   auto manager = std::make_unique<GameManager>(ClockDef{});
+  terrain::declare_surface_signals(manager->signals(), v.terrain->surfaces());
   auto& physics = manager->add_game_actor<vehicle::PhysicsWorld>(*v.terrain);
   const vehicle::StartPose start{.x_m = v.x_m, .y_m = v.y_m, .yaw_rad = v.yaw_rad, .speed_mps = v.speed_mps,
                                  .pitch_rad = v.pitch_rad, .roll_rad = v.roll_rad};

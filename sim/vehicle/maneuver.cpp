@@ -49,6 +49,7 @@ class Rig {
 public:
   Rig(const VehicleDef& def, terrain::SurfaceTable surfaces, int surface, double grade, const StartPose& start)
       : terrain_(make_ground(std::move(surfaces), surface, grade)), manager_(std::make_unique<GameManager>(ClockDef{})) {
+    terrain::declare_surface_signals(manager_->signals(), terrain_->surfaces());
     physics_ = &manager_->add_game_actor<PhysicsWorld>(*terrain_);
     vehicle_ = &manager_->add_game_actor<Vehicle>(def, *physics_, manager_->signals(), start);
     SignalTable& s = manager_->signals();

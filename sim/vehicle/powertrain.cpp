@@ -11,6 +11,10 @@ constexpr double kRpmPerRadS = 60.0 / (2.0 * M_PI);
 
 double clutch_engagement(double pedal) { return std::clamp((0.85 - pedal) / 0.7, 0.0, 1.0); }
 
+double oil_pressure_pa(double engine_rpm, const OilPressureDef& def) {
+  return std::clamp(def.pa_per_rpm * engine_rpm, 0.0, def.relief_pa);
+}
+
 Powertrain::Powertrain(const EngineDef& engine, const TransmissionDef& transmission)
     : engine_(engine), trans_(transmission) {
   reset(true);

@@ -42,6 +42,17 @@ struct PowertrainState {
 // play), none past 85 % (the release bearing has lifted the plate), linear between.
 double clutch_engagement(double pedal);
 
+// Engine lubrication: a gear pump on the crankshaft, so the pressure follows engine speed (a
+// stopped engine pumps nothing, a cranking one a little) up to the relief valve's setting; the
+// oil warning lamp's switch closes below its threshold. Figures of a warm diesel's circuit: about
+// 1.4 bar at a 700 rpm idle, the relief valve at 4.5 bar, the lamp's switch at 0.5 bar.
+struct OilPressureDef {
+  double pa_per_rpm = 200.0;       // 2 bar per 1000 rpm below the relief valve
+  double relief_pa = 4.5e5;
+  double low_switch_pa = 0.5e5;    // the warning lamp lights below this
+};
+double oil_pressure_pa(double engine_rpm, const OilPressureDef& def = {});
+
 class Powertrain {
 public:
   explicit Powertrain(const EngineDef& engine, const TransmissionDef& transmission);

@@ -17,7 +17,6 @@
 namespace cabsim::vehicle {
 
 namespace {
-constexpr double kGravity = 9.81;
 constexpr double kAirDensity = 1.225;
 
 btVector3 to_bt(double x, double y, double z) {
@@ -36,6 +35,7 @@ Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& sign
       physics_(physics),
       terrain_(physics.terrain()),
       tyre_(make_tyre(def.tyre)),
+      layout_(wheel_layout(def, *tyre_)),
       powertrain_(def.engine, def.transmission),
       driveline_(def),
       wheels_(static_cast<std::size_t>(def.wheel_count())),
@@ -72,6 +72,11 @@ Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& sign
                               "contact impulse on the body (objects, bottoming out) over the last 10 ms");
   s.engine_stalled = signals.add("engine/stalled", {.unit = "bool", .kind = SignalKind::boolean,
                                                      .description = "stopped by load below the stall speed"});
+  s.oil_pressure = signals.add_real("engine/oil_pressure_pa", "Pa", "oil gallery pressure, from engine speed");
+  s.oil_pressure_low = signals.add("engine/oil_pressure_low", {.unit = "bool", .kind = SignalKind::boolean,
+                                                               .description = "oil warning lamp: key on, pressure below the switch's"});
+  s.engine_fault = signals.add("engine/fault", {.unit = "bool", .kind = SignalKind::boolean,
+                                                .description = "engine fault lamp: fault/engine_failure set or the engine stalled"});
   s.clutch_torque = signals.add_real("driveline/clutch_torque_nm", "N m",
                                      "manual: clutch torque; automatic: converter turbine torque");
   s.clutch_locked = signals.add("driveline/clutch_locked", {.unit = "bool", .kind = SignalKind::boolean});
@@ -112,14 +117,10 @@ Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& sign
                        signals.add(w + "surface", {.unit = "index", .kind = SignalKind::integer}),
                        signals.add_real(w + "steer", "rad"), signals.add_real(w + "compression", "m")});
   }
+  // The surfaces' settings belong to the terrain (terrain::declare_surface_signals); the wheels read them.
   for (const auto& surface : terrain_.surfaces().all()) {
-    const std::string base = "surface/" + surface.name + "/";
-    signals.add(base + "mu_scale", {.access = SignalAccess::writable, .min = 0.0, .max = 2.0, .initial = surface.mu_scale,
-                                    .description = "friction scaling of the surface"});
-    s.mu_scale.push_back(signals.resolve(base + "mu_scale"));
-    signals.add(base + "rolling_resistance", {.access = SignalAccess::writable, .min = 0.0, .max = 0.5,
-                                              .initial = surface.rolling_resistance});
-    s.rolling_scale.push_back(signals.resolve(base + "rolling_resistance"));
+    s.mu_scale.push_back(signals.resolve("surface/" + surface.name + "/mu_scale"));
+    s.rolling_scale.push_back(signals.resolve("surface/" + surface.name + "/rolling_resistance"));
   }
   signals_ = &signals;
   static_axle_load_n_ = static_axle_loads(def_, tyre_->unloaded_radius_m());
@@ -172,11 +173,7 @@ void Vehicle::build_body(const StartPose& start) {
   // A vehicle that starts moving starts in the gear its shift map would hold at that speed.
   powertrain_.preselect_gear(start.speed_mps / tyre_->unloaded_radius_m());
   // Start near the static load so the first ticks do not drop the chassis.
-  const double static_load = c.mass_kg * kGravity / def_.wheel_count();
-  for (std::size_t i = 0; i < wheels_.size(); ++i) {
-    const AxleDef& axle = def_.axles[i / 2];
-    wheels_[i].compression_m = static_load / axle.suspension.spring_n_per_m;
-  }
+  for (std::size_t i = 0; i < wheels_.size(); ++i) wheels_[i].compression_m = layout_[i].ride_compression_m;
 }
 
 void Vehicle::apply_def(const VehicleDef& def) {
@@ -184,6 +181,7 @@ void Vehicle::apply_def(const VehicleDef& def) {
     throw InputError("a reloaded vehicle must keep its wheel count (" + std::to_string(def_.wheel_count()) + ")");
   def_ = def;
   tyre_ = make_tyre(def.tyre);
+  layout_ = wheel_layout(def_, *tyre_);
   static_axle_load_n_ = static_axle_loads(def_, tyre_->unloaded_radius_m());
   // The engine keeps running (or not) across a reload; its speed restarts at idle.
   const bool running = powertrain_.state().running;
@@ -365,6 +363,11 @@ void Vehicle::publish(const TickContext& ctx) {
   s.engine_running.set(ps.running ? 1.0 : 0.0);
   s.gear.set(ps.gear);
   s.wheel_torque.set(ps.wheel_torque_total_nm);
+  // The warning lamps are powered with the ignition key.
+  const double oil_pa = oil_pressure_pa(powertrain_.rpm());
+  s.oil_pressure.set(oil_pa);
+  s.oil_pressure_low.set(input_.pressed(CabButton::ignition) && oil_pa < OilPressureDef{}.low_switch_pa ? 1.0 : 0.0);
+  s.engine_fault.set(s.fault_engine_failure.get() >= 0.5 || ps.stalled ? 1.0 : 0.0);
   double feel = 0.0;
   bool abs = false;
   for (std::size_t i = 0; i < wheels_.size(); ++i) {

@@ -22,6 +22,7 @@
 #include "sim/vehicle/powertrain.hpp"
 #include "sim/vehicle/tyre.hpp"
 #include "sim/vehicle/vehicle_def.hpp"
+#include "sim/vehicle/wheel_layout.hpp"
 
 class btRigidBody;
 class btCompoundShape;
@@ -67,6 +68,8 @@ public:
   Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& signals, const StartPose& start);
   ~Vehicle() override;
 
+  // The one way the driver's input reaches the vehicle (the session before each sampled tick,
+  // after its safe state; the maneuver rig; the C API); it is published as input/*.
   void set_input(const DriverInput& in) { input_ = sanitized(in); }
   // Swaps in new numbers (a reloaded file) at a tick boundary, keeping the motion state. The
   // wheel count must stay the same: a different topology needs a new session.
@@ -83,6 +86,8 @@ public:
   const VehicleDef& def() const { return def_; }
   const std::vector<WheelState>& wheels() const { return wheels_; }
   const TyreModel& tyre() const { return *tyre_; }
+  // Where the wheels are and how big: what the physics uses, for the drawing and the sound.
+  const std::vector<WheelPlace>& layout() const { return layout_; }
   const Powertrain& powertrain() const { return powertrain_; }
   double speed_mps() const;          // forward speed
   btRigidBody& chassis() { return *body_; }
@@ -115,6 +120,7 @@ private:
   PhysicsWorld& physics_;
   terrain::Terrain& terrain_;
   std::unique_ptr<TyreModel> tyre_;
+  std::vector<WheelPlace> layout_;
   Powertrain powertrain_;
   Driveline driveline_;                     // the differential tree
   std::vector<DrivenWheel> driven_state_;   // its driven wheels at the start of the tick

@@ -20,6 +20,7 @@ struct Vehicle::Signals {
   std::vector<SignalId> rolling_scale;
   // Driveline state, and the faults the instructor console and exercises set.
   Signal engine_stalled, clutch_torque, clutch_locked, low_range, diff_lock;
+  Signal oil_pressure, oil_pressure_low, engine_fault;  // the engine's warning lamps (cab outputs)
   Signal fault_engine_failure, fault_throttle_stuck, fault_brake_fade;
   Signal fault_puncture_wheel;  // index of the flat tyre, -1 none
   std::vector<Signal> wheel_drive;  // per wheel: the driveline's torque on it

@@ -23,6 +23,7 @@ constexpr double kFlatRadiusFraction = 0.85;
 constexpr double kFlatExtraRollingResistance = 0.12;
 constexpr double kFlatCorneringFraction = 0.3;
 constexpr double kDegToRad = M_PI / 180.0;
+constexpr double kGravity = 9.81;
 
 btVector3 to_bt(double x, double y, double z) {
   return btVector3(static_cast<btScalar>(x), static_cast<btScalar>(y), static_cast<btScalar>(z));
@@ -37,6 +38,26 @@ double low_speed_fade(double speed_mps) { return std::clamp(1.0 - (speed_mps - 0
 // vehicle creeps down a slope.
 double standstill_hold(double speed_mps) { return std::clamp(1.0 - (speed_mps - 0.05) / 0.25, 0.0, 1.0); }
 }  // namespace
+
+// The wheels' places at ride height (wheel_layout.hpp): each suspension under its share of the
+// weight (mass g / wheel count), as the vehicle starts.
+std::vector<WheelPlace> wheel_layout(const VehicleDef& def, const TyreModel& tyre) {
+  std::vector<WheelPlace> wheels;
+  const double static_load = def.chassis.mass_kg * kGravity / def.wheel_count();
+  for (int i = 0; i < def.wheel_count(); ++i) {
+    const AxleDef& axle = def.axles[static_cast<std::size_t>(i / 2)];
+    const double y = (i % 2) == 0 ? 0.5 * axle.track_m : -0.5 * axle.track_m;
+    WheelPlace w;
+    w.hardpoint_m = {axle.x_m, y, axle.hardpoint_z_m};
+    w.ride_compression_m = static_load / axle.suspension.spring_n_per_m;
+    w.centre_m = {axle.x_m, y, axle.hardpoint_z_m - axle.suspension.rest_length_m + w.ride_compression_m};
+    w.radius_m = tyre.unloaded_radius_m();
+    w.width_m = tyre.width_m();
+    w.rim_radius_m = tyre.rim_radius_m();
+    wheels.push_back(w);
+  }
+  return wheels;
+}
 
 // What one wheel's steps hand on to the next within a tick.
 struct Vehicle::WheelTick {
@@ -116,7 +137,8 @@ bool Vehicle::suspension(WheelTick& t) {
   const AxleDef& axle = def_.axles[static_cast<std::size_t>(t.index / 2)];
   const SuspensionDef& susp = axle.suspension;
   const btTransform& body = body_->getWorldTransform();
-  const btVector3 hardpoint_local = to_bt(axle.x_m, t.left ? 0.5 * axle.track_m : -0.5 * axle.track_m, axle.hardpoint_z_m);
+  const auto& place = layout_[static_cast<std::size_t>(t.index)].hardpoint_m;
+  const btVector3 hardpoint_local = to_bt(place[0], place[1], place[2]);
   t.hardpoint = body * hardpoint_local;
   t.ray_length = susp.rest_length_m + t.radius;
   const double from[3] = {t.hardpoint.x(), t.hardpoint.y(), t.hardpoint.z()};
@@ -340,7 +362,7 @@ double Vehicle::soil_and_rut(const WheelTick& t) {
   WheelState& w = wheels_[static_cast<std::size_t>(t.index)];
   terrain::WheelOnSoil on;
   on.radius_m = t.radius;
-  on.width_m = def_.tyre.simple.width_m;
+  on.width_m = layout_[static_cast<std::size_t>(t.index)].width_m;  // the tyre's own (a .tir's WIDTH)
   on.load_n = w.fz_n;
   on.slip = std::clamp(std::fabs(w.slip_ratio), 0.0, 1.0);
   // The soil remembers earlier passes: where the rut layer was pressed, the soil there is

@@ -2,7 +2,8 @@
 # the output component, and the whole chain through a lost link.
 add_executable(cab_io_tests
   test_protocol.cpp test_calibration.cpp test_safe_state.cpp test_link.cpp test_output.cpp test_tools.cpp)
-target_link_libraries(cab_io_tests PRIVATE cabsim_cab_io Boost::system util GTest::gtest_main)
+# The output's engine-lamp tests drive a real vehicle (sim/vehicle) into the component.
+target_link_libraries(cab_io_tests PRIVATE cabsim_cab_io cabsim_vehicle Boost::system util GTest::gtest_main)
 target_compile_definitions(cab_io_tests PRIVATE
   CABSIM_CALIBRATION_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../calibration"
   CABSIM_CAB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

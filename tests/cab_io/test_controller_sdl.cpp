@@ -287,6 +287,7 @@ TEST_F(ControllerSdl, RumbleFollowsTheWheelTorqueAndStopsOnEmergencyStop) {
   SignalTable signals;
   const Signal torque = signals.add_real("steering/wheel_torque_nm", "N m");
   const Signal buttons = signals.add("input/buttons", {.kind = SignalKind::integer});
+  signals.add("session/safe_state", {.kind = SignalKind::boolean});  // the session's, in a run
   ControllerFeedbackComponent ffb(signals, link, mapping.feedback);
   torque.set(-4.0);  // half the full torque, to the right: rumble has no direction
   StepContext ctx;

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -18,6 +19,10 @@
 #include "cab_io/cab_output_component.hpp"
 #include "cab_io/outgauge.hpp"
 #include "sim/core/driver_input.hpp"
+#include "sim/core/game_manager.hpp"
+#include "sim/vehicle/physics_world.hpp"
+#include "sim/vehicle/vehicle.hpp"
+#include "tests/support/flat_ground.hpp"
 #include "tests/support/test_support.hpp"
 
 using cabsim::test::wait_until;
@@ -58,15 +63,26 @@ struct Cab {
   LinkTransport transport;
 };
 
+// The signals the output reads, declared here as their owners (the vehicle, the session, the
+// motion room) declare them in a session; set() writes them as those owners would.
 struct Fixture {
   SignalTable table;
+  std::map<std::string, Signal> owned;
   CabLink link{parse_link_uri("udp:127.0.0.1:0"), CabLinkDef{5.0, 0.5}};  // long timeout: no sleeping here
   Cab cab{link.local_port()};
   Fixture() {
+    for (const char* name : {"vehicle/speed", "engine/rpm", "steering/wheel_torque_nm", "input/throttle", "input/brake",
+                             "input/clutch"})
+      owned[name] = table.add_real(name, "");
+    for (const char* name : {"driveline/gear", "input/buttons", "motion/state"})
+      owned[name] = table.add(name, {.kind = SignalKind::integer});
+    for (const char* name : {"brakes/abs_active", "engine/oil_pressure_low", "engine/fault", "lamp/indicator_left",
+                             "lamp/indicator_right", "session/safe_state"})
+      owned[name] = table.add(name, {.kind = SignalKind::boolean});
     cab.transport.send(encode_cabin({1, 0, 0, 0, 0, 1, 0}) + "\r\n");
     wait_until([&] { return link.latest().link_ok; });
   }
-  void set(const char* name, double v) { table.add(name, {.kind = table.info(table.resolve(name)).kind}).set(v); }
+  void set(const char* name, double v) { owned.at(name).set(v); }
 };
 
 float f32_at(const std::vector<std::uint8_t>& b, std::size_t at) {
@@ -186,4 +202,78 @@ TEST(CabOutput, OutGaugeDatagramHasTheDocumentedLayout) {
   EXPECT_EQ(show, outgauge_light::signal_right | outgauge_light::signal_any | outgauge_light::oil_warning);
   EXPECT_EQ(u32_at(b, 40) & show, show) << "every light shown is an available one";
   EXPECT_EQ(b[91], 0);                                        // display2 terminated
+}
+
+// The engine's warning lamps as the cab sees them in $CABOUT, lit by the engine model itself:
+// engine/oil_pressure_low from the oil pressure the engine speed gives (key on), engine/fault
+// from fault/engine_failure and a stall. Nothing here sets a lamp's signal.
+namespace {
+
+constexpr unsigned kOil = static_cast<unsigned>(CabLamp::oil_pressure_low);
+constexpr unsigned kFault = static_cast<unsigned>(CabLamp::engine_fault);
+
+// A parked 4x4 whose cab link answers a test cab on loopback UDP; the last $CABOUT lamps seen.
+struct ParkedVehicle {
+  std::unique_ptr<terrain::Terrain> ground = test::flat_ground("asphalt_dry", 41, 10.0);
+  GameManager gm;
+  vehicle::Vehicle* car = nullptr;
+  CabLink link{parse_link_uri("udp:127.0.0.1:0"), CabLinkDef{5.0, 0.5}};
+  Cab cab{link.local_port()};
+
+  ParkedVehicle() {
+    cab.transport.send(encode_cabin({1, 0, 0, 0, 0, 1, 0}) + "\r\n");
+    wait_until([&] { return link.latest().link_ok; });
+    SignalTable& s = gm.signals();
+    terrain::declare_surface_signals(s, ground->surfaces());
+    s.add("session/safe_state", {.unit = "bool", .kind = SignalKind::boolean});  // the session's
+    auto& physics = gm.add_game_actor<vehicle::PhysicsWorld>(*ground);
+    const auto def = vehicle::load_vehicle_def(read_toml_file(resolve_content_path("content/vehicles/light_utility_4x4.toml")));
+    car = &gm.add_game_actor<vehicle::Vehicle>(def, physics, s, vehicle::StartPose{});
+    gm.add_component<CabOutputComponent>(s, link);
+  }
+
+  // Drives for `seconds` with these buttons held, then returns the lamps of the last frame sent.
+  unsigned lamps_after(double seconds, unsigned buttons) {
+    DriverInput in;
+    in.buttons = static_cast<std::uint16_t>(buttons);
+    in.brake = 0.3;
+    cab.take();
+    for (int k = 0; k < static_cast<int>(seconds / 0.01); ++k) {
+      car->set_input(in);
+      gm.step_external();
+    }
+    const std::size_t sent = static_cast<std::size_t>(seconds / 0.02);
+    EXPECT_TRUE(wait_until([&] { return cab.count() >= sent; }));
+    const std::vector<CabOutFrame> frames = cab.take();
+    return frames.empty() ? 0xffu : frames.back().lamps;
+  }
+  double value(const char* name) { return gm.signals().value(gm.signals().resolve(name)); }
+};
+
+}  // namespace
+
+TEST(CabEngineLamps, TheOilLampFollowsTheEnginesOilPressure) {
+  ParkedVehicle v;
+  const unsigned key = static_cast<unsigned>(CabButton::ignition);
+  const unsigned starter = static_cast<unsigned>(CabButton::starter);
+  EXPECT_EQ(v.lamps_after(1.0, key) & (kOil | kFault), 0u) << "idling: pressure up, no fault";
+  EXPECT_GT(v.value("engine/oil_pressure_pa"), 1.0e5);
+  EXPECT_EQ(v.lamps_after(3.0, 0) & kOil, 0u) << "key off: the lamp has no power";
+  EXPECT_EQ(v.value("engine/running"), 0.0);
+  EXPECT_EQ(v.lamps_after(0.5, key) & kOil, kOil) << "key on, engine stopped: no oil pressure";
+  EXPECT_LT(v.value("engine/oil_pressure_pa"), 0.5e5);
+  v.lamps_after(1.5, key | starter);  // cranked until it fires
+  EXPECT_EQ(v.value("engine/running"), 1.0);
+  EXPECT_EQ(v.lamps_after(1.0, key) & kOil, 0u) << "running again: the lamp goes out";
+}
+
+TEST(CabEngineLamps, TheFaultLampFollowsTheEngineFailureFault) {
+  ParkedVehicle v;
+  const unsigned key = static_cast<unsigned>(CabButton::ignition);
+  EXPECT_EQ(v.lamps_after(0.5, key) & kFault, 0u);
+  SignalTable& s = v.gm.signals();
+  ASSERT_EQ(s.try_set(s.resolve("fault/engine_failure"), 1.0), "");
+  EXPECT_EQ(v.lamps_after(3.0, key) & (kFault | kOil), kFault | kOil) << "the engine died: fault and no oil pressure";
+  ASSERT_EQ(s.try_set(s.resolve("fault/engine_failure"), 0.0), "");
+  EXPECT_EQ(v.lamps_after(0.5, key) & (kFault | kOil), kOil) << "fault cleared; the stopped engine still has no pressure";
 }

@@ -24,15 +24,54 @@ TEST(SignalTable, HandlesSurviveGrowth) {
   EXPECT_EQ(t.value(t.resolve("a/first")), 3.0);
 }
 
-TEST(SignalTable, RedeclaringRebindsTheSameSlot) {
+TEST(SignalTable, ASecondDeclarationIsAnErrorNamingBothPlaces) {
   SignalTable t;
-  Signal a = t.add_real("engine/rpm", "rpm");
-  a.set(800);
-  Signal b = t.add_real("engine/rpm", "rpm");
-  b.set(900);
-  EXPECT_EQ(a.get(), 900);
+  t.add_real("vehicle/impact_impulse_ns", "N s");  // this line is the first owner
+  const int first_line = __LINE__ - 1;
+  try {
+    t.add_real("vehicle/impact_impulse_ns", "N s");
+    FAIL() << "a second owner was accepted";
+  } catch (const std::logic_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'vehicle/impact_impulse_ns' declared twice"), std::string::npos) << what;
+    EXPECT_NE(what.find("tests/core/test_signals.cpp:" + std::to_string(first_line + 3)), std::string::npos) << what;
+    EXPECT_NE(what.find("already at tests/core/test_signals.cpp:" + std::to_string(first_line)), std::string::npos)
+        << what;
+  }
   EXPECT_EQ(t.size(), 1u);
-  EXPECT_THROW(t.add("engine/rpm", SignalSpec{.kind = SignalKind::boolean}), std::invalid_argument);
+}
+
+TEST(SignalTable, AReleasedSignalIsReboundByItsRebuiltOwner) {
+  SignalTable t;
+  Signal before = t.add_real("engine/rpm", "rpm");
+  const SignalId reader = t.resolve("engine/rpm");
+  before.set(800);
+  t.release(before);
+  EXPECT_EQ(t.value(reader), 800) << "readers keep the last value while the owner is rebuilt";
+  EXPECT_THROW(t.add("engine/rpm", SignalSpec{.kind = SignalKind::boolean}), std::logic_error);
+  Signal after = t.add("engine/rpm", {.unit = "rpm", .initial = 650});
+  EXPECT_EQ(after.id(), reader);
+  EXPECT_EQ(t.value(reader), 650) << "the new declaration's initial value";
+  after.set(900);
+  EXPECT_EQ(t.value(reader), 900);
+  EXPECT_EQ(t.size(), 1u);
+  EXPECT_THROW(t.add_real("engine/rpm", "rpm"), std::logic_error) << "bound again: one owner";
+}
+
+TEST(SignalTable, AnUnknownNameNamesTheNearestDeclaredOnes) {
+  SignalTable t;
+  t.add_real("engine/oil_pressure_bar", "bar");
+  t.add("engine/oil_pressure_low", {.unit = "bool", .kind = SignalKind::boolean});
+  t.add_real("vehicle/speed", "m/s");
+  try {
+    t.resolve("engine/oil_presure_low");
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("unknown signal 'engine/oil_presure_low'"), std::string::npos) << what;
+    EXPECT_NE(what.find("did you mean 'engine/oil_pressure_low', 'engine/oil_pressure_bar'?"), std::string::npos) << what;
+    EXPECT_EQ(what.find("vehicle/speed"), std::string::npos) << "not a plausible typo: " << what;
+  }
 }
 
 TEST(SignalTable, NamesMustBeLowerSnakeCaseJoinedBySlash) {

@@ -22,6 +22,19 @@ std::filesystem::path write_temp(const std::string& name, const std::string& tex
   return p;
 }
 
+// What the vehicle and the session own in a run: the motion at the driver's head, at rest, and
+// the safe state; writable, so that the tests move them as a drive would.
+void declare_vehicle_motion(SignalTable& t) {
+  const char* names[6] = {"driver/fx", "driver/fy", "driver/fz", "vehicle/p", "vehicle/q", "vehicle/r"};
+  for (int i = 0; i < 6; ++i)
+    t.add(names[i], {.unit = i < 3 ? "m/s^2" : "rad/s", .access = SignalAccess::writable, .min = -1000.0, .max = 1000.0,
+                     .initial = i == 2 ? 9.80665 : 0.0});
+}
+void declare_safe_state(SignalTable& t) {
+  t.add("session/safe_state", {.unit = "bool", .kind = SignalKind::boolean, .access = SignalAccess::writable,
+                               .min = 0, .max = 1});
+}
+
 void run_steps(MotionComponent& m, int n, std::int64_t& step) {
   for (int k = 0; k < n; ++k, ++step) m.on_external_step(StepContext{step, step * 0.01, 0.01});
 }
@@ -79,6 +92,7 @@ TEST(MotionSettingsFiles, BadFilesGiveOneClearError) {
 TEST(MotionComponentTest, EngagesOnStartOnceTheSafeStateEnds) {
   // A session with a cab link starts in the safe state until the cab's first lines arrive.
   SignalTable t;
+  declare_vehicle_motion(t);
   const Signal safe = t.add("session/safe_state", {.unit = "bool", .kind = SignalKind::integer, .initial = 1});
   MotionComponent m(t, load_motion_settings(kPlatform, kWashout), nullptr);
   const SignalId state = t.resolve("motion/state");
@@ -100,6 +114,8 @@ TEST(MotionComponentTest, EngagesOnStartOnceTheSafeStateEnds) {
 
 TEST(MotionComponentTest, TheCabsEmergencyStopButtonEStopsThePlatform) {
   SignalTable t;
+  declare_vehicle_motion(t);
+  declare_safe_state(t);
   const Signal buttons = t.add("input/buttons", {.unit = "bits", .kind = SignalKind::integer});
   MotionComponent m(t, load_motion_settings(kPlatform, kWashout), nullptr);
   const SignalId state = t.resolve("motion/state");
@@ -120,9 +136,9 @@ TEST(MotionComponentTest, TheCabsEmergencyStopButtonEStopsThePlatform) {
 
 TEST(MotionComponentTest, EngagesCuesAndParksOnSafeState) {
   SignalTable t;
+  declare_vehicle_motion(t);
+  declare_safe_state(t);
   MotionComponent m(t, load_motion_settings(kPlatform, kWashout), nullptr);
-  // Inputs it declared itself, at rest.
-  EXPECT_DOUBLE_EQ(t.value(t.resolve("driver/fz")), 9.80665);
   const SignalId state = t.resolve("motion/state");
   std::int64_t step = 0;
   run_steps(m, 1, step);
@@ -159,8 +175,21 @@ TEST(MotionComponentTest, EngagesCuesAndParksOnSafeState) {
   EXPECT_EQ(t.value(t.resolve("motion/command")), 0.0);
 }
 
+TEST(MotionComponentTest, ATableWithoutTheVehicleIsOneClearError) {
+  SignalTable t;
+  declare_safe_state(t);
+  try {
+    MotionComponent m(t, load_motion_settings(kPlatform, kWashout), nullptr);
+    FAIL() << "the motion ran on inputs nobody declares";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown signal 'driver/fx'"), std::string::npos) << e.what();
+  }
+}
+
 TEST(MotionComponentTest, ReloadIsSmoothAndEstopLatches) {
   SignalTable t;
+  declare_vehicle_motion(t);
+  declare_safe_state(t);
   const MotionSettings s = load_motion_settings(kPlatform, kWashout);
   MotionComponent m(t, s, nullptr);
   std::int64_t step = 0;

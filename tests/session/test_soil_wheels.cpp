@@ -54,8 +54,8 @@ TEST(SoilUnderTheWheels, MudSinksByBekkerAndResistsTheRoadDoesNot) {
     // Firm ground beyond the field (grass, then the road), at the same target speed.
     if (m.y > 30.0 && m.sink == 0.0 && m.speed > 4.5) road_throttle += m.throttle, ++road_n;
     if (m.surface == mud && m.y > -50.0 && m.y < 0.0) {  // well inside the field, settled
-      const double bekker = terrain::bekker_static_sinkage(soil, s.vehicle().tyre().unloaded_radius_m(),
-                                                           s.vehicle().def().tyre.simple.width_m, m.fz);
+      const vehicle::WheelPlace& wheel = s.vehicle().layout().front();  // the tyre the soil feels
+      const double bekker = terrain::bekker_static_sinkage(soil, wheel.radius_m, wheel.width_m, m.fz);
       EXPECT_NEAR(m.sink, bekker, 0.3 * bekker) << "at y = " << m.y;
       mud_throttle += m.throttle, ++mud_n;
     }

@@ -366,8 +366,14 @@ TEST(Sound, SourcesSitWhereTheVehicleDefinitionPutsThem) {
   def.axles[1].track_m = 1.8;
   def.engine.idle_rpm = 750.0;
   def.engine.full_load_torque_nm = {{0.0, 1500.0, 2500.0}, {300.0, 790.0, 550.0}};
-  const SoundVehicle v = sound_vehicle_from(def, 0.47);
+  std::vector<vehicle::WheelPlace> places(4);
+  for (std::size_t i = 0; i < 4; ++i) {
+    places[i].centre_m = {i < 2 ? 1.7 : -1.7, i % 2 ? -0.9 : 0.9, -0.31};
+    places[i].radius_m = 0.47;
+  }
+  const SoundVehicle v = sound_vehicle_from(def, places);
   ASSERT_EQ(v.wheels.size(), 4u);
+  EXPECT_DOUBLE_EQ(v.wheels[2][2], -0.31) << "at the hub where the vehicle places it";
   EXPECT_DOUBLE_EQ(v.wheels[0][0], 1.7);   // front left
   EXPECT_DOUBLE_EQ(v.wheels[0][1], 0.9);
   EXPECT_DOUBLE_EQ(v.wheels[1][1], -0.9);  // front right

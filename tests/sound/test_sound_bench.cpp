@@ -26,7 +26,6 @@ int main(int argc, char** argv) {
   t.add_real("vehicle/vy", "m/s");
   t.add_real("vehicle/vz", "m/s");
   t.add("session/paused", {.kind = SignalKind::boolean});
-  SoundComponent::declare_signals(t);
   Signal impulse = t.add("vehicle/impact_impulse_ns", {.unit = "N s", .min = 0.0});
   struct W { Signal omega, slip, alpha, fz, surface; };
   std::vector<W> wheels;

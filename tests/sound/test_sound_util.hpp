@@ -49,10 +49,11 @@ struct Rig {
                        table.add_real(w + "slip_angle", "rad"), table.add_real(w + "fz", "N"),
                        table.add(w + "surface", {.unit = "index", .kind = SignalKind::integer})});
     }
-    SoundComponent::declare_signals(table);
+    impact = table.add("vehicle/impact_impulse_ns", {.unit = "N s", .min = 0.0});  // the vehicle's, in a session
   }
 
-  Signal impulse() { return table.add("vehicle/impact_impulse_ns", {.unit = "N s", .min = 0.0}); }
+  Signal impulse() const { return impact; }
+  Signal impact;
 
   // The engine idling-to-running at `r` rpm with this throttle.
   void engine(double r, double thr = 0.3) {

@@ -70,6 +70,7 @@ class Drive {
 public:
   Drive(const VehicleDef& def, double grade = 0.0, bool split_mu = false, double x_m = -150.0)
       : ground_(make_ground(grade, split_mu)), gm_(std::make_unique<GameManager>()) {
+    terrain::declare_surface_signals(gm_->signals(), ground_->surfaces());
     physics_ = &gm_->add_game_actor<PhysicsWorld>(*ground_);
     StartPose start;
     start.x_m = x_m;
@@ -363,6 +364,7 @@ TEST(Faults, BrakeFadeLengthensTheStop) {
   for (int fade = 0; fade < 2; ++fade) {
     auto ground = make_ground(0.0, false);
     GameManager gm;
+    terrain::declare_surface_signals(gm.signals(), ground->surfaces());
     auto& physics = gm.add_game_actor<PhysicsWorld>(*ground);
     StartPose start;
     start.x_m = -190.0;
@@ -389,6 +391,7 @@ TEST(Faults, FaultSignalsAreWritableWithinTheirRangesOnly) {
   const VehicleDef def = shipped("passenger_car");
   auto ground = make_ground(0.0, false);
   GameManager gm;
+  terrain::declare_surface_signals(gm.signals(), ground->surfaces());
   auto& physics = gm.add_game_actor<PhysicsWorld>(*ground);
   gm.add_game_actor<Vehicle>(def, physics, gm.signals(), StartPose{});
   SignalTable& s = gm.signals();

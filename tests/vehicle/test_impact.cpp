@@ -17,6 +17,7 @@ TEST(VehicleImpact, HittingAPostGivesAnImpulseAndRollingDoesNot) {
   terrain::Terrain ground(terrain::load_terrain_def(terrain_doc),
                           terrain::SurfaceTable::load_file(resolve_content_path("content/surfaces.toml")));
   GameManager gm;
+  terrain::declare_surface_signals(gm.signals(), ground.surfaces());
   auto& physics = gm.add_game_actor<vehicle::PhysicsWorld>(ground);
   const auto def = vehicle::load_vehicle_def(read_toml_file(resolve_content_path("content/vehicles/light_utility_4x4.toml")));
   vehicle::StartPose start;

@@ -12,11 +12,13 @@
 #include "sim/terrain/terrain.hpp"
 #include "sim/vehicle/physics_world.hpp"
 #include "sim/vehicle/vehicle.hpp"
+#include "tests/support/flat_ground.hpp"
 
 using namespace cabsim;
 using namespace cabsim::vehicle;
 
 namespace {
+using cabsim::test::flat_ground;
 
 struct StraightRun {
   double heading_change_rad = 0.0;
@@ -25,25 +27,13 @@ struct StraightRun {
   double speed_mps = 0.0;
 };
 
-std::unique_ptr<terrain::Terrain> flat_ground() {
-  constexpr int kSamples = 81;
-  constexpr double kCell = 25.0;
-  terrain::HeightmapDef grid;
-  grid.cell_m = kCell;
-  grid.origin_x_m = -0.5 * (kSamples - 1) * kCell;
-  grid.origin_y_m = grid.origin_x_m;
-  terrain::Heightmap map(kSamples, kSamples, std::vector<float>(kSamples * kSamples, 0.0f), grid);
-  auto surfaces = terrain::SurfaceTable::load_file(resolve_content_path("content/surfaces.toml"));
-  const int asphalt = surfaces.index_of("asphalt_dry");
-  return std::make_unique<terrain::Terrain>(std::move(map), std::move(surfaces), asphalt);
-}
-
 // 8 s straight at 15 m/s on the 4x4, steering wheel held at centre, throttle holding the speed;
 // the tyre of `punctured` goes flat after 1 s.
 StraightRun drive_straight(int punctured) {
   const VehicleDef def = load_vehicle_def(read_toml_file(resolve_content_path("content/vehicles/light_utility_4x4.toml")));
   auto ground = flat_ground();
   GameManager manager{ClockDef{}};
+  terrain::declare_surface_signals(manager.signals(), ground->surfaces());
   auto& physics = manager.add_game_actor<PhysicsWorld>(*ground);
   auto& vehicle = manager.add_game_actor<Vehicle>(def, physics, manager.signals(), StartPose{.x_m = -600.0, .speed_mps = 15.0});
   SignalTable& s = manager.signals();
@@ -91,6 +81,7 @@ TEST(Puncture, TheWheelIndexIsRangeChecked) {
   const VehicleDef def = load_vehicle_def(read_toml_file(resolve_content_path("content/vehicles/light_utility_4x4.toml")));
   auto ground = flat_ground();
   GameManager manager{ClockDef{}};
+  terrain::declare_surface_signals(manager.signals(), ground->surfaces());
   auto& physics = manager.add_game_actor<PhysicsWorld>(*ground);
   manager.add_game_actor<Vehicle>(def, physics, manager.signals(), StartPose{});
   SignalTable& s = manager.signals();
