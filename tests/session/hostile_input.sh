@@ -25,7 +25,8 @@ mkfifo "$dir/fifo.toml"
 expect_error "fifo.toml: cannot read file: not a regular file" run --fast --duration 1 --scenario "$dir/fifo.toml"
 
 # washout --in over a span of 1e7 s stepped through every dt of it.
-if "$cabsim" washout --help >/dev/null 2>&1; then
+# (A build without the motion room has no washout; `washout --help` there prints the main help.)
+if "$cabsim" --help | grep -qE "^ +washout "; then
   printf 't,fx,fy,fz,p,q,r\n0,0,0,9.81,0,0,0\n10000000,0,0,9.81,0,0,0\n' >"$dir/span.csv"
   expect_error "span.csv:3:1: time 10000000 is more than the limit of 36000 s after the first row's" washout --in "$dir/span.csv"
 fi
