@@ -12,16 +12,16 @@ namespace {
 // A declaration's place relative to the source tree: the compiler gives the path it was handed
 // (absolute, or relative to the build folder under ccache's base_dir), so the part up to the
 // tree's top and any leading "../" are dropped.
-std::string place(const std::source_location& where) {
+std::string place(const SourcePlace& where) {
   std::string_view file = where.file_name();
-  const std::string_view self = std::source_location::current().file_name();
+  const std::string_view self = SourcePlace::current().file_name();
   const std::string_view own = "sim/core/signals.cpp";
   if (self.ends_with(own)) {
     const std::string_view root = self.substr(0, self.size() - own.size());
     if (!root.empty() && file.starts_with(root)) file.remove_prefix(root.size());
   }
   while (file.starts_with("../") || file.starts_with("./")) file.remove_prefix(file.find('/') + 1);
-  return std::string(file) + ":" + std::to_string(where.line());
+  return std::string(file) + ":" + std::to_string(where.line_number());
 }
 }  // namespace
 
@@ -37,7 +37,7 @@ bool SignalTable::valid_name(std::string_view name) {
   return true;
 }
 
-Signal SignalTable::add(std::string_view name, const SignalSpec& spec, std::source_location where) {
+Signal SignalTable::add(std::string_view name, const SignalSpec& spec, SourcePlace where) {
   if (!valid_name(name))
     throw std::invalid_argument("signal name '" + std::string(name) + "' is not lower snake case joined by '/'");
   SignalInfo declared{std::string(name), std::string(spec.unit), spec.kind, spec.access, spec.min, spec.max,

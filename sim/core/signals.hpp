@@ -23,7 +23,6 @@
 #include <deque>
 #include <limits>
 #include <optional>
-#include <source_location>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -76,15 +75,28 @@ struct SignalSpec {
   std::string_view description = "";
 };
 
+// Where a signal is declared, filled in at the caller. std::source_location would do, but clang 14
+// (the fuzz build's compiler, scripts/fuzz.sh) cannot build libstdc++ 12's <source_location>;
+// the builtins below are GCC's and clang's both, and as default arguments they name the caller.
+struct SourcePlace {
+  const char* file = "";
+  unsigned line = 0;
+  static constexpr SourcePlace current(const char* file = __builtin_FILE(), unsigned line = __builtin_LINE()) {
+    return {file, line};
+  }
+  const char* file_name() const { return file; }
+  unsigned line_number() const { return line; }
+};
+
 class SignalTable {
 public:
   // Declares a signal; the caller is its owner. Throws std::invalid_argument for a malformed name,
   // std::logic_error for a name already declared (naming both places) or a released one
   // re-declared with another kind.
   Signal add(std::string_view name, const SignalSpec& spec = {},
-             std::source_location where = std::source_location::current());
+             SourcePlace where = SourcePlace::current());
   Signal add_real(std::string_view name, std::string_view unit, std::string_view description = "",
-                  std::source_location where = std::source_location::current()) {
+                  SourcePlace where = SourcePlace::current()) {
     return add(name, SignalSpec{.unit = unit, .description = description}, where);
   }
   // The owner gives a signal up before it is rebuilt: the slot keeps its value for the readers
