@@ -78,14 +78,17 @@ TirFile TirFile::parse(std::string_view text, std::string file_for_messages) {
       name.erase(0, name.find_first_not_of(" \t"));
       name.erase(name.find_last_not_of(" \t") + 1);
       if (name.empty()) tir.fail_at(line_no, static_cast<int>(i) + 1, "empty section name '[]'");
+      // Section names are quoted in later messages as they stand: only printable ASCII is a name.
+      if (std::any_of(name.begin(), name.end(), [](char c) { return c < 0x20 || c > 0x7e; }))
+        tir.fail_at(line_no, static_cast<int>(i) + 1, "section name [" + printable(name) + "] is not printable text");
       for (const auto& s : tir.sections_)
         if (s.name == name)
           tir.fail_at(line_no, static_cast<int>(i) + 1,
-                      "section [" + name + "] appears twice (first at line " + std::to_string(s.line) + ")");
+                      "section [" + printable(name) + "] appears twice (first at line " + std::to_string(s.line) + ")");
       std::size_t rest = close + 1;
       while (rest < line.size() && is_space(line[rest])) ++rest;
       if (rest < line.size() && !is_comment_start(line[rest]))
-        tir.fail_at(line_no, static_cast<int>(rest) + 1, "unexpected text after section header [" + name + "]");
+        tir.fail_at(line_no, static_cast<int>(rest) + 1, "unexpected text after section header [" + printable(name) + "]");
       tir.sections_.push_back(TirSection{name, line_no, {}, {}});
       current = &tir.sections_.back();
       continue;
@@ -109,7 +112,7 @@ TirFile TirFile::parse(std::string_view text, std::string file_for_messages) {
         if (!parse_number(line.substr(j, k - j), v) || !std::isfinite(v))
           tir.fail_at(line_no, static_cast<int>(j) + 1,
                       "expected 'KEY = value' or a row of numbers in [" + current->name + "], found '" +
-                          std::string(line.substr(j, k - j)) + "'");
+                          printable(line.substr(j, k - j)) + "'");
         row.values.push_back(v);
         j = k;
       }
@@ -159,7 +162,7 @@ TirFile TirFile::parse(std::string_view text, std::string file_for_messages) {
     while (after < line.size() && is_space(line[after])) ++after;
     if (after < line.size() && !is_comment_start(line[after]))
       tir.fail_at(line_no, static_cast<int>(after) + 1,
-                  "[" + current->name + "] " + key + ": unexpected text '" + std::string(line.substr(after)) +
+                  "[" + current->name + "] " + key + ": unexpected text '" + printable(line.substr(after)) +
                       "' after the value (comments start with $ or !)");
     for (const auto& e : current->entries)
       if (e.key == key)

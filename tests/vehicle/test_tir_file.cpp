@@ -126,6 +126,20 @@ TEST(TirFile, RefusesBrokenSyntaxWithLineAndColumn) {
   }
 }
 
+// Found by fuzz_tir: text after a value, a section's name and a bad table cell reached the message
+// raw, terminal escapes and all.
+TEST(TirFile, FileTextInMessagesIsEscaped) {
+  const char* cases[] = {"[MODEL]\nFITTYP = 6 \x1b[31mred\n", "[MO\x1b[2JDEL]\nFITTYP = 6\n", "[SHAPE]\n1.0 \x1b[0m\n",
+                         "[A\nB]\n"};
+  for (const char* text : cases) {
+    SCOPED_TRACE(text);
+    const InputError e = error_of([&] { TirFile::parse(text, "bad.tir"); });
+    const std::string what = e.what();
+    EXPECT_EQ(what.find('\x1b'), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+}
+
 TEST(TirFile, UnknownKeySuggestsNearest) {
   const TirFile tir = TirFile::parse("[LONGITUDINAL_COEFFICIENTS]\nPCX1 = 1.5\nPDXl = 1.1\n", "k.tir");
   const InputError e = error_of([&] { tir.check_known_keys("LONGITUDINAL_COEFFICIENTS", {"PCX1", "PDX1", "PDX2"}); });
