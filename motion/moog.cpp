@@ -66,6 +66,8 @@ const char* moog_machine_state_name(int s) {
   }
 }
 
+bool moog_state_is_fault(int state) { return state >= 8 && state <= 10; }
+
 std::string moog_fault_names(std::uint32_t faults) {
   static const char* names[16] = {"torque monitor", "envelope", "homing", "comm", "amplifier", "drive bus",
                                   "limit switch", "watchdog", "invalid frame", "command range error", "motor thermal",

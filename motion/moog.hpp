@@ -38,6 +38,9 @@ struct MoogFeedback {
 // Ten big-endian words; anything else (wrong size, non-finite feedback) is refused.
 std::optional<MoogFeedback> moog_decode_response(std::span<const std::uint8_t> bytes);
 const char* moog_machine_state_name(int state);
+// Fault 1, 2 and 3 (machine states 8, 9, 10): the base has stopped itself and will not move again
+// until it is reset; a latched fault bit in another state (a watchdog trip long past) is not.
+bool moog_state_is_fault(int state);
 // The asserted fault bits by name, comma separated ("" when none).
 std::string moog_fault_names(std::uint32_t faults);
 

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "motion/link.hpp"
+#include "motion/moog.hpp"
 
 namespace cabsim::motion {
 
@@ -82,6 +83,15 @@ void MotionComponent::on_external_step(const StepContext& ctx) {
     moog_faults_.set(static_cast<double>(m.faults));
     if (moog_answered_ && !m.answered) env.estop();  // the base went silent: lost link
     moog_answered_ = m.answered;
+    const bool fault = m.answered && moog_state_is_fault(m.machine_state);
+    if (fault && !moog_fault_) {
+      const std::string faults = moog_fault_names(m.faults);
+      const std::string why = std::string("the Moog base reports ") + moog_machine_state_name(m.machine_state) +
+                              (faults.empty() ? "" : " (" + faults + ")");
+      if (on_base_fault_) on_base_fault_(why);
+      else env.estop();
+    }
+    moog_fault_ = fault;
   }
 
   WashoutInput in;

@@ -13,8 +13,10 @@
 // Publishes: motion/x, y, z, roll, pitch, yaw, motion/actuator/N/length and /velocity (N 0..5),
 // motion/state (CONTRACT numbering), motion/felt/fx, fy, fz, p, q, r; with a Moog link also
 // motion/link_ok, motion/moog/state (the base's machine state) and motion/moog/faults (its fault
-// word). A Moog base that stops answering after it had answered e-stops the platform.
+// word). A Moog base that stops answering after it had answered e-stops the platform; one that
+// reports a fault state is handed to on_base_fault().
 #include <array>
+#include <functional>
 #include <memory>
 #include <optional>
 
@@ -40,6 +42,12 @@ public:
     cue_->reload(settings);
   }
 
+  // Called once when the Moog base enters a fault state, with what it says ("fault 2: envelope,
+  // comm"). The application puts the session into its safe state through recorded requests,
+  // so a replay (which has no base) does the same at the same step; without a handler the
+  // platform is e-stopped here.
+  void on_base_fault(std::function<void(const std::string& why)> handler) { on_base_fault_ = std::move(handler); }
+
   const MotionFrame& frame() const { return cue_->frame(); }
   SafetyEnvelope& envelope() { return cue_->envelope(); }
 
@@ -59,6 +67,8 @@ private:
   Signal state_;
   Signal link_ok_, moog_state_, moog_faults_;  // bound only with a Moog link
   bool moog_answered_ = false;
+  bool moog_fault_ = false;
+  std::function<void(const std::string&)> on_base_fault_;
   bool started_ = false;
   bool auto_engage_ = false;  // engage_on_start not yet done (waiting for the safe state to end)
 };

@@ -1,5 +1,6 @@
 #include "motion/session_part.hpp"
 
+#include <iostream>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -32,6 +33,13 @@ void add_motion(session::Session& s, const std::string& uri, const nlohmann::jso
   auto& motion = s.manager().add_component<MotionComponent>(s.signals(), settings_of(files), uri.empty() ? nullptr : uri.c_str(),
                                                             s.manager().clock().external_step_s());
   s.annotate_recording("motion", files);
+  // A base in a fault state: the platform e-stopped and the session in its safe state, both as
+  // recorded requests (applied at the next step), so the replay does the same.
+  motion.on_base_fault([&s](const std::string& why) {
+    std::cerr << "cabsim: error: motion: " << why << "; the platform is e-stopped and the session in its safe state\n";
+    s.request_set("motion/command", 3.0);
+    s.request_set("session/estop", 1.0);
+  });
   s.add_reloadable(
       "motion tuning",
       [&motion] {

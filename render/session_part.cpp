@@ -123,7 +123,7 @@ void add_live_display(session::Session& s, const ViewOutputs& views, bool realti
   o.deformation = s.terrain().deformation();  // its edited tiles go to the render thread by value
   o.material_colors = material_colours(s);
   o.external_step_s = s.manager().clock().external_step_s();
-  o.on_close = [&s] { s.request_stop(); };
+  o.on_close = [&s] { s.request_stop("display window closed"); };
   const auto& head = s.vehicle().def().chassis.driver_head_m;
   s.manager().add_component<LiveDisplayComponent>(s.signals(), s.terrain().heightmap(),
                                                            calibration::load_cab(resolve_content_path("calibration/cab.toml")),

@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
   } catch (const cabsim::InputError& e) {
     std::cerr << "cabsim: error: " << e.what() << "\n";
     return 2;
+  } catch (const cabsim::OutputLost& e) {
+    std::cerr << "cabsim: error: " << e.what() << "\n";
+    return cabsim::kExitOutputLost;
   } catch (const std::exception& e) {
     std::cerr << "cabsim: error: " << e.what() << "\n";
     return 1;

@@ -45,6 +45,7 @@ struct RunOptions {
   bool headless = false;
   std::string inputs, log, record, summary;
   int realtime_priority = 20;
+  std::string on_write_error = "stop";  // stop | continue
 };
 
 struct ReplayOptions {
@@ -129,6 +130,15 @@ fs::path with_suffix(const fs::path& p, int n) {
   return p.parent_path() / (p.stem().string() + "-reset" + std::to_string(n) + p.extension().string());
 }
 
+// Exit kExitOutputLost when a session's output file failed (each already reported as it failed).
+void throw_if_output_lost(const nlohmann::json& summary) {
+  const nlohmann::json lost = summary.value("output_lost", nlohmann::json::array());
+  if (lost.empty()) return;
+  std::string files;
+  for (const auto& e : lost) files += (files.empty() ? "" : "; ") + e.get<std::string>();
+  throw OutputLost("output lost, the session's files are incomplete: " + files);
+}
+
 // The parts' after-session hooks, and whether one of them asks for another session.
 std::optional<session::NextSession> finish_session(Parts& parts, session::Session& s, const session::SessionRequest& request) {
   for (auto& part : parts) part->finish(s, request);
@@ -148,12 +158,14 @@ void run_command(const RunOptions& r, Parts& parts) {
   base.log_csv = r.log;
   base.record_file = r.record;
   base.summary_json = r.summary;
+  base.on_write_error = r.on_write_error == "continue" ? session::OnWriteError::continue_ : session::OnWriteError::stop;
   session::SessionRequest request;
   request.realtime = !r.fast;
   request.headless = r.headless;
   request.display = has_display();
   for (auto& part : parts) part->prepare(base, request);
   default_outputs(base, base.scenario_file, true);
+  nlohmann::json lost = nlohmann::json::array();
   for (int run = 0;; ++run) {
     session::SessionOptions o = base;
     o.log_csv = with_suffix(base.log_csv, run);
@@ -165,7 +177,8 @@ void run_command(const RunOptions& r, Parts& parts) {
     const nlohmann::json summary = run_with_signals(s);
     const std::optional<session::NextSession> next = finish_session(parts, s, request);
     print_outputs(summary, o);
-    if (!next) break;
+    for (const auto& e : summary.value("output_lost", nlohmann::json::array())) lost.push_back(e);
+    if (!next || (!lost.empty() && base.on_write_error == session::OnWriteError::stop)) break;
     if (next->scenario) {  // a scenario chosen in the console: its own, no exercise
       base.scenario_file = *next->scenario;
       std::cout << "cabsim: scenario from the console: " << next->scenario->string() << "\n";
@@ -174,6 +187,7 @@ void run_command(const RunOptions& r, Parts& parts) {
     }
     for (auto& part : parts) part->restart(*next);
   }
+  throw_if_output_lost({{"output_lost", lost}});
 }
 
 // A replay builds its session from the same parts as a run, so it has the same components and
@@ -195,6 +209,7 @@ void replay_command(const ReplayOptions& r, Parts& parts) {
   const nlohmann::json summary = run_with_signals(s);
   finish_session(parts, s, request);
   print_outputs(summary, o);
+  throw_if_output_lost(summary);
   if (!rec.complete) {
     std::cerr << "cabsim: recording " << r.file << " is incomplete (" << rec.damage << "); replayed up to t = "
               << summary["sim_time_s"].get<double>() << " s\n";
@@ -274,6 +289,10 @@ void register_session_commands(CLI::App& app) {
   run->add_option("--log", r->log, "CSV log of the signals (default cabsim-out/<scenario>-<time>/log.csv)");
   run->add_option("--record", r->record, "Recording file (default beside the log)");
   run->add_option("--summary", r->summary, "Summary JSON (default beside the log)");
+  run->add_option("--on-write-error", r->on_write_error,
+                  "When the log or recording cannot be written (a full disk): stop the session cleanly, or continue "
+                  "without that file; either way it is reported at once and cabsim exits 3")
+      ->capture_default_str()->check(CLI::IsMember({"stop", "continue"}));
 
   auto p = std::make_shared<ReplayOptions>();
   CLI::App* replay = app.add_subcommand("replay", "Re-simulate a recording");

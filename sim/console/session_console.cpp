@@ -13,11 +13,11 @@ SessionConsole::SessionConsole(ConsoleOptions options, std::filesystem::path sce
     if (auto* s = current_.load()) s->request_set(name, v);
   };
   sink.stop = [this] {
-    if (auto* s = current_.load()) s->request_stop();
+    if (auto* s = current_.load()) s->request_stop("stopped from the console");
   };
   sink.reset = [this] {
     reset_.store(true);
-    if (auto* s = current_.load()) s->request_stop();
+    if (auto* s = current_.load()) s->request_stop("reset from the console");
   };
   sink.scenario = [this](const std::filesystem::path& file) {
     {
@@ -25,7 +25,7 @@ SessionConsole::SessionConsole(ConsoleOptions options, std::filesystem::path sce
       next_scenario_ = file;
     }
     reset_.store(true);
-    if (auto* s = current_.load()) s->request_stop();
+    if (auto* s = current_.load()) s->request_stop("scenario changed from the console");
   };
   sink.scenarios_dir = std::move(scenarios_dir);
   sink.configs.push_back(vehicle_config([this] { return vehicle_file(); }, [this] { request_reload(); }));

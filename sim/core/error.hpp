@@ -32,6 +32,15 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+// Output the user asked for was lost (a full disk, a failing device: the log, the recording, the
+// summary). The program exits with kExitOutputLost, so a script (or the school's archive job)
+// tells an incomplete session's files from a good one's.
+class OutputLost : public RuntimeFailure {
+public:
+  using RuntimeFailure::RuntimeFailure;
+};
+inline constexpr int kExitOutputLost = 3;
+
 // The name of `candidates` closest to `word` by edit distance, or "" when none is close enough
 // to be a plausible typo.
 std::string nearest_name(const std::string& word, const auto& candidates);

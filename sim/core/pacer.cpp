@@ -22,11 +22,8 @@ void RealTimePacer::wait_until(double sim_time_s) {
   max_s_ = std::max(max_s_, late_s);
 }
 
-void RealTimePacer::restart(Clock::time_point start, double sim_time_s) {
-  start_ = start - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(sim_time_s));
-  std::fill(bins_.begin(), bins_.end(), 0u);
-  waits_ = over_1ms_ = 0;
-  max_s_ = 0.0;
+void RealTimePacer::resume(Clock::time_point now, double sim_time_s) {
+  start_ = now - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(sim_time_s));
 }
 
 LatenessFigures RealTimePacer::lateness() const {

@@ -22,8 +22,9 @@ public:
   using Clock = std::chrono::steady_clock;
   explicit RealTimePacer(Clock::time_point start = Clock::now());
   void wait_until(double sim_time_s);
-  // Forgets the figures so far (after a pause, whose wake-ups would say nothing).
-  void restart(Clock::time_point start, double sim_time_s);
+  // Goes on after a pause: simulation time `sim_time_s` is now, so the pause is not counted as
+  // lateness. The figures so far are kept (the pause itself makes no wake-ups to count).
+  void resume(Clock::time_point now, double sim_time_s);
   LatenessFigures lateness() const;
   Clock::time_point start() const { return start_; }
 

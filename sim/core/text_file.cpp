@@ -12,7 +12,7 @@ namespace cabsim {
 
 namespace {
 [[noreturn]] void fail(const std::filesystem::path& path, int error) {
-  throw RuntimeFailure(path.string() + ": cannot write: " + std::strerror(error));
+  throw OutputLost(path.string() + ": cannot write: " + std::strerror(error));
 }
 }  // namespace
 

@@ -6,7 +6,7 @@
 
 namespace cabsim {
 
-// Writes `text` to `path`, replacing it. Throws RuntimeFailure "PATH: cannot write: REASON"
+// Writes `text` to `path`, replacing it. Throws OutputLost (exit 3) "PATH: cannot write: REASON"
 // (REASON from the operating system: "No space left on device", "No such file or directory")
 // when the file cannot be opened, written in full or closed.
 void write_text_file_checked(const std::filesystem::path& path, std::string_view text);

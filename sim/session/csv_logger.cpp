@@ -29,7 +29,7 @@ SignalId CsvLogger::declare_switch(SignalTable& signals) {
 }
 
 CsvLogger::CsvLogger(const SignalTable& signals, const std::filesystem::path& file, const std::vector<std::string>& columns)
-    : signals_(signals), enabled_(signals.resolve("log/enabled")) {
+    : signals_(signals), enabled_(signals.resolve("log/enabled")), file_(file, "log") {
   std::string header = "t";
   for (const std::string& name : columns) {
     columns_.push_back(signals.resolve(name));
@@ -37,14 +37,10 @@ CsvLogger::CsvLogger(const SignalTable& signals, const std::filesystem::path& fi
     header += name;
   }
   header += '\n';
-  file_ = std::fopen(file.c_str(), "wb");
-  if (!file_) throw InputError(file.string(), 0, 0, "cannot create the log file");
-  std::fwrite(header.data(), 1, header.size(), file_);
+  file_.write(header);
 }
 
-CsvLogger::~CsvLogger() {
-  if (file_) std::fclose(file_);
-}
+CsvLogger::~CsvLogger() { file_.close(); }
 
 void CsvLogger::on_external_step(const StepContext& ctx) {
   if (signals_.value(enabled_) == 0.0) return;
@@ -55,9 +51,9 @@ void CsvLogger::on_external_step(const StepContext& ctx) {
     append_number(row_, signals_.value(id));
   }
   row_ += '\n';
-  std::fwrite(row_.data(), 1, row_.size(), file_);
+  file_.write(row_);
 }
 
-void CsvLogger::flush() { std::fflush(file_); }
+void CsvLogger::flush() { file_.flush(); }
 
 }  // namespace cabsim::session

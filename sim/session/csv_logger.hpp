@@ -2,13 +2,15 @@
 // The CSV log: first row the signal names (first column t), one row per external step. Reads
 // only the signal table. Values are written in the shortest form that reads back to the same
 // double (std::to_chars), so a replay's log is byte-identical when the state is. The writable
-// signal `log/enabled` switches logging off and on during a run.
-#include <cstdio>
+// signal `log/enabled` switches logging off and on during a run. Every write is checked: after a
+// failure (a full disk) ok() is false, error() says which file and why, and no more rows are
+// written, so the file holds the rows up to the failure.
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "sim/core/game_manager.hpp"
+#include "sim/core/output_file.hpp"
 
 namespace cabsim::session {
 
@@ -24,13 +26,15 @@ public:
   ~CsvLogger() override;
   void on_external_step(const StepContext& ctx) override;
   void flush();
+  bool ok() const { return file_.ok(); }
+  const std::string& error() const { return file_.error(); }
 
 private:
   static SignalId declare_switch(SignalTable& signals);
   const SignalTable& signals_;
   std::vector<SignalId> columns_;
   SignalId enabled_;
-  std::FILE* file_ = nullptr;
+  CheckedFile file_;
   std::string row_;
 };
 

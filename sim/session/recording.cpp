@@ -71,18 +71,16 @@ struct PayloadReader {
 };
 }  // namespace
 
-RecordingWriter::RecordingWriter(const std::filesystem::path& file, const nlohmann::json& header) {
-  file_ = std::fopen(file.c_str(), "wb");
-  if (!file_) throw InputError(file.string(), 0, 0, "cannot create the recording file");
-  std::fwrite(kMagic, 1, sizeof kMagic, file_);
+RecordingWriter::RecordingWriter(const std::filesystem::path& file, const nlohmann::json& header)
+    : file_(file, "recording") {
+  file_.write(std::string_view(kMagic, sizeof kMagic));
   write_chunk(ChunkType::header, header.dump());
-  std::fflush(file_);
+  file_.flush();
 }
 
 RecordingWriter::~RecordingWriter() {
-  if (!file_) return;
   flush_inputs();
-  std::fclose(file_);
+  file_.close();
 }
 
 void RecordingWriter::write_chunk(ChunkType type, const std::string& payload) {
@@ -91,7 +89,7 @@ void RecordingWriter::write_chunk(ChunkType type, const std::string& payload) {
   put(chunk, static_cast<std::uint32_t>(payload.size()));
   chunk += payload;
   put(chunk, crc32_ieee(chunk.data(), chunk.size()));
-  std::fwrite(chunk.data(), 1, chunk.size(), file_);
+  file_.write(chunk);
 }
 
 void RecordingWriter::flush_inputs() {
@@ -110,7 +108,7 @@ void RecordingWriter::flush_inputs() {
     }
   }
   write_chunk(ChunkType::inputs, payload);
-  std::fflush(file_);  // in the OS's hands now: a SIGKILL of this process no longer loses it
+  file_.flush();  // in the OS's hands now: a SIGKILL of this process no longer loses it
   pending_.clear();
 }
 
@@ -122,13 +120,13 @@ void RecordingWriter::add_input(const InputRecord& record) {
 void RecordingWriter::add_event(ChunkType type, const nlohmann::json& body) {
   flush_inputs();  // keep the file in step order
   write_chunk(type, body.dump());
-  std::fflush(file_);
+  file_.flush();
 }
 
 void RecordingWriter::finish(const nlohmann::json& end) {
   flush_inputs();
   write_chunk(ChunkType::end, end.dump());
-  std::fflush(file_);
+  file_.close();
 }
 
 namespace {

@@ -13,8 +13,8 @@
 // penalty) and end (JSON: the step count and, for an exercise, its result). An input record is the step's input (40 bytes) followed by one
 // double per name in the header's "externals" list.
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -22,6 +22,7 @@
 
 #include "sim/core/config.hpp"
 #include "sim/core/driver_input.hpp"
+#include "sim/core/output_file.hpp"
 
 namespace cabsim::session {
 
@@ -57,10 +58,14 @@ struct RecordedEvent {  // reload or set, applied before the step it names; or s
   nlohmann::json body;
 };
 
+// Every write is checked: after a failure (a full disk) ok() is false, error() names the file and
+// the reason, and nothing more is written, so the file stays an intact, replayable prefix.
 class RecordingWriter {
 public:
   RecordingWriter(const std::filesystem::path& file, const nlohmann::json& header);
   ~RecordingWriter();
+  bool ok() const { return file_.ok(); }
+  const std::string& error() const { return file_.error(); }
   void add_input(const InputRecord& record);
   void add_event(ChunkType type, const nlohmann::json& body);
   void finish(const nlohmann::json& end);
@@ -69,7 +74,7 @@ public:
 private:
   void write_chunk(ChunkType type, const std::string& payload);
   void flush_inputs();
-  std::FILE* file_ = nullptr;
+  CheckedFile file_;
   std::vector<InputRecord> pending_;
 };
 

@@ -240,7 +240,7 @@ ExerciseComponent& Session::add_exercise(const nlohmann::json& exercise_document
   if (exercise_) throw std::logic_error("a session runs one exercise");
   ExerciseDef def = load_exercise_from_json(exercise_document);
   std::function<void()> stop;
-  if (!replaying_) stop = [this] { request_stop(); };
+  if (!replaying_) stop = [this] { request_stop("stopped by the exercise"); };
   exercise_ = &manager_->add_component<ExerciseComponent>(
       std::move(def), manager_->signals(), [this](const std::string& n, double v) { request_set(n, v); }, stop, out,
       objects_->names());
@@ -255,6 +255,12 @@ void Session::set_input_source(std::unique_ptr<InputSource> source, bool is_cab_
   source_ = std::move(source);
   cab_link_ = is_cab_link;
   header_["driver"] = is_cab_link ? "cab" : "external";
+}
+
+void Session::request_stop(const std::string& why) {
+  std::lock_guard<std::mutex> lock(requests_mutex_);
+  if (!stop_.load()) stop_reason_ = why;
+  stop_.store(true);
 }
 
 void Session::request_set(const std::string& signal, double value) {
@@ -435,6 +441,7 @@ nlohmann::json Session::make_summary(double wall_s) const {
   };
   if (vehicle_->failed()) j["failure"] = vehicle_->failure();
   if (!stopped_because_.empty()) j["stopped"] = stopped_because_;
+  if (!output_lost_.empty()) j["output_lost"] = output_lost_;
   if (!options_.log_csv.empty()) j["log"] = options_.log_csv.string();
   if (!options_.record_file.empty()) j["recording"] = options_.record_file.string();
   if (!options_.fast) {  // how late the real-time loop woke for its ticks (or steps): the pacing's figure
@@ -448,6 +455,21 @@ nlohmann::json Session::make_summary(double wall_s) const {
                    {"late_over_1ms", f.over_1ms}};
   }
   return j;
+}
+
+// A failed output file is reported once, when it fails; then the session stops or goes on as
+// the user chose (SessionOptions::on_write_error).
+void Session::check_outputs() {
+  for (const std::string* error : {logger_ && !logger_->ok() ? &logger_->error() : nullptr,
+                                   recorder_ && !recorder_->ok() ? &recorder_->error() : nullptr}) {
+    if (!error || std::find(output_lost_.begin(), output_lost_.end(), *error) != output_lost_.end()) continue;
+    output_lost_.push_back(*error);
+    const bool stop = options_.on_write_error == OnWriteError::stop;
+    std::cerr << "cabsim: error: " << *error
+              << (stop ? "; the session stops (--on-write-error stop)\n"
+                       : "; the session goes on without it (--on-write-error continue)\n");
+    if (stop) request_stop("output lost");
+  }
 }
 
 // The session's three phases: set-up (the logger after every component, the recording's header
@@ -499,7 +521,7 @@ void Session::run_loop() {
       was_paused = true;
       continue;
     }
-    if (was_paused) pacer_.restart(std::chrono::steady_clock::now(), manager_->clock().time_s());
+    if (was_paused) pacer_.resume(std::chrono::steady_clock::now(), manager_->clock().time_s());
     was_paused = false;
     InputRecord record{step, {}, true, {}, {}};
     const StepContext ctx = run_step(step, every_tick, record);
@@ -519,21 +541,26 @@ void Session::run_loop() {
       break;
     }
     if (!options_.fast && !every_tick) pacer_.wait_until(manager_->clock().time_s());
+    check_outputs();
+  }
+  if (stop_.load()) {
+    std::lock_guard<std::mutex> lock(requests_mutex_);
+    stopped_because_ = stop_reason_;
   }
   priority_.reset();  // restored after the loop, so threads started later do not inherit it
-  if (stop_.load()) stopped_because_ = "stopped by signal";
 }
 
 nlohmann::json Session::finish_run() {
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
   if (logger_) logger_->flush();
-  nlohmann::json summary = make_summary(wall_s);
-  if (exercise_) summary["exercise"] = exercise_->result_json();
   if (recorder_) {
     nlohmann::json end = {{"steps", steps_}};
     if (exercise_) end["exercise"] = exercise_->result_json();
     recorder_->finish(end);
   }
+  check_outputs();
+  nlohmann::json summary = make_summary(wall_s);
+  if (exercise_) summary["exercise"] = exercise_->result_json();
   if (!options_.summary_json.empty()) write_text_file_checked(options_.summary_json, summary.dump(2) + "\n");
   return summary;
 }

@@ -37,6 +37,14 @@ class CsvLogger;
 class ExerciseComponent;
 class ScenarioObjects;
 
+// What a session does when one of its output files cannot be written (a full disk): either way
+// the failure is reported at once and in the summary's "output_lost", and the program exits
+// with kExitOutputLost.
+enum class OnWriteError {
+  stop,      // end the session cleanly (the safe state, the other files finished)
+  continue_  // drive on without that file (a lesson is not cut short for a log)
+};
+
 struct SessionOptions {
   std::filesystem::path scenario_file = "content/scenarios/default.toml";
   std::optional<double> duration_s;  // default: the scenario's
@@ -48,6 +56,7 @@ struct SessionOptions {
   std::filesystem::path log_csv;
   std::filesystem::path record_file;
   std::filesystem::path summary_json;
+  OnWriteError on_write_error = OnWriteError::stop;
   bool quiet = false;
 };
 
@@ -90,14 +99,15 @@ public:
   // record again in a replay.
   void add_reloadable(const std::string& name, std::function<nlohmann::json()> reload,
                       std::function<void(const nlohmann::json&)> apply);
-  void request_stop() { stop_.store(true); }
+  // `why` becomes the summary's "stopped" (the first request's, when several come).
+  void request_stop(const std::string& why = "stopped by signal");
   // Marks a signal whose value comes from outside the simulation (a cab link's state and
   // counters): it is recorded every step and restored in a replay, so the replay's log matches.
   // Call before run(); the signal must exist.
   void record_external(const std::string& signal);
 
   // Runs to the duration (or until stopped); returns the summary, also written if asked (a
-  // failed write throws RuntimeFailure naming the file and the cause).
+  // failed write throws OutputLost naming the file and the cause).
   nlohmann::json run();
   const SessionOptions& options() const { return options_; }
 
@@ -115,6 +125,7 @@ private:
   void start_run();
   void run_loop();
   nlohmann::json finish_run();
+  void check_outputs();
 
   SessionOptions options_;
   ScenarioDef scenario_;
@@ -152,6 +163,8 @@ private:
   std::vector<std::pair<std::string, double>> set_requests_;
   std::atomic<bool> reload_requested_{false};
   std::atomic<bool> stop_{false};
+  std::string stop_reason_;  // under requests_mutex_
+  std::vector<std::string> output_lost_;  // each failed output file's error, once
 
   double distance_m_ = 0.0;
   double max_speed_mps_ = 0.0;

@@ -9,6 +9,8 @@
 
 #include "motion/link.hpp"
 #include "motion/moog.hpp"
+#include "motion/motion_component.hpp"
+#include "sim/core/signals.hpp"
 #include "tests/support/test_support.hpp"
 
 using namespace cabsim::motion;
@@ -123,4 +125,47 @@ TEST(Moog, LinkTalksToAFakeBase) {
   EXPECT_EQ(st.machine_state, 2);
   EXPECT_EQ(st.faults, 0x0080u);
   EXPECT_EQ(st.malformed, 1u);
+}
+
+// A base that answers "fault 2" with the envelope and comm bits: the component reports it once,
+// naming the state and the faults, and (with no handler) e-stops the platform; a latched fault
+// bit in standby is not a fault state.
+TEST(Moog, FaultStateIsReportedOnceAndStopsThePlatform) {
+  EXPECT_FALSE(moog_state_is_fault(2));
+  EXPECT_TRUE(moog_state_is_fault(8) && moog_state_is_fault(9) && moog_state_is_fault(10));
+  EXPECT_FALSE(moog_state_is_fault(11));
+  namespace asio = boost::asio;
+  for (const bool with_handler : {true, false}) {
+    asio::io_context ctx;
+    asio::ip::udp::socket base(ctx, asio::ip::udp::endpoint(asio::ip::make_address("127.0.0.1"), 0));
+    cabsim::SignalTable signals;
+    MotionSettings settings;
+    MotionComponent motion(signals, settings, ("moog:127.0.0.1:" + std::to_string(base.local_endpoint().port())).c_str());
+    std::vector<std::string> reports;
+    if (with_handler) motion.on_base_fault([&](const std::string& why) { reports.push_back(why); });
+    std::array<std::uint8_t, 64> buf{};
+    asio::ip::udp::endpoint host;
+    std::int64_t step = 0;
+    for (int k = 0; k < 60; ++k) {  // the base answers each command; the session steps meanwhile
+      for (int tries = 0; tries < 2000 && base.available() == 0; ++tries) {
+        motion.on_external_step(cabsim::StepContext{step, step * 0.01, 0.01});
+        ++step;
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+      ASSERT_GT(base.available(), 0u);
+      base.receive_from(asio::buffer(buf), host);
+      base.send_to(asio::buffer(k < 10 ? response(0, 2, 0.0f) : response(0x0002 | 0x0008, 9, 0.0f)), host);
+    }
+    for (int k = 0; k < 20; ++k, ++step) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      motion.on_external_step(cabsim::StepContext{step, step * 0.01, 0.01});
+    }
+    EXPECT_EQ(signals.value(signals.resolve("motion/moog/state")), 9.0);
+    if (with_handler) {
+      ASSERT_EQ(reports.size(), 1u) << "reported once, when the fault came";
+      EXPECT_EQ(reports[0], "the Moog base reports fault 2 (comm, envelope)");
+    } else {
+      EXPECT_EQ(static_cast<int>(signals.value(signals.resolve("motion/state"))), static_cast<int>(PlatformState::estop));
+    }
+  }
 }

@@ -42,4 +42,7 @@ endif()
 # Hostile input through the command line (issue 22): devices, FIFOs, long spans, wrong JSON types.
 add_test(NAME cli.hostile_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_input.sh $<TARGET_FILE:cabsim>)
 set_tests_properties(cli.hostile_input PROPERTIES TIMEOUT 300)
-cabsim_run_serial(session_tests Session.RealTimePacingNeverRunsAheadOfTheClock Session.LiveSourcePacesTickByTick)
+cabsim_run_serial(session_tests Session.RealTimePacingNeverRunsAheadOfTheClock Session.LiveSourcePacesTickByTick
+                  Session.PacingCountsEveryStepAcrossAPause Session.StopSaysWhoStoppedIt)
+add_test(NAME cli.full_disk_is_an_error COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/full_disk.sh $<TARGET_FILE:cabsim>)
+set_tests_properties(cli.full_disk_is_an_error PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)

@@ -27,12 +27,13 @@ if [ "${CABSIM_WITH_RENDER:-0}" = 1 ]; then
   expect_error "display-size: Value 10 not in range 16 to 4096" run --fast --duration 1 --display-size 10x270
   expect_error "display-view: bogus not in" run --fast --duration 1 --display-view bogus
 fi
+expect_error "on-write-error: sometimes not in {stop,continue}" run --fast --duration 1 --on-write-error sometimes
 expect_error "realtime-priority" run --duration 1 --realtime-priority 150
-# Output lost at run time (a full disk: /dev/full fails every write) is exit 1 with one line that
-# names the file and the cause, never exit 0 beside an empty summary.
+# Output lost at run time (a full disk: /dev/full fails every write) is exit 3 (output lost, see
+# full_disk.sh) with one line that names the file and the cause, never exit 0 beside an empty summary.
 "$cabsim" run --fast --duration 0.5 --log "$dir/l.csv" --record "$dir/l.cbrec" --summary /dev/full >"$dir/out" 2>"$dir/err"
 rc=$?
-[ $rc -eq 1 ] || fail "a summary on a full disk exited $rc, expected 1 ($(cat "$dir/err"))"
+[ $rc -eq 3 ] || fail "a summary on a full disk exited $rc, expected 3 ($(cat "$dir/err"))"
 [ "$(cat "$dir/err")" = "cabsim: error: /dev/full: cannot write: No space left on device" ] ||
   fail "a summary on a full disk: '$(cat "$dir/err")'"
 "$cabsim" list scenarios >/dev/full 2>"$dir/err"

@@ -92,3 +92,27 @@ TEST(Recording, NotARecordingIsAnInputError) {
   EXPECT_THROW(read_recording(file), InputError);
   EXPECT_THROW(read_recording("/no/such/file.cbrec"), InputError);
 }
+
+// A device that is always full (/dev/full: every write that reaches it fails with ENOSPC): the
+// writer says so at once, naming the file and the reason, where it used to lose the data in
+// silence.
+TEST(Recording, AFullDeviceIsAnErrorNamedAtOnce) {
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this system";
+  RecordingWriter w("/dev/full", {{"version", 1}});
+  EXPECT_FALSE(w.ok()) << "the header's flush already fails";
+  EXPECT_EQ(w.error(), "/dev/full: cannot write the recording: No space left on device");
+  InputRecord r;
+  for (int i = 0; i < 120; ++i, ++r.step) w.add_input(r);
+  w.finish({{"steps", 120}});
+  EXPECT_EQ(w.error(), "/dev/full: cannot write the recording: No space left on device") << "the first failure is kept";
+}
+
+TEST(Recording, AGoodFileStaysOk) {
+  const auto file = std::filesystem::temp_directory_path() / "cabsim_rec_ok.cbrec";
+  RecordingWriter w(file, {{"version", 1}});
+  InputRecord r;
+  for (int i = 0; i < 120; ++i, ++r.step) w.add_input(r);
+  w.finish({{"steps", 120}});
+  EXPECT_TRUE(w.ok());
+  EXPECT_EQ(w.error(), "");
+}

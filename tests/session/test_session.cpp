@@ -4,7 +4,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <thread>
 
+#include "sim/core/output_file.hpp"
 #include "sim/session/session.hpp"
 
 using namespace cabsim;
@@ -225,4 +227,79 @@ TEST(Session, LiveSourcePacesTickByTick) {
   const nlohmann::json& p = summary["pacing"];
   EXPECT_LE(p["lateness_median_ms"].get<double>(), p["lateness_p99_ms"].get<double>());
   EXPECT_LE(p["lateness_p99_ms"].get<double>(), p["lateness_max_ms"].get<double>());
+}
+
+// A log that cannot be written (/dev/full fails every write with ENOSPC) is named at once and,
+// by default, ends the session cleanly; with OnWriteError::continue_ the session drives on. In
+// both the summary says which output was lost.
+TEST(Session, AnOutputThatCannotBeWrittenStopsTheSessionOrNotAsChosen) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this system";
+  const std::string lost = "/dev/full: cannot write the log: No space left on device";
+  {
+    Session s(fast_options(5.0, "/dev/full"));
+    const nlohmann::json summary = s.run();
+    ASSERT_TRUE(summary.contains("output_lost")) << summary.dump();
+    EXPECT_EQ(summary["output_lost"], nlohmann::json::array({lost}));
+    EXPECT_EQ(summary["stopped"], "output lost");
+    EXPECT_LT(summary["sim_time_s"].get<double>(), 1.0) << "stopped within the few steps a stdio buffer holds";
+  }
+  SessionOptions o = fast_options(5.0, "/dev/full");
+  o.on_write_error = OnWriteError::continue_;
+  Session s(o);
+  const nlohmann::json summary = s.run();
+  EXPECT_EQ(summary["output_lost"], nlohmann::json::array({lost}));
+  EXPECT_FALSE(summary.contains("stopped"));
+  EXPECT_DOUBLE_EQ(summary["sim_time_s"].get<double>(), 5.0);
+  SessionOptions good = fast_options(0.5, temp("good.csv"), temp("good.cbrec"));
+  EXPECT_FALSE(Session(good).run().contains("output_lost"));
+}
+
+// A summary that cannot be written is an OutputLost error naming the file (it was an unchecked
+// stream: an empty summary and exit 0).
+TEST(Session, ASummaryThatCannotBeWrittenIsAnError) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this system";
+  SessionOptions o = fast_options(0.2, {});
+  o.summary_json = "/dev/full";
+  Session s(o);
+  try {
+    s.run();
+    FAIL() << "no error";
+  } catch (const OutputLost& e) {
+    EXPECT_STREQ(e.what(), "/dev/full: cannot write: No space left on device");
+  }
+}
+
+// The pacing figures cover the whole session, not only what came after the last pause (a 30 s
+// session with pauses reported 56 waits).
+TEST(Session, PacingCountsEveryStepAcrossAPause) {
+  Session s(realtime_options(0.6));
+  std::thread pauser([&s] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    s.request_set("session/paused", 1.0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    s.request_set("session/paused", 0.0);
+  });
+  const nlohmann::json summary = s.run();
+  pauser.join();
+  EXPECT_GE(summary["wall_time_s"].get<double>(), 0.95) << "the pause took place";
+  EXPECT_EQ(summary["pacing"]["waits"].get<int>(), 60) << summary.dump();
+  // Counted as lateness the pause would be 400 ms or more (a loaded machine wakes late by tens).
+  EXPECT_LT(summary["pacing"]["lateness_max_ms"].get<double>(), 300.0) << "the pause itself is not lateness";
+}
+
+// The summary says who stopped the session.
+TEST(Session, StopSaysWhoStoppedIt) {
+  for (const std::string why : {"stopped by signal", "stopped from the console"}) {
+    Session s(realtime_options(5.0));
+    std::thread stopper([&s, why] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      if (why == "stopped by signal") s.request_stop();
+      else s.request_stop(why);
+      s.request_stop("a later request does not overwrite the first");
+    });
+    const nlohmann::json summary = s.run();
+    stopper.join();
+    EXPECT_EQ(summary["stopped"], why);
+    EXPECT_LT(summary["sim_time_s"].get<double>(), 4.0);
+  }
 }
