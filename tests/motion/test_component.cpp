@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "motion/motion_component.hpp"
+#include "tests/motion/motion_test_signals.hpp"
 #include "motion/offline.hpp"
 #include "sim/core/error.hpp"
 
@@ -22,18 +23,8 @@ std::filesystem::path write_temp(const std::string& name, const std::string& tex
   return p;
 }
 
-// What the vehicle and the session own in a run: the motion at the driver's head, at rest, and
-// the safe state; writable, so that the tests move them as a drive would.
-void declare_vehicle_motion(SignalTable& t) {
-  const char* names[6] = {"driver/fx", "driver/fy", "driver/fz", "vehicle/p", "vehicle/q", "vehicle/r"};
-  for (int i = 0; i < 6; ++i)
-    t.add(names[i], {.unit = i < 3 ? "m/s^2" : "rad/s", .access = SignalAccess::writable, .min = -1000.0, .max = 1000.0,
-                     .initial = i == 2 ? 9.80665 : 0.0});
-}
-void declare_safe_state(SignalTable& t) {
-  t.add("session/safe_state", {.unit = "bool", .kind = SignalKind::boolean, .access = SignalAccess::writable,
-                               .min = 0, .max = 1});
-}
+using test::declare_safe_state;
+using test::declare_vehicle_motion;
 
 void run_steps(MotionComponent& m, int n, std::int64_t& step) {
   for (int k = 0; k < n; ++k, ++step) m.on_external_step(StepContext{step, step * 0.01, 0.01});

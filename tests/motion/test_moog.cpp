@@ -10,6 +10,7 @@
 #include "motion/link.hpp"
 #include "motion/moog.hpp"
 #include "motion/motion_component.hpp"
+#include "tests/motion/motion_test_signals.hpp"
 #include "sim/core/signals.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -139,6 +140,8 @@ TEST(Moog, FaultStateIsReportedOnceAndStopsThePlatform) {
     asio::io_context ctx;
     asio::ip::udp::socket base(ctx, asio::ip::udp::endpoint(asio::ip::make_address("127.0.0.1"), 0));
     cabsim::SignalTable signals;
+    cabsim::test::declare_vehicle_motion(signals);
+    cabsim::test::declare_safe_state(signals);
     MotionSettings settings;
     MotionComponent motion(signals, settings, ("moog:127.0.0.1:" + std::to_string(base.local_endpoint().port())).c_str());
     std::vector<std::string> reports;
