@@ -7,6 +7,27 @@
 namespace cabsim {
 
 namespace {
+// The last guard of the one-line message: a parser that quoted a key or a section name from the
+// file without printable() still cannot put a newline or a terminal escape on the user's screen.
+// Only control bytes change, so text already escaped by quoted_text() passes unchanged.
+std::string one_line(std::string text) {
+  static constexpr char hex[] = "0123456789abcdef";
+  if (std::none_of(text.begin(), text.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }))
+    return text;
+  std::string out;
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u != 0x7f) {
+      out += c;
+    } else {
+      out += "\\x";
+      out += hex[u >> 4];
+      out += hex[u & 0xf];
+    }
+  }
+  return out;
+}
+
 std::string format_position(const std::string& file, int line, int column, const std::string& what) {
   std::string out = file;
   if (line > 0) {
@@ -19,13 +40,13 @@ std::string format_position(const std::string& file, int line, int column, const
 }  // namespace
 
 InputError::InputError(std::string file, int line, int column, const std::string& what)
-    : std::runtime_error(format_position(file, line, column, what)),
+    : std::runtime_error(format_position(one_line(file), line, column, one_line(what))),
       file_(std::move(file)),
       line_(line),
       column_(column),
-      what_(what) {}
+      what_(one_line(what)) {}
 
-InputError::InputError(const std::string& what) : std::runtime_error(what), what_(what) {}
+InputError::InputError(const std::string& what) : std::runtime_error(one_line(what)), what_(one_line(what)) {}
 
 namespace {
 std::string escaped(std::string_view text, std::size_t max_chars, char quote) {

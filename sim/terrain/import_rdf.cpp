@@ -88,7 +88,7 @@ RdfText parse(const std::filesystem::path& path) {
     if (s.front() == '[') {
       if (s.back() != ']') rdf.fail(line, "section header " + quoted_text(s) + " has no closing ']'");
       const std::string name = upper(trim(s.substr(1, s.size() - 2)));
-      if (rdf.sections.count(name)) rdf.fail(line, "section [" + name + "] appears twice");
+      if (rdf.sections.count(name)) rdf.fail(line, "section [" + printable(name) + "] appears twice");
       section = &rdf.sections[name];
       section->line = line;
       continue;
@@ -110,7 +110,7 @@ RdfText parse(const std::filesystem::path& path) {
       std::string v = trim(s.substr(eq + 1));
       Value value{v, false, line};
       if (!v.empty() && v.front() == '\'') {
-        if (v.size() < 2 || v.back() != '\'') rdf.fail(line, key + ": string value has no closing quote");
+        if (v.size() < 2 || v.back() != '\'') rdf.fail(line, printable(key) + ": string value has no closing quote");
         value.text = v.substr(1, v.size() - 2);
         value.quoted = true;
       }
@@ -189,7 +189,7 @@ Units read_units(const RdfText& rdf) {
   unit_factor(rdf, *s, "TIME", time, 1.0);
   for (const auto& [key, value] : s->keys)
     if (key != "LENGTH" && key != "ANGLE" && key != "FORCE" && key != "MASS" && key != "TIME")
-      rdf.fail(value.line, "unknown key " + key + " in [UNITS]; allowed: LENGTH, FORCE, ANGLE, MASS, TIME");
+      rdf.fail(value.line, "unknown key " + printable(key) + " in [UNITS]; allowed: LENGTH, FORCE, ANGLE, MASS, TIME");
   return u;
 }
 
@@ -200,7 +200,7 @@ double number_key(const RdfText& rdf, const Section* s, const std::string& key, 
   const auto v = to_number(it->second.text);
   if (!v) rdf.fail(it->second.line, key + ": bad number " + quoted_text(it->second.text));
   if (*v < lo || *v > hi)
-    rdf.fail(it->second.line, key + " = " + it->second.text + " is out of range " + std::to_string(lo) + " .. " + std::to_string(hi));
+    rdf.fail(it->second.line, key + " = " + quoted_text(it->second.text) + " is out of range " + std::to_string(lo) + " .. " + std::to_string(hi));
   return *v;
 }
 
@@ -237,7 +237,7 @@ void check_count(const RdfText& rdf, const Section& s, const std::string& sectio
   const auto v = to_number(it->second.text);
   if (!v || *v < 0 || *v != std::floor(*v)) rdf.fail(it->second.line, key + ": bad count " + quoted_text(it->second.text));
   if (static_cast<std::size_t>(*v) != rows)
-    rdf.fail(it->second.line, key + " = " + it->second.text + " but the table has " + std::to_string(rows) + " rows (wrong count or truncated file)");
+    rdf.fail(it->second.line, key + " = " + printable(it->second.text) + " but the table has " + std::to_string(rows) + " rows (wrong count or truncated file)");
 }
 
 SurfaceMesh load_3d(const RdfText& rdf, const Units& u, const Placement& place, const RdfOptions& o) {

@@ -68,3 +68,11 @@ TEST(InputFile, ConfigEchoesKeysEscapedAndShort) {
   EXPECT_NE(m.find("unknown key '\\x1b[2Jaaaa"), std::string::npos) << m.substr(0, 300);
   EXPECT_NE(m.find("(100004 bytes)"), std::string::npos) << m.substr(0, 300);
 }
+
+// The last guard: a message built from raw file text still comes out as one printable line.
+TEST(InputFile, AnInputErrorIsAlwaysOneLine) {
+  const cabsim::InputError e("road.rdf", 3, 0, "unknown key A\x1b[2J\nB");
+  EXPECT_STREQ(e.what(), "road.rdf:3: unknown key A\\x1b[2J\\x0aB");
+  EXPECT_EQ(e.what_only(), "unknown key A\\x1b[2J\\x0aB");
+  EXPECT_EQ(cabsim::InputError(quoted_text("a\x1b")).what(), std::string("\"a\\x1b\""));
+}

@@ -14,7 +14,7 @@ add_link_options(${sanitizers})
 set(root ${PROJECT_SOURCE_DIR})
 set(CABSIM_SAMPLE_DATA "${root}/tests/data")
 add_library(cabsim_parsers STATIC
-  ${root}/sim/core/error.cpp ${root}/sim/core/input_file.cpp ${root}/sim/core/config.cpp ${root}/sim/core/paths.cpp
+  ${root}/sim/core/error.cpp ${root}/sim/core/input_file.cpp ${root}/sim/core/output_file.cpp ${root}/sim/core/config.cpp ${root}/sim/core/paths.cpp
   ${root}/sim/core/signals.cpp ${root}/sim/core/driver_input.cpp ${root}/sim/core/clock.cpp
   ${root}/sim/terrain/import_vrml.cpp ${root}/sim/terrain/import_rdf.cpp ${root}/sim/terrain/import_crg.cpp
   ${root}/sim/terrain/static_surface.cpp ${root}/sim/terrain/heightmap.cpp ${root}/sim/terrain/terrain.cpp

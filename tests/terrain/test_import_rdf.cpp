@@ -136,3 +136,11 @@ TEST(ImportRdf, MalformedFilesAreRefusedWithFileAndLine) {
   f = write_text("short_row.rdf", plateau.substr(0, plateau.find("   110.000   4.900")) + "   110.000   4.900\n");
   expect_refused([&] { load_rdf(f); }, f, 0, "(XZ_DATA) row needs 3 numbers");
 }
+
+// fuzz_rdf found a terminal escape in an [UNITS] key reaching the unknown-key message raw.
+TEST(ImportRdf, KeysFromTheFileAreEscapedInMessages) {
+  std::string text = kMeshMm;
+  text.replace(text.find("TIME ="), 6, "TI\x1bME =");
+  const auto f = write_text("escape.rdf", text);
+  expect_refused([&] { load_rdf(f); }, f, 7, "unknown key TI\\x1bME in [UNITS]");
+}
