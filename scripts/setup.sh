@@ -12,6 +12,7 @@ packages=(cmake g++ make pkg-config
   libsndfile1-dev libsdl2-dev libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
   libx11-dev xvfb  # the live display's windows (X11); its tests run them on an Xvfb of their own
   clang libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes (scripts/fuzz.sh)
+  libssl-dev openssl  # the console over HTTPS (Boost.Beast over OpenSSL); openssl makes the tests' certificates
   dpkg-dev)  # cpack -G DEB finds the package's library dependencies with dpkg-shlibdeps
 if [ "${CABSIM_WITH_BROWSER:-1}" = 1 ]; then
   packages+=(chromium)

@@ -1,14 +1,19 @@
 #include "sim/console/console_protocol.hpp"
 
+#include <openssl/crypto.h>
+#include <openssl/sha.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <sstream>
 #include <system_error>
 
 #include "sim/core/error.hpp"
 #include "sim/core/error_text.hpp"
+#include "sim/core/input_file.hpp"
 #include "sim/session/scenario.hpp"
 #include "sim/terrain/surfaces.hpp"
 #include "sim/terrain/terrain.hpp"
@@ -335,12 +340,46 @@ std::string make_token() {
   return t;
 }
 
+namespace {
+// `file` names where the token came from in the message (a file, the environment's variable, the
+// option); the token itself is never shown.
+std::string checked_token(std::string token, const std::string& file, int line) {
+  const bool printable = std::all_of(token.begin(), token.end(), [](char c) { return c > ' ' && c < 127; });
+  if (token.size() < 8 || token.size() > 256 || !printable)
+    throw InputError(file, line, 0, "a console token is 8 to 256 printable ASCII characters without spaces");
+  return token;
+}
+}  // namespace
+
+ChosenToken choose_console_token(const std::string& command_line_token, const std::filesystem::path& token_file) {
+  if (!token_file.empty()) {
+    const std::string text = read_input_file(token_file, 4096, "console token file");
+    const std::string line = text.substr(0, text.find_first_of("\r\n"));
+    if (line.empty()) throw InputError(token_file.string(), 1, 0, "the console token file's first line is empty");
+    return {checked_token(line, token_file.string(), 1), token_file.string()};
+  }
+  if (!command_line_token.empty()) return {checked_token(command_line_token, "--console-token", 0), "--console-token"};
+  if (const char* env = std::getenv("CABSIM_CONSOLE_TOKEN"); env && *env)
+    return {checked_token(env, "CABSIM_CONSOLE_TOKEN", 0), "CABSIM_CONSOLE_TOKEN"};
+  return {make_token(), ""};
+}
+
+TokenDigest token_digest(std::string_view token) {
+  TokenDigest d;
+  SHA256(reinterpret_cast<const unsigned char*>(token.data()), token.size(), d.bytes.data());
+  return d;
+}
+
+// The digests compared in constant time: the time depends neither on where the tokens differ
+// nor on the expected one's length (comparing lengths first would tell a guesser the length),
+// and the expected digest is made once, so its length does not show in hashing time either.
+bool token_matches(std::string_view given, const TokenDigest& expected) {
+  const TokenDigest g = token_digest(given);
+  return CRYPTO_memcmp(g.bytes.data(), expected.bytes.data(), g.bytes.size()) == 0;
+}
+
 bool token_matches(std::string_view given, std::string_view expected) {
-  if (given.size() != expected.size() || expected.empty()) return false;
-  unsigned char diff = 0;
-  for (std::size_t i = 0; i < given.size(); ++i)
-    diff |= static_cast<unsigned char>(given[i] ^ expected[i]);
-  return diff == 0;
+  return !expected.empty() && token_matches(given, token_digest(expected));
 }
 
 std::optional<std::string> percent_decode(std::string_view s, bool plus_is_space) {

@@ -4,6 +4,7 @@
 // and their validation, the token, and the mapping of a URL path to a file of the page.
 //
 // Everything here is a pure function of its arguments, so it is tested without sockets.
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -90,8 +91,26 @@ nlohmann::json handle_command(std::string_view text, const SignalCatalog* catalo
 
 // 128 random bits from std::random_device as 32 hex digits (access control, not simulation state).
 std::string make_token();
-// Compares in time independent of where the strings differ.
-bool token_matches(std::string_view given, std::string_view expected);
+// The console's token from where the user put it, in this order: a file (--console-token-file:
+// its first line, without the line end; a regular file of at most 4 KiB), the command line
+// (--console-token: kept, but any user of the machine reads it in ps and /proc/PID/cmdline),
+// the environment (CABSIM_CONSOLE_TOKEN). A token is 8 to 256 printable ASCII characters
+// without spaces; anything else is an InputError naming where it came from, never the token.
+// None given: one is made (make_token) and `from` is "".
+struct ChosenToken {
+  std::string token;
+  std::string from;  // the file, "--console-token", "CABSIM_CONSOLE_TOKEN" or ""
+};
+ChosenToken choose_console_token(const std::string& command_line_token, const std::filesystem::path& token_file);
+
+// Tokens are compared by their SHA-256, in time independent of where they differ and of the
+// expected token's length; the server keeps the expected token's digest.
+struct TokenDigest {
+  std::array<unsigned char, 32> bytes{};
+};
+TokenDigest token_digest(std::string_view token);
+bool token_matches(std::string_view given, const TokenDigest& expected);
+bool token_matches(std::string_view given, std::string_view expected);  // false if expected is empty
 
 // Percent-decodes a URL component ('+' is a space only in a query); nullopt on a malformed
 // escape or an encoded NUL.

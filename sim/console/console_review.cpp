@@ -331,15 +331,25 @@ ReviewService::~ReviewService() {
 
 ReviewService::Answer ReviewService::request(std::string_view name, double speed_limit_mps) {
   const auto file = recording_path(dir_, name);
-  if (!file) return {400, {{"error", "not a recording's name (a plain file name ending .cbrec)"}}};
+  if (!file) return {400, {{"error", "not a recording's name (a plain file name ending .cbrec)"}}, nullptr};
   std::error_code ec;
-  if (dir_.empty() || !fs::is_regular_file(*file, ec)) return {404, {{"error", "no recording '" + std::string(name) + "'"}}};
+  if (dir_.empty() || !fs::is_regular_file(*file, ec)) return {404, {{"error", "no recording '" + std::string(name) + "'"}}, nullptr};
   const auto modified = fs::last_write_time(*file, ec);
   const auto bytes = fs::file_size(*file, ec);
+  const auto now = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mutex_);
-  Entry& e = entries_[std::string(name)];
+  auto found = entries_.find(std::string(name));
+  const std::size_t pending = static_cast<std::size_t>(
+      std::count_if(entries_.begin(), entries_.end(), [](const auto& kv) { return kv.second.pending; }));
+  if (found == entries_.end() && pending >= kMaxPending)
+    return {503, {{"error", "the review queue is full (" + std::to_string(pending) + " recordings waiting); ask again later"}}, nullptr};
+  Entry& e = found != entries_.end() ? found->second : entries_[std::string(name)];
   e.used = ++uses_;
-  if ((e.modified != modified || e.bytes != bytes) && !e.pending) {  // new, or changed since: (re)review it
+  const bool changed = e.modified != modified || e.bytes != bytes;
+  // A recording still being written changes all the time: its review is redone at most every
+  // kRereviewS, so that asking often does not keep the worker replaying it over and over.
+  const bool due = !e.has_result || now - e.reviewed_at >= std::chrono::duration<double>(kRereviewS);
+  if (changed && !e.pending && due && pending < kMaxPending) {  // new, or changed since: (re)review it
     e.modified = modified;
     e.bytes = bytes;
     e.pending = true;
@@ -347,18 +357,32 @@ ReviewService::Answer ReviewService::request(std::string_view name, double speed
     queue_.emplace_back(name);
     wake_.notify_one();
   }
-  if (!e.has_result) return {202, {{"status", "running"}, {"progress", e.progress->load()}}};
-  if (e.failed) return {e.error_status, e.result};
-  json body = e.result;
-  const double limit =
-      speed_limit_mps > 0 ? speed_limit_mps
-                          : (body["speed_limit_mps"].is_number() ? body["speed_limit_mps"].get<double>() : options_.default_speed_limit_mps);
+  if (!e.has_result) return {202, {{"status", "running"}, {"progress", e.progress->load()}}, nullptr};
+  if (e.failed) return {e.error_status, e.result, nullptr};
+  return {200, {}, answer_text(e, speed_limit_mps, e.pending || changed)};
+}
+
+// The finished review with the speeding events for the limit, serialized once per (limit, stale).
+std::shared_ptr<const std::string> ReviewService::answer_text(Entry& e, double speed_limit_mps, bool stale) const {
+  const json& result = e.result;
+  const auto exercise_limit = result.find("speed_limit_mps");  // find: [] on a const json must not miss
+  const double limit = speed_limit_mps > 0                                                   ? speed_limit_mps
+                       : exercise_limit != result.end() && exercise_limit->is_number() ? exercise_limit->get<double>()
+                                                                                       : options_.default_speed_limit_mps;
+  auto& cached = e.answers[{limit, stale}];
+  if (cached) return cached;
+  if (e.answers.size() > 16) {  // many limits asked for: keep memory bounded
+    e.answers.clear();
+    return answer_text(e, speed_limit_mps, stale);
+  }
+  json body = result;
   for (auto& s : speeding_events(body, limit, options_.min_event_s)) body["events"].push_back(std::move(s));
   sort_events(body["events"]);
   body["speed_limit_used_mps"] = limit;
   body["status"] = "done";
-  body["stale"] = e.pending;  // a newer version of the file is being reviewed
-  return {200, std::move(body)};
+  body["stale"] = stale;  // a newer version of the file is being (or will be) reviewed
+  cached = std::make_shared<const std::string>(body.dump(-1, ' ', false, json::error_handler_t::replace));
+  return cached;
 }
 
 void ReviewService::work() {
@@ -372,6 +396,7 @@ void ReviewService::work() {
       name = queue_.front();
       queue_.pop_front();
       progress = entries_[name].progress;
+      ++replays_;
     }
     json result;
     int status = 200;
@@ -392,6 +417,8 @@ void ReviewService::work() {
     e.error_status = status;
     e.has_result = true;
     e.pending = false;
+    e.reviewed_at = std::chrono::steady_clock::now();
+    e.answers.clear();
     forget_old();
   }
 }

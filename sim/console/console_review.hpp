@@ -18,11 +18,13 @@
 //              exercise re-scored during the replay (the same text, so the same events)
 // An event: {"kind", "t_start", "t_end", "x", "y", "what"} (a point event has t_end = t_start).
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -75,13 +77,19 @@ public:
 
   struct Answer {
     int status = 200;  // 200 done, 202 running (body {"status": "running", "progress"}), 4xx error
-    nlohmann::json body;
+    nlohmann::json body;                      // the 202 and error answers
+    std::shared_ptr<const std::string> text;  // a finished review, serialized once per speed limit
   };
   // Thread-safe and quick: starts the replay if needed, never waits for it. A speed limit below
-  // 0 means "the exercise's or the default". The body of a finished review has "events" with
-  // the speeding events for that limit added, and "speed_limit_used_mps".
+  // 0 means "the exercise's or the default". The text of a finished review has "events" with
+  // the speeding events for that limit added, and "speed_limit_used_mps"; it is made once and
+  // kept, so asking again costs nothing. At most kMaxPending reviews wait or run at once (more:
+  // 503); a recording that is still growing is reviewed again at most every kRereviewS.
   Answer request(std::string_view name, double speed_limit_mps = -1.0);
+  static constexpr std::size_t kMaxPending = 4;
+  static constexpr double kRereviewS = 10.0;
   nlohmann::json list() const { return list_recordings(dir_); }
+  std::uint64_t replays() const { return replays_.load(); }  // reviews computed so far
   const std::filesystem::path& dir() const { return dir_; }
 
 private:
@@ -93,11 +101,14 @@ private:
     bool failed = false;
     int error_status = 0;
     nlohmann::json result;  // the review, or {"error"} when failed
+    std::chrono::steady_clock::time_point reviewed_at{};
+    std::map<std::pair<double, bool>, std::shared_ptr<const std::string>> answers;  // (limit, stale): the text
     std::shared_ptr<std::atomic<double>> progress = std::make_shared<std::atomic<double>>(0.0);
     std::uint64_t used = 0;
   };
   void work();
   void forget_old();  // keeps the kMaxKept most recently used
+  std::shared_ptr<const std::string> answer_text(Entry& e, double speed_limit_mps, bool stale) const;
 
   std::filesystem::path dir_;
   ReviewOptions options_;
@@ -106,6 +117,7 @@ private:
   std::map<std::string, Entry> entries_;
   std::deque<std::string> queue_;
   std::uint64_t uses_ = 0;
+  std::atomic<std::uint64_t> replays_{0};
   std::atomic<bool> cancel_{false};
   bool stopping_ = false;
   std::thread worker_;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -14,14 +15,19 @@
 
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/ssl.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
+#include <boost/beast/core/detect_ssl.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/ssl.hpp>
 #include <boost/beast/version.hpp>
 #include <boost/beast/websocket.hpp>
+#include <boost/beast/websocket/ssl.hpp>
 
 #include "sim/core/error.hpp"
+#include "sim/core/input_file.hpp"
 #include "sim/core/mailbox.hpp"
 #include "sim/core/paths.hpp"
 
@@ -44,9 +50,59 @@ constexpr std::size_t kMaxStaticBytes = 8 * 1024 * 1024;
 constexpr std::size_t kMaxTrackPoints = 20000;
 constexpr std::size_t kTelemetryBacklog = 4;   // frames waiting before a client skips telemetry
 constexpr std::size_t kReplyBacklog = 64;      // messages waiting before a client is dropped
+constexpr std::size_t kReadPauseBacklog = 16;  // replies waiting: stop reading until they drain
 constexpr double kCommandsPerSecond = 50.0;
+constexpr std::size_t kMaxConnections = 256;    // open HTTP and WebSocket connections, all clients
+constexpr std::size_t kMaxPerAddress = 64;      // ... from one address
+constexpr double kTokenTriesBurst = 10.0;       // wrong tokens an address may send at once,
+constexpr double kTokenTriesPerSecond = 1.0;    // then one a second
+constexpr std::size_t kMaxTlsFileBytes = 1024 * 1024;  // a PEM certificate chain or key
 
-class WsSession;
+// A WebSocket client, plain or over TLS, as the telemetry broadcast sees it.
+class WsClient {
+public:
+  virtual ~WsClient() = default;
+  virtual void send(std::shared_ptr<const std::string> msg, bool droppable) = 0;
+};
+
+// Wrong-token attempts per client address, a token bucket each: a guesser gets kTokenTriesBurst
+// tries, then one a second; while its bucket is empty every request from it is refused (429)
+// without looking at the token, so guessing stays slow even when a guess is right. Requests
+// without a token (a browser's /favicon.ico) are refused (401) but are no guess.
+class TokenTries {
+public:
+  bool may_try(const std::string& address) {
+    auto it = buckets_.find(address);
+    if (it == buckets_.end()) return true;
+    refill(it->second);
+    return it->second.tries >= 1.0;
+  }
+  void failed(const std::string& address) {
+    if (buckets_.size() >= 4096) forget_full();
+    auto [it, added] = buckets_.try_emplace(address, Bucket{kTokenTriesBurst, Clock::now()});
+    refill(it->second);
+    it->second.tries = std::max(0.0, it->second.tries - 1.0);
+  }
+
+private:
+  struct Bucket {
+    double tries;
+    Clock::time_point at;
+  };
+  static void refill(Bucket& b) {
+    const auto now = Clock::now();
+    b.tries = std::min(kTokenTriesBurst, b.tries + kTokenTriesPerSecond * std::chrono::duration<double>(now - b.at).count());
+    b.at = now;
+  }
+  void forget_full() {
+    for (auto it = buckets_.begin(); it != buckets_.end();) {
+      refill(it->second);
+      it = it->second.tries >= kTokenTriesBurst ? buckets_.erase(it) : std::next(it);
+    }
+    if (buckets_.size() >= 4096) buckets_.clear();  // a flood of addresses: start over rather than grow
+  }
+  std::map<std::string, Bucket> buckets_;
+};
 
 }  // namespace
 
@@ -54,6 +110,7 @@ struct ConsoleServer::Hub {
   ConsoleOptions options;
   CommandSink sink;
   std::string token;
+  TokenDigest token_digest;  // what requests are compared with
   std::filesystem::path root;
   std::atomic<unsigned short> port{0};
 
@@ -71,13 +128,38 @@ struct ConsoleServer::Hub {
   // I/O thread only.
   Snapshot latest;
   Clock::time_point latest_at{};
-  std::vector<std::weak_ptr<WsSession>> sessions;
+  std::vector<std::weak_ptr<WsClient>> sessions;
+  TokenTries token_tries;
+  std::map<std::string, std::size_t> connections_from;  // open connections per client address
+  std::unique_ptr<net::ssl::context> tls;                 // set: HTTPS and WSS only
   std::vector<std::array<double, 2>> track;
   std::uint64_t track_generation = ~std::uint64_t{0};
   std::optional<std::size_t> x_index, y_index;
 
   std::atomic<std::uint64_t> http_requests{0}, unauthorized{0}, commands{0}, command_errors{0}, telemetry_dropped{0};
-  std::atomic<std::size_t> clients{0};
+  std::atomic<std::uint64_t> refused_connections{0}, accept_errors{0}, token_tries_refused{0}, commands_refused{0};
+  std::atomic<std::size_t> clients{0}, connections{0};
+
+  Clock::duration request_timeout() const {
+    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.request_timeout_s));
+  }
+
+  // The caps on open connections (so that idle ones cannot use up the process's descriptors).
+  bool admit(const std::string& address) {
+    std::size_t& from = connections_from[address];
+    if (connections.load() >= kMaxConnections || from >= kMaxPerAddress) {
+      if (from == 0) connections_from.erase(address);
+      return false;
+    }
+    ++from;
+    ++connections;
+    return true;
+  }
+  void release(const std::string& address) {
+    --connections;
+    auto it = connections_from.find(address);
+    if (it != connections_from.end() && --it->second == 0) connections_from.erase(it);
+  }
 
   // Takes the newest snapshot, if any arrived; updates the track. Returns true if one did.
   bool refresh() {
@@ -121,15 +203,33 @@ struct ConsoleServer::Hub {
     return j;
   }
 
-  bool authorized(const http::request<http::string_body>& req, std::string_view query) const {
+  // A request without any token is not a guess; one with a wrong token is (the rate limit counts it).
+  enum class TokenCheck { missing, wrong, right };
+  TokenCheck check_token(const http::request<http::string_body>& req, std::string_view query) const {
+    bool given = false;
     const auto auth = req.find(http::field::authorization);
     if (auth != req.end()) {
       const std::string_view v(auth->value().data(), auth->value().size());
       constexpr std::string_view bearer = "Bearer ";
-      if (v.substr(0, bearer.size()) == bearer && token_matches(v.substr(bearer.size()), token)) return true;
+      given = v.substr(0, bearer.size()) == bearer;
+      if (given && token_matches(v.substr(bearer.size()), token_digest)) return TokenCheck::right;
     }
-    const auto q = query_param(query, "token");
-    return q && token_matches(*q, token);
+    if (const auto q = query_param(query, "token")) {
+      if (token_matches(*q, token_digest)) return TokenCheck::right;
+      given = true;
+    }
+    return given ? TokenCheck::wrong : TokenCheck::missing;
+  }
+
+  // A browser's WebSocket must come from the console's own page: its Origin (when it sends one;
+  // other clients send none and are held to the token alone) is this server's scheme and Host.
+  bool same_origin(const http::request<http::string_body>& req) const {
+    const auto origin = req.find(http::field::origin);
+    if (origin == req.end()) return true;
+    const auto host = req.find(http::field::host);
+    if (host == req.end()) return false;
+    const std::string own = std::string(tls ? "https://" : "http://") + std::string(host->value());
+    return beast::iequals(origin->value(), own);
   }
 
   void broadcast_telemetry();
@@ -197,7 +297,10 @@ Response recordings_request(Hub& hub, const Request& req, std::string_view path,
     limit_mps = kmh / 3.6;
   }
   ReviewService::Answer a = hub.reviews->request(*name, limit_mps);
-  return json_response(req, static_cast<http::status>(a.status), a.body);
+  if (a.text) return make_response(req, static_cast<http::status>(a.status), *a.text, "application/json");
+  auto res = json_response(req, static_cast<http::status>(a.status), a.body);
+  if (a.status == 503) res.set(http::field::retry_after, "2");
+  return res;
 }
 
 // /api/configs and /api/configs/NAME: the files the forms edit (names only, from the sink's list).
@@ -239,17 +342,33 @@ Response thumbnail_request(Hub& hub, const Request& req, std::string_view path) 
   return make_response(req, http::status::ok, std::move(png), "image/png");
 }
 
-http::response<http::string_body> handle_request(Hub& hub, const http::request<http::string_body>& req) {
+// The token check every request passes, with the wrong-token limit of its address: nullopt when
+// it may go on, else the refusal to send.
+std::optional<Response> refuse_unauthorized(Hub& hub, const Request& req, std::string_view query, const std::string& address,
+                                            std::string_view how) {
+  if (!hub.token_tries.may_try(address)) {
+    ++hub.token_tries_refused;
+    auto res = error_response(req, http::status::too_many_requests, "too many wrong tokens from this address: wait a second");
+    res.set(http::field::retry_after, "1");
+    res.keep_alive(false);
+    return res;
+  }
+  const Hub::TokenCheck check = hub.check_token(req, query);
+  if (check == Hub::TokenCheck::right) return std::nullopt;
+  ++hub.unauthorized;
+  if (check == Hub::TokenCheck::wrong) hub.token_tries.failed(address);
+  auto res = error_response(req, http::status::unauthorized, "missing or wrong token: " + std::string(how));
+  res.set(http::field::www_authenticate, "Bearer realm=\"cabsim console\"");
+  return res;
+}
+
+http::response<http::string_body> handle_request(Hub& hub, const http::request<http::string_body>& req,
+                                                 const std::string& address) {
   ++hub.http_requests;
   std::string_view path, query;
   split_target(std::string_view(req.target().data(), req.target().size()), path, query);
-  if (!hub.authorized(req, query)) {
-    ++hub.unauthorized;
-    auto res = error_response(req, http::status::unauthorized,
-                              "missing or wrong token: send 'Authorization: Bearer TOKEN' or '?token=TOKEN'");
-    res.set(http::field::www_authenticate, "Bearer realm=\"cabsim console\"");
-    return res;
-  }
+  if (auto refusal = refuse_unauthorized(hub, req, query, address, "send 'Authorization: Bearer TOKEN' or '?token=TOKEN'"))
+    return std::move(*refusal);
   if (req.method() != http::verb::get && req.method() != http::verb::head) {
     auto res = error_response(req, http::status::method_not_allowed, "only GET and HEAD are served");
     res.set(http::field::allow, "GET, HEAD");
@@ -313,10 +432,32 @@ http::response<http::string_body> handle_request(Hub& hub, const http::request<h
   return make_response(req, http::status::ok, std::move(body), mime_type(f.file));
 }
 
-class WsSession : public std::enable_shared_from_this<WsSession> {
+// One open connection's place under the caps (Hub::admit), given back when the last holder goes.
+struct ConnectionSlot {
+  ConnectionSlot(std::shared_ptr<Hub> h, std::string a) : hub(std::move(h)), address(std::move(a)) {}
+  ConnectionSlot(const ConnectionSlot&) = delete;
+  ConnectionSlot& operator=(const ConnectionSlot&) = delete;
+  ~ConnectionSlot() { hub->release(address); }
+  std::shared_ptr<Hub> hub;
+  std::string address;
+};
+
+// Shuts a connection down: a TLS one says close_notify first (bounded by the stream's timeout).
+void shut_down(beast::tcp_stream& stream, const std::shared_ptr<void>&) {
+  beast::error_code ec;
+  stream.socket().shutdown(tcp::socket::shutdown_send, ec);
+}
+void shut_down(beast::ssl_stream<beast::tcp_stream>& stream, const std::shared_ptr<void>& keep) {
+  beast::get_lowest_layer(stream).expires_after(std::chrono::seconds(2));
+  stream.async_shutdown([keep](beast::error_code) {});
+}
+
+template <class Stream>
+class WsSession : public WsClient, public std::enable_shared_from_this<WsSession<Stream>> {
 public:
-  WsSession(tcp::socket&& socket, std::shared_ptr<Hub> hub) : ws_(std::move(socket)), hub_(std::move(hub)) {}
-  ~WsSession() {
+  WsSession(Stream&& stream, std::shared_ptr<Hub> hub, std::shared_ptr<ConnectionSlot> slot)
+      : ws_(std::move(stream)), hub_(std::move(hub)), slot_(std::move(slot)) {}
+  ~WsSession() override {
     if (counted_) --hub_->clients;
   }
 
@@ -330,11 +471,11 @@ public:
     ws_.read_message_max(kHardMessageBytes);
     ++hub_->clients;
     counted_ = true;
-    ws_.async_accept(req, beast::bind_front_handler(&WsSession::on_accept, shared_from_this()));
+    ws_.async_accept(req, beast::bind_front_handler(&WsSession::on_accept, this->shared_from_this()));
   }
 
   // Telemetry frames may be skipped for a client that lags; replies are not.
-  void send(std::shared_ptr<const std::string> msg, bool droppable) {
+  void send(std::shared_ptr<const std::string> msg, bool droppable) override {
     if (!open_) return;
     if (droppable && queue_.size() >= kTelemetryBacklog) {
       ++hub_->telemetry_dropped;
@@ -354,7 +495,7 @@ private:
     if (ec) return;
     open_ = true;
     last_refill_ = Clock::now();
-    hub_->sessions.push_back(weak_from_this());
+    hub_->sessions.push_back(this->weak_from_this());
     json hello = {{"type", "hello"},
                   {"telemetry_hz", hub_->options.telemetry_hz},
                   {"max_message_bytes", kMaxMessageBytes},
@@ -373,7 +514,7 @@ private:
   // Reads in pieces so that a message over the limit is counted and thrown away as it comes,
   // never held: the client gets one error reply and the connection goes on.
   void do_read() {
-    ws_.async_read_some(buffer_, 16 * 1024, beast::bind_front_handler(&WsSession::on_read, shared_from_this()));
+    ws_.async_read_some(buffer_, 16 * 1024, beast::bind_front_handler(&WsSession::on_read, this->shared_from_this()));
   }
 
   void on_read(beast::error_code ec, std::size_t n) {
@@ -392,6 +533,7 @@ private:
     } else if (!ws_.got_text()) {
       reply = {{"type", "error"}, {"error", "binary messages are not accepted: send JSON text"}};
     } else if (!take_token()) {
+      ++hub_->commands_refused;
       reply = {{"type", "error"}, {"error", "too many commands: at most 50 a second"}};
     } else {
       const std::string text = beast::buffers_to_string(buffer_.data());
@@ -403,7 +545,11 @@ private:
     ++hub_->commands;
     if (reply.value("type", "") == "error") ++hub_->command_errors;
     send(std::make_shared<const std::string>(reply.dump(-1, ' ', false, json::error_handler_t::replace)), false);
-    do_read();
+    // A burst of commands is answered, each with its ack or the rate limit's refusal: while its
+    // replies wait to be written the client's next messages wait in the socket (TCP pushes back)
+    // instead of piling up here, so a burst is never a reason to drop the client.
+    if (queue_.size() >= kReadPauseBacklog) reading_paused_ = true;
+    else do_read();
   }
 
   bool take_token() {
@@ -417,7 +563,7 @@ private:
 
   void do_write() {
     ws_.text(true);
-    ws_.async_write(net::buffer(*queue_.front()), beast::bind_front_handler(&WsSession::on_write, shared_from_this()));
+    ws_.async_write(net::buffer(*queue_.front()), beast::bind_front_handler(&WsSession::on_write, this->shared_from_this()));
   }
 
   void on_write(beast::error_code ec, std::size_t) {
@@ -428,37 +574,69 @@ private:
     }
     queue_.pop_front();
     if (!queue_.empty()) do_write();
+    if (reading_paused_ && queue_.size() <= kReadPauseBacklog / 2) {
+      reading_paused_ = false;
+      do_read();
+    }
   }
 
-  websocket::stream<beast::tcp_stream> ws_;
+  websocket::stream<Stream> ws_;
   beast::flat_buffer buffer_;
   std::shared_ptr<Hub> hub_;
+  std::shared_ptr<ConnectionSlot> slot_;
   std::deque<std::shared_ptr<const std::string>> queue_;
   bool open_ = false;
   bool counted_ = false;
+  bool reading_paused_ = false;
   std::size_t message_bytes_ = 0;
   double tokens_ = kCommandsPerSecond;
   Clock::time_point last_refill_{};
 };
 
-class HttpSession : public std::enable_shared_from_this<HttpSession> {
-public:
-  HttpSession(tcp::socket&& socket, std::shared_ptr<Hub> hub) : stream_(std::move(socket)), hub_(std::move(hub)) {}
+using TlsStream = beast::ssl_stream<beast::tcp_stream>;
 
-  void run() { net::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::do_read, shared_from_this())); }
+// One connection's HTTP requests, over plain TCP or TLS; a WebSocket upgrade hands the stream
+// on to a WsSession. `buffer` holds what was read before (the TLS detection's bytes).
+template <class Stream>
+class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
+public:
+  HttpSession(Stream&& stream, std::shared_ptr<Hub> hub, std::shared_ptr<ConnectionSlot> slot, beast::flat_buffer buffer = {})
+      : stream_(std::move(stream)), buffer_(std::move(buffer)), hub_(std::move(hub)), slot_(std::move(slot)) {}
+
+  void run() {
+    net::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::start, this->shared_from_this()));
+  }
 
 private:
+  static constexpr bool kPlain = std::is_same_v<Stream, beast::tcp_stream>;
+
+  void start() {
+    if constexpr (kPlain) {
+      do_read();
+    } else {  // the TLS handshake first, within the request's time
+      beast::get_lowest_layer(stream_).expires_after(hub_->request_timeout());
+      stream_.async_handshake(net::ssl::stream_base::server, buffer_.data(),
+                              [self = this->shared_from_this()](beast::error_code ec, std::size_t used) {
+                                if (ec) return;  // not TLS after all, or a failed or timed-out handshake
+                                self->buffer_.consume(used);
+                                self->do_read();
+                              });
+    }
+  }
+
   void do_read() {
     parser_.emplace();
     parser_->header_limit(kMaxHeaderBytes);
     parser_->body_limit(4096);
-    stream_.expires_after(std::chrono::seconds(30));
-    http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
+    // An idle or half-sent request (a client that connects and says nothing, or trickles its
+    // headers) is closed after the request timeout, so such connections cannot pile up.
+    beast::get_lowest_layer(stream_).expires_after(hub_->request_timeout());
+    http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::on_read, this->shared_from_this()));
   }
 
   void on_read(beast::error_code ec, std::size_t) {
     if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == net::error::operation_aborted ||
-        ec == net::error::connection_reset || ec == net::error::eof)
+        ec == net::error::connection_reset || ec == net::error::eof || ec == net::ssl::error::stream_truncated)
       return close();
     if (ec) {  // a malformed or oversized request: one error reply, then close
       http::status status = http::status::bad_request;
@@ -469,34 +647,36 @@ private:
       return write(error_response(bare_request, status, "bad request: " + ec.message()));
     }
     http::request<http::string_body> req = parser_->release();
-    if (websocket::is_upgrade(req)) {
-      std::string_view path, query;
-      split_target(std::string_view(req.target().data(), req.target().size()), path, query);
-      ++hub_->http_requests;
-      if (!hub_->authorized(req, query)) {
-        ++hub_->unauthorized;
-        req.keep_alive(false);
-        return write(error_response(req, http::status::unauthorized, "missing or wrong token: add '?token=TOKEN'"));
-      }
-      if (path != "/ws") {
-        req.keep_alive(false);
-        return write(error_response(req, http::status::not_found, "WebSocket is served on /ws"));
-      }
-      if (hub_->clients.load() >= hub_->options.max_clients) {
-        req.keep_alive(false);
-        return write(error_response(req, http::status::service_unavailable, "too many console clients"));
-      }
-      beast::get_lowest_layer(stream_).expires_never();
-      std::make_shared<WsSession>(stream_.release_socket(), hub_)->run(std::move(req));
-      return;
+    if (kPlain && hub_->tls) {  // plain HTTP on the HTTPS port: told so in plain words, then closed
+      req.keep_alive(false);
+      return write(error_response(req, http::status::bad_request,
+                                  "this console is served over HTTPS only: use https:// in the address (a token sent "
+                                  "over plain HTTP may have been seen on the network)"));
     }
-    write(handle_request(*hub_, req));
+    if (websocket::is_upgrade(req)) return upgrade(std::move(req));
+    write(handle_request(*hub_, req, slot_->address));
+  }
+
+  void upgrade(http::request<http::string_body> req) {
+    std::string_view path, query;
+    split_target(std::string_view(req.target().data(), req.target().size()), path, query);
+    ++hub_->http_requests;
+    req.keep_alive(false);  // every refusal below ends the connection
+    if (auto refusal = refuse_unauthorized(*hub_, req, query, slot_->address, "add '?token=TOKEN'")) return write(std::move(*refusal));
+    if (!hub_->same_origin(req))
+      return write(error_response(req, http::status::forbidden, "WebSocket from another page refused: its Origin is not this console's"));
+    if (path != "/ws") return write(error_response(req, http::status::not_found, "WebSocket is served on /ws"));
+    if (hub_->clients.load() >= hub_->options.max_clients)
+      return write(error_response(req, http::status::service_unavailable, "too many console clients"));
+    req.keep_alive(true);
+    beast::get_lowest_layer(stream_).expires_never();
+    std::make_shared<WsSession<Stream>>(std::move(stream_), hub_, slot_)->run(std::move(req));
   }
 
   void write(http::response<http::string_body> res) {
     auto sp = std::make_shared<http::response<http::string_body>>(std::move(res));
     response_ = sp;
-    http::async_write(stream_, *sp, beast::bind_front_handler(&HttpSession::on_write, shared_from_this(), sp->need_eof()));
+    http::async_write(stream_, *sp, beast::bind_front_handler(&HttpSession::on_write, this->shared_from_this(), sp->need_eof()));
   }
 
   void on_write(bool close_after, beast::error_code ec, std::size_t) {
@@ -506,16 +686,41 @@ private:
     do_read();
   }
 
-  void close() {
-    beast::error_code ec;
-    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+  void close() { shut_down(stream_, this->shared_from_this()); }
+
+  Stream stream_;
+  beast::flat_buffer buffer_;
+  std::shared_ptr<Hub> hub_;
+  std::shared_ptr<ConnectionSlot> slot_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+  std::shared_ptr<void> response_;
+};
+
+// On the HTTPS port, the first bytes tell TLS from plain HTTP: a browser given an http:// address
+// gets a plain answer saying to use https:// instead of a dropped connection.
+class TlsDetector : public std::enable_shared_from_this<TlsDetector> {
+public:
+  TlsDetector(beast::tcp_stream&& stream, std::shared_ptr<Hub> hub, std::shared_ptr<ConnectionSlot> slot)
+      : stream_(std::move(stream)), hub_(std::move(hub)), slot_(std::move(slot)) {}
+
+  void run() {
+    stream_.expires_after(hub_->request_timeout());  // a client that says nothing is closed
+    beast::async_detect_ssl(stream_, buffer_, beast::bind_front_handler(&TlsDetector::on_detect, shared_from_this()));
+  }
+
+private:
+  void on_detect(beast::error_code ec, bool tls) {
+    if (ec) return;  // closed or timed out before a byte told
+    if (tls)
+      std::make_shared<HttpSession<TlsStream>>(TlsStream(std::move(stream_), *hub_->tls), hub_, slot_, std::move(buffer_))->run();
+    else
+      std::make_shared<HttpSession<beast::tcp_stream>>(std::move(stream_), hub_, slot_, std::move(buffer_))->run();
   }
 
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
   std::shared_ptr<Hub> hub_;
-  std::optional<http::request_parser<http::string_body>> parser_;
-  std::shared_ptr<void> response_;
+  std::shared_ptr<ConnectionSlot> slot_;
 };
 
 }  // namespace
@@ -536,10 +741,31 @@ void ConsoleServer::Hub::broadcast_telemetry() {
     if (auto s = w.lock()) s->send(msg, true);
 }
 
+namespace {
+// The server's TLS: TLS 1.2 or newer, the certificate chain and key from PEM files. Both files
+// are needed; a file that is missing or unreadable, or a key that does not match, is an InputError.
+std::unique_ptr<net::ssl::context> tls_context(const std::filesystem::path& cert, const std::filesystem::path& key) {
+  if (cert.empty() || key.empty()) throw InputError("console TLS needs both a certificate (--console-tls-cert) and its key (--console-tls-key)");
+  check_input_file(cert, kMaxTlsFileBytes, "console TLS certificate");
+  check_input_file(key, kMaxTlsFileBytes, "console TLS key");
+  auto ctx = std::make_unique<net::ssl::context>(net::ssl::context::tls_server);
+  ctx->set_options(net::ssl::context::default_workarounds | net::ssl::context::no_sslv2 | net::ssl::context::no_sslv3 |
+                   net::ssl::context::no_tlsv1 | net::ssl::context::no_tlsv1_1 | net::ssl::context::single_dh_use);
+  boost::system::error_code ec;
+  ctx->use_certificate_chain_file(cert.string(), ec);
+  if (ec) throw InputError(cert.string(), 0, 0, "cannot use as the console's TLS certificate (PEM): " + ec.message());
+  ctx->use_private_key_file(key.string(), net::ssl::context::pem, ec);
+  if (ec) throw InputError(key.string(), 0, 0, "cannot use as the console's TLS key (PEM), or it is not the certificate's: " + ec.message());
+  return ctx;
+}
+}  // namespace
+
 struct ConsoleServer::Runner {
   net::io_context ioc{1};
   tcp::acceptor acceptor{ioc};
   net::steady_timer timer{ioc};
+  net::steady_timer accept_backoff{ioc};
+  std::chrono::milliseconds backoff{0};
   std::thread thread;
   std::shared_ptr<Hub> hub;
   std::chrono::nanoseconds period{50'000'000};
@@ -548,9 +774,39 @@ struct ConsoleServer::Runner {
   void do_accept() {
     acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
       if (ec == net::error::operation_aborted) return;
-      if (!ec) std::make_shared<HttpSession>(std::move(socket), hub)->run();
+      if (ec) return retry_accept(ec);
+      backoff = std::chrono::milliseconds(0);
+      serve(std::move(socket));
       do_accept();
     });
+  }
+
+  // Out of descriptors (EMFILE, ENFILE) or memory the accept fails at once, again and again,
+  // while the connection waits in the backlog: waiting before the next try, longer each time up
+  // to a second, keeps the thread answering the clients it has instead of spinning.
+  void retry_accept(beast::error_code ec) {
+    ++hub->accept_errors;
+    if (backoff.count() == 0) std::cerr << "cabsim: console: cannot accept a connection: " << ec.message() << "; retrying\n";
+    backoff = std::clamp(backoff * 2, std::chrono::milliseconds(10), std::chrono::milliseconds(1000));
+    accept_backoff.expires_after(backoff);
+    accept_backoff.async_wait([this](beast::error_code e) {
+      if (!e) do_accept();
+    });
+  }
+
+  void serve(tcp::socket socket) {
+    beast::error_code ec;
+    const auto remote = socket.remote_endpoint(ec);
+    if (ec) return;
+    std::string address = remote.address().to_string();
+    if (!hub->admit(address)) {  // over the caps: closed at once, its descriptor given back
+      ++hub->refused_connections;
+      socket.close(ec);
+      return;
+    }
+    auto slot = std::make_shared<ConnectionSlot>(hub, std::move(address));
+    if (hub->tls) std::make_shared<TlsDetector>(beast::tcp_stream(std::move(socket)), hub, std::move(slot))->run();
+    else std::make_shared<HttpSession<beast::tcp_stream>>(beast::tcp_stream(std::move(socket)), hub, std::move(slot))->run();
   }
 
   void do_tick() {
@@ -570,10 +826,13 @@ ConsoleServer::ConsoleServer(ConsoleOptions options, CommandSink sink) : hub_(st
   hub_->options = std::move(options);
   hub_->sink = std::move(sink);
   hub_->token = hub_->options.token.empty() ? make_token() : hub_->options.token;
+  hub_->token_digest = token_digest(hub_->token);
   if (!hub_->options.map_json.empty()) hub_->map_json = std::make_shared<const std::string>(hub_->options.map_json);
   if (!hub_->options.recordings_dir.empty()) hub_->reviews = std::make_unique<ReviewService>(hub_->options.recordings_dir);
   if (hub_->options.telemetry_hz < 10.0 || hub_->options.telemetry_hz > 100.0)
     throw InputError("console telemetry rate must be 10 to 100 Hz");
+  if (!hub_->options.tls_cert_file.empty() || !hub_->options.tls_key_file.empty())
+    hub_->tls = tls_context(hub_->options.tls_cert_file, hub_->options.tls_key_file);
 }
 
 ConsoleServer::~ConsoleServer() { stop(); }
@@ -629,10 +888,12 @@ void ConsoleServer::stop() {
 unsigned short ConsoleServer::port() const { return hub_->port.load(); }
 const std::string& ConsoleServer::token() const { return hub_->token; }
 
-std::string ConsoleServer::url() const {
+std::string ConsoleServer::url() const { return url_without_token() + "?token=" + hub_->token; }
+
+std::string ConsoleServer::url_without_token() const {
   std::string host = hub_->options.bind_address;
   if (host.find(':') != std::string::npos) host = "[" + host + "]";
-  return "http://" + host + ":" + std::to_string(port()) + "/?token=" + hub_->token;
+  return std::string(hub_->tls ? "https://" : "http://") + host + ":" + std::to_string(port()) + "/";
 }
 
 void ConsoleServer::publish(const Snapshot& snapshot) { hub_->mailbox.publish(snapshot); }
@@ -657,6 +918,11 @@ ConsoleStats ConsoleServer::stats() const {
   s.command_errors = hub_->command_errors.load();
   s.telemetry_dropped = hub_->telemetry_dropped.load();
   s.clients = hub_->clients.load();
+  s.connections = hub_->connections.load();
+  s.refused_connections = hub_->refused_connections.load();
+  s.accept_errors = hub_->accept_errors.load();
+  s.token_tries_refused = hub_->token_tries_refused.load();
+  s.commands_refused = hub_->commands_refused.load();
   return s;
 }
 

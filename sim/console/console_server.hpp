@@ -21,8 +21,17 @@
 // Limits: requests of at most 8 KiB of headers and no body; a WebSocket message over 64 KiB is
 // discarded as it arrives and answered with an error (over 16 MiB the connection is closed with
 // code 1009, too big); at most max_clients WebSockets (else 503);
-// 50 commands a second per client; a client that does not read gets no more telemetry until
-// it does, and is dropped when 64 replies are waiting.
+// 50 commands a second per client (more are answered with the limit's refusal; a client whose
+// replies pile up is read no further until they drain, never dropped for a burst); a client
+// that does not read gets no more telemetry until it does, and is dropped when 64 replies are
+// waiting. At most 256 open connections (64 from one address; more are closed at once), each
+// given request_timeout_s (10 s) for a request or a TLS handshake; out of descriptors, accepting
+// backs off (10 ms doubling to 1 s) instead of spinning.
+// The school's network: HTTPS and WSS only when given a certificate and key (plain HTTP on that
+// port is answered 400, saying to use https://); a WebSocket whose Origin is not the page's own
+// is refused (403); tokens are compared in constant time over a SHA-256 of each, so neither
+// where they differ nor the token's length shows; an address that sent 10 wrong tokens gets one
+// try a second, every request from it refused (429) meanwhile.
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
@@ -42,8 +51,11 @@ struct ConsoleOptions {
   std::string map_json;                 // serialized terrain_map_json(); empty: no map
   double telemetry_hz = 20.0;
   std::size_t max_clients = 32;
+  double request_timeout_s = 10.0;  // for a request, or a TLS handshake, to arrive (idle connections close)
   std::filesystem::path recordings_dir;  // the recordings the review lists; empty: none
   ThumbnailSource thumbnails;            // no channels: the session does not render
+  std::filesystem::path tls_cert_file;   // both set: HTTPS (PEM certificate chain and its key)
+  std::filesystem::path tls_key_file;
 };
 
 struct ConsoleStats {
@@ -53,6 +65,11 @@ struct ConsoleStats {
   std::uint64_t command_errors = 0;
   std::uint64_t telemetry_dropped = 0;  // frames skipped for clients that lag behind
   std::size_t clients = 0;              // open WebSockets
+  std::size_t connections = 0;          // open connections (HTTP and WebSocket)
+  std::uint64_t refused_connections = 0;  // closed at once: over the connection caps
+  std::uint64_t accept_errors = 0;        // failed accepts (out of descriptors), each backed off
+  std::uint64_t token_tries_refused = 0;  // requests refused while their address guessed too often
+  std::uint64_t commands_refused = 0;     // commands over the rate limit, answered with its refusal
 };
 
 class ConsoleServer {
@@ -63,13 +80,15 @@ public:
   ConsoleServer& operator=(const ConsoleServer&) = delete;
 
   // Binds and starts the I/O thread. Throws InputError for a bad bind address or a missing page
-  // folder, RuntimeFailure when the port cannot be bound.
+  // folder, RuntimeFailure when the port cannot be bound. (The constructor throws InputError
+  // for TLS files that cannot be used.)
   void start();
   void stop();
 
   unsigned short port() const;
   const std::string& token() const;
-  std::string url() const;  // http://ADDRESS:PORT/?token=TOKEN
+  std::string url() const;  // http(s)://ADDRESS:PORT/?token=TOKEN
+  std::string url_without_token() const;  // what is printed when the user gave the token
 
   // From one producer thread (the simulation thread): never blocks, never allocates once the
   // buffers have grown to the table's size.

@@ -17,7 +17,15 @@ class ConsolePart final : public session::SessionPart {
 public:
   void add_options(CLI::App& run, CLI::App&) override {
     run.add_option("--console", port_, "Serve the instructor console on this port")->check(CLI::Range(1, 65535));
-    run.add_option("--console-token", token_, "Console access token (default: made and printed)");
+    auto* token = run.add_option("--console-token", token_,
+                                 "Console access token (default: made and printed). Every user of this machine can read it "
+                                 "(ps, /proc/PID/cmdline): prefer --console-token-file or CABSIM_CONSOLE_TOKEN");
+    run.add_option("--console-token-file", token_file_, "Read the console's access token from this file's first line")
+        ->excludes(token);
+    auto* cert = run.add_option("--console-tls-cert", tls_cert_, "Serve the console over HTTPS with this PEM certificate (chain)");
+    auto* key = run.add_option("--console-tls-key", tls_key_, "The PEM private key of --console-tls-cert");
+    cert->needs(key);
+    key->needs(cert);
     run.add_option("--console-bind", bind_, "Address the console listens on (default 127.0.0.1)")->capture_default_str();
     run.add_option("--console-recordings", recordings_,
                    "Folder of recordings the console reviews (default: the --record file's folder)");
@@ -43,18 +51,27 @@ private:
   void start(const session::Session& s, const session::SessionOffers& offers) {
     ConsoleOptions co;
     co.port = static_cast<unsigned short>(port_);
-    co.token = token_;
+    const ChosenToken token = choose_console_token(token_, token_file_);
+    co.token = token.token;
     co.bind_address = bind_;
+    co.tls_cert_file = tls_cert_;
+    co.tls_key_file = tls_key_;
     co.recordings_dir = recordings_.empty() ? s.options().record_file.parent_path() : std::filesystem::path(recordings_);
     std::vector<EditableConfig> configs;
     for (const session::EditableFile& f : offers.editable_files) configs.push_back(toml_file_config(f.name, f.file, f.validate, nullptr));
     if (offers.frames) co.thumbnails = frame_folder_thumbnails(offers.frames->dir, offers.frames->screens, offers.frames->every);
     console_ = std::make_unique<SessionConsole>(co, resolve_content_path("content/scenarios"), std::move(configs));
-    std::cout << "cabsim: console at " << console_->server().url() << "\n" << std::flush;
+    // A token the user gave is never printed (the terminal's output may be kept in a log); one
+    // made here is, once: the instructor has no other way to learn it.
+    if (token.from.empty()) std::cout << "cabsim: console at " << console_->server().url() << "\n" << std::flush;
+    else std::cout << "cabsim: console at " << console_->server().url_without_token() << " (token from " << token.from << ")\n" << std::flush;
+    if (token.from == "--console-token")
+      std::cerr << "cabsim: note: --console-token can be read by every user of this machine (ps, /proc/PID/cmdline); "
+                   "give it in a file (--console-token-file) or in CABSIM_CONSOLE_TOKEN\n";
   }
 
   int port_ = 0;
-  std::string token_, bind_ = "127.0.0.1", recordings_;
+  std::string token_, token_file_, tls_cert_, tls_key_, bind_ = "127.0.0.1", recordings_;
   std::unique_ptr<SessionConsole> console_;
 };
 }  // namespace

@@ -5,9 +5,13 @@
 // button (or sees that the build has none), presses e-stop and re-engages, chooses another
 // scenario and sees the session restart with it, then opens the review of the first session's
 // recording, sees the e-stop marked, scrubs it (the readouts show the sample at that time),
-// plays and pauses it.
+// plays and pauses it. With CABSIM_CONSOLE_TLS=1 all of it runs over HTTPS and WSS, with a
+// throwaway self-signed certificate made here by `openssl req` (the browser told to accept it),
+// and it checks too that plain HTTP on that port is told to use HTTPS and that a WebSocket from
+// another page (another origin) is refused.
 // Exit 0 pass, 1 fail, 77 skipped (no chromium or no node_modules; `npm ci` in tests/console).
-import { spawn } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
+import http from 'node:http';
 import { existsSync, mkdtempSync, rmSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
@@ -17,7 +21,8 @@ import { fileURLToPath } from 'node:url';
 const here = dirname(fileURLToPath(import.meta.url));
 const CHROMIUM = process.env.CABSIM_CHROMIUM || '/usr/bin/chromium';
 const SERVER = process.env.CABSIM_CONSOLE_SERVER || join(here, '../../build/tests/console/console_session_server');
-const SHOT = process.env.CABSIM_CONSOLE_SCREENSHOT || join(tmpdir(), 'cabsim_console.png');
+const TLS = process.env.CABSIM_CONSOLE_TLS === '1';
+const SHOT = process.env.CABSIM_CONSOLE_SCREENSHOT || join(tmpdir(), TLS ? 'cabsim_console_https.png' : 'cabsim_console.png');
 
 function skip(why) { console.log('SKIP: ' + why); process.exit(77); }
 if (!existsSync(CHROMIUM)) skip(CHROMIUM + ' not found (apt-get install chromium)');
@@ -31,7 +36,7 @@ if (!existsSync(SERVER)) { console.error('FAIL: no server executable ' + SERVER)
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 const figures = {};
-let server, context, profile, recordings;
+let server, context, profile, recordings, certDir;
 let failed = false;
 function check(ok, what) {
   console.log((ok ? 'ok   ' : 'FAIL ') + what);
@@ -40,7 +45,15 @@ function check(ok, what) {
 
 async function startServer() {
   recordings = mkdtempSync(join(tmpdir(), 'cabsim-recordings-'));
-  server = spawn(SERVER, ['600', recordings], { stdio: ['pipe', 'pipe', 'inherit'] });
+  const args = ['600', recordings];
+  if (TLS) {
+    certDir = mkdtempSync(join(tmpdir(), 'cabsim-cert-'));
+    const made = spawnSync('openssl', ['req', '-x509', '-newkey', 'rsa:2048', '-nodes', '-subj', '/CN=localhost', '-days', '1',
+      '-keyout', join(certDir, 'key.pem'), '-out', join(certDir, 'cert.pem')], { stdio: 'ignore' });
+    if (made.status !== 0) throw new Error('openssl req could not make a certificate');
+    args.push(join(certDir, 'cert.pem'), join(certDir, 'key.pem'));
+  }
+  server = spawn(SERVER, args, { stdio: ['pipe', 'pipe', 'inherit'] });
   return new Promise((resolve, reject) => {
     let out = '';
     const timer = setTimeout(() => reject(new Error('server did not print its URL in 60 s')), 60000);
@@ -51,6 +64,30 @@ async function startServer() {
     });
     server.on('exit', (code) => reject(new Error('server exited with ' + code)));
   });
+}
+
+// Over HTTPS: plain HTTP to the same port is answered 400 saying to use HTTPS; a WebSocket opened
+// by another page (about:blank: an opaque origin, as from a file or a sandboxed frame) is refused
+// while the console's own page opens one.
+async function checkTheNetworkGuards(ctx, url, token) {
+  const u = new URL(url);
+  const plain = await new Promise((resolve, reject) => {
+    http.get({ host: u.hostname, port: u.port, path: '/api/signals', headers: { Authorization: 'Bearer ' + token } }, (res) => {
+      let body = '';
+      res.on('data', (d) => { body += d; });
+      res.on('end', () => resolve({ status: res.statusCode, body }));
+    }).on('error', reject);
+  });
+  check(plain.status === 400 && plain.body.includes('HTTPS only'), 'plain HTTP on the HTTPS port: ' + plain.status + ' ' + plain.body);
+  const other = await ctx.newPage();
+  const opened = await other.evaluate((wsUrl) => new Promise((resolve) => {
+    const ws = new WebSocket(wsUrl);
+    ws.onopen = () => { ws.close(); resolve(true); };
+    ws.onerror = () => resolve(false);
+    setTimeout(() => resolve(false), 5000);
+  }), 'wss://' + u.host + '/ws?token=' + encodeURIComponent(token));
+  await other.close();
+  check(!opened, 'a WebSocket from another origin (about:blank) is refused');
 }
 
 async function waitFor(fn, timeoutMs, what) {
@@ -67,8 +104,9 @@ try {
   const url = await startServer();
   const token = new URL(url).searchParams.get('token');
   profile = mkdtempSync(join(tmpdir(), 'cabsim-chromium-'));
+  check(url.startsWith(TLS ? 'https://' : 'http://'), 'the console is at ' + url.replace(/token=.*/, 'token=…'));
   context = await chromium.launchPersistentContext(profile, {
-    executablePath: CHROMIUM, headless: true, viewport: { width: 1400, height: 1100 },
+    executablePath: CHROMIUM, headless: true, viewport: { width: 1400, height: 1100 }, ignoreHTTPSErrors: TLS,
     args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
       '--disable-component-update', '--disable-sync'],
   });
@@ -106,12 +144,14 @@ try {
   // Telemetry rate seen by the page.
   const rate = await page.evaluate(() => new Promise((resolve) => {
     let n = 0;
-    const ws = new WebSocket('ws://' + location.host + '/ws?token=' + encodeURIComponent(window.CABSIM_TOKEN));
+    const ws = new WebSocket((location.protocol === 'https:' ? 'wss://' : 'ws://') + location.host + '/ws?token=' +
+                             encodeURIComponent(window.CABSIM_TOKEN));
     ws.onmessage = (e) => { if (JSON.parse(e.data).type === 'telemetry') ++n; };
     setTimeout(() => { ws.close(); resolve(n / 2); }, 2000);
   }));
   figures.telemetry_hz = rate;
   check(rate >= 10, 'telemetry at ' + rate + ' Hz (>= 10)');
+  if (TLS) await checkTheNetworkGuards(context, url, token);
 
   // Pause: the simulation time stops; resume: it moves again.
   await page.click('#btn-pause');
@@ -240,6 +280,7 @@ try {
     if (server.exitCode === null) server.kill('SIGKILL');
   }
   if (recordings) rmSync(recordings, { recursive: true, force: true });
+  if (certDir) rmSync(certDir, { recursive: true, force: true });
 }
 console.log(JSON.stringify(figures));
 process.exit(failed ? 1 : 0);

@@ -3,8 +3,9 @@
 // wires it (console::SessionConsole): a reset or a scenario chosen in the console ends the
 // session and the next one starts under the same server. Each session is recorded to
 // RECORD_DIR/session-N.cbrec, the folder the console's review lists.
-// Usage: console_session_server [DURATION_S [RECORD_DIR]]. Prints "CONSOLE_URL <url>" once
-// listening; ends when stdin closes or the last session reaches its duration.
+// Usage: console_session_server [DURATION_S [RECORD_DIR [TLS_CERT TLS_KEY]]] (with a certificate
+// and key: HTTPS). Prints "CONSOLE_URL <url>" once listening; ends when stdin closes or the last
+// session reaches its duration.
 #include <atomic>
 #include <filesystem>
 #include <iostream>
@@ -28,6 +29,7 @@ int main(int argc, char** argv) {
 
     console::ConsoleOptions co;
     co.recordings_dir = record_dir;
+    if (argc > 4) co.tls_cert_file = argv[3], co.tls_key_file = argv[4];
     console::SessionConsole console(co, resolve_content_path("content/scenarios"));
 
     std::atomic<bool> closed{false};

@@ -204,6 +204,54 @@ TEST(ConsoleReview, ANonRecordingIsAnInputError) {
   EXPECT_THROW(review_recording(recorded().file, tiny), InputError);
 }
 
+namespace {
+ReviewService::Answer finished_review(ReviewService& service, const std::string& name, double limit_mps = -1.0) {
+  ReviewService::Answer a = service.request(name, limit_mps);
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (a.status == 202 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(20ms);
+    a = service.request(name, limit_mps);
+  }
+  return a;
+}
+}  // namespace
+
+// A finished review is kept: asking for it again, as often as a client likes, runs no replay
+// and serializes nothing (the very same text); another speed limit is a new text, no replay.
+TEST(ConsoleReviewService, ASecondReviewOfTheSameRecordingIsNotRecomputed) {
+  ReviewService service(recorded().dir);
+  EXPECT_EQ(service.request("session.cbrec").status, 202);
+  const ReviewService::Answer first = finished_review(service, "session.cbrec");
+  ASSERT_EQ(first.status, 200);
+  ASSERT_TRUE(first.text);
+  EXPECT_EQ(json::parse(*first.text)["status"], "done");
+  EXPECT_EQ(service.replays(), 1u);
+  for (int i = 0; i < 200; ++i) ASSERT_EQ(service.request("session.cbrec").text.get(), first.text.get()) << i;
+  const ReviewService::Answer slow = service.request("session.cbrec", 1.0);
+  ASSERT_EQ(slow.status, 200);
+  EXPECT_NE(slow.text.get(), first.text.get());
+  EXPECT_NEAR(json::parse(*slow.text)["speed_limit_used_mps"].get<double>(), 1.0, 1e-12);
+  EXPECT_EQ(service.request("session.cbrec", 1.0).text.get(), slow.text.get());
+  EXPECT_EQ(service.replays(), 1u) << "no recording was replayed twice";
+}
+
+// Review work is bounded: at most kMaxPending recordings wait or replay at once; asking for
+// more is answered 503 and queues nothing, while asking again for one that waits adds nothing.
+TEST(ConsoleReviewService, TheQueueOfReviewsIsBounded) {
+  const fs::path dir = temp_dir("queue");
+  constexpr std::size_t kCopies = ReviewService::kMaxPending + 3;
+  for (std::size_t i = 0; i < kCopies; ++i) fs::copy_file(recorded().file, dir / ("r" + std::to_string(i) + ".cbrec"));
+  ReviewService service(dir);
+  std::vector<int> status;
+  for (std::size_t i = 0; i < kCopies; ++i) status.push_back(service.request("r" + std::to_string(i) + ".cbrec").status);
+  for (std::size_t i = 0; i < kCopies; ++i) EXPECT_EQ(status[i], i < ReviewService::kMaxPending ? 202 : 503) << i;
+  EXPECT_EQ(service.request("r0.cbrec").status, 202) << "one that waits is asked for again";
+  EXPECT_EQ(finished_review(service, "r" + std::to_string(ReviewService::kMaxPending - 1) + ".cbrec").status, 200);
+  EXPECT_EQ(service.replays(), ReviewService::kMaxPending) << "the refused ones were never replayed";
+  EXPECT_EQ(finished_review(service, "r" + std::to_string(kCopies - 1) + ".cbrec").status, 200) << "once there is room";
+  fs::remove_all(dir);
+}
+
 // ---- commands ------------------------------------------------------------------------------
 
 TEST(ConsoleCommands, UnknownScenarioIsRefusedAndNothingApplied) {

@@ -8,10 +8,15 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <cstdlib>
 #include <fstream>
 #include <mutex>
 #include <thread>
 #include <vector>
+
+#include <sys/resource.h>
+#include <sys/times.h>
+#include <unistd.h>
 
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
@@ -22,6 +27,7 @@
 
 #include "sim/console/console_component.hpp"
 #include "sim/console/console_server.hpp"
+#include "sim/core/error.hpp"
 
 namespace beast = boost::beast;
 namespace http = beast::http;
@@ -71,6 +77,7 @@ protected:
     ConsoleOptions o;
     o.content_dir = CABSIM_CONSOLE_CONTENT;
     o.token = "secret-token-123";
+    o.request_timeout_s = 2.0;  // idle connections close within a test's time
     CommandSink sink;
     sink.set = [this](const std::string& s, double v) { requests_.push(s, v); };
     sink.reset = [this] { ++resets_; };
@@ -501,6 +508,211 @@ TEST_F(ConsoleServerBigTableTest, AStalledClientNeverSlowsTheSimulationOrOthers)
   EXPECT_LT(us[us.size() * 99 / 100], 1000.0);
   std::cout << "[ console ] 4000 signals, one stalled client: reader frames/4s " << frames << ", skipped "
             << server_->stats().telemetry_dropped << ", component step p99 " << us[us.size() * 99 / 100] << " us\n";
+}
+
+// A burst far over the rate limit from a client that reads only afterwards: every command is
+// answered (an ack, or the limit's refusal), in order, and the connection stays open (the reply
+// queue used to overflow and drop the client).
+TEST_F(ConsoleServerTest, ABurstOfCommandsIsAnsweredNotDisconnected) {
+  net::io_context ioc;
+  auto ws = connect_ws(ioc, "/ws?token=" + tok());
+  EXPECT_EQ(read_json(*ws)["type"], "hello");
+  constexpr int kBurst = 400;
+  std::thread writer([&ws] {
+    for (int i = 0; i < kBurst; ++i)
+      ws->write(net::buffer("{\"cmd\":\"set\",\"signal\":\"input/gear\",\"value\":1,\"id\":" + std::to_string(i) + "}"));
+  });
+  std::this_thread::sleep_for(300ms);  // the burst lands before anything is read
+  int acks = 0, limited = 0, next_id = 0;
+  for (int i = 0; i < kBurst; ++i) {
+    const json r = read_reply(*ws);
+    if (r["type"] == "ack") ++acks, next_id = r["id"].get<int>() + 1;
+    else if (r["error"].get<std::string>().find("too many commands") != std::string::npos) ++limited;
+  }
+  writer.join();
+  EXPECT_EQ(acks + limited, kBurst);
+  EXPECT_GE(acks, 50);
+  EXPECT_GE(limited, kBurst / 2);
+  EXPECT_GT(next_id, 0);
+  std::this_thread::sleep_for(1100ms);  // the bucket refills
+  EXPECT_EQ(command(*ws, R"({"cmd":"pause"})")["type"], "ack") << "still connected, commands accepted again";
+  EXPECT_EQ(server_->stats().commands_refused, static_cast<std::uint64_t>(limited));
+}
+
+// A browser's WebSocket from another page (a site the instructor has open beside the console)
+// is refused: its Origin is not the console's own. One without an Origin (a script) is held to
+// the token alone.
+TEST_F(ConsoleServerTest, AWebSocketFromAnotherOriginIsRefused) {
+  const auto upgrade = [&](const std::string& origin) {
+    net::io_context ioc;
+    tcp::socket socket(ioc);
+    socket.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), server_->port()));
+    http::request<http::empty_body> req{http::verb::get, "/ws?token=" + tok(), 11};
+    req.set(http::field::host, "127.0.0.1:" + std::to_string(server_->port()));
+    req.set(http::field::connection, "Upgrade");
+    req.set(http::field::upgrade, "websocket");
+    req.set(http::field::sec_websocket_version, "13");
+    req.set(http::field::sec_websocket_key, "dGhlIHNhbXBsZSBub25jZQ==");
+    if (!origin.empty()) req.set(http::field::origin, origin);
+    http::write(socket, req);
+    beast::flat_buffer buffer;
+    http::response_parser<http::empty_body> res;
+    res.skip(true);  // the head only: a 101 has no body, a refusal's is not needed
+    http::read_header(socket, buffer, res);
+    return res.get().result_int();
+  };
+  EXPECT_EQ(upgrade("http://evil.example"), 403u);
+  EXPECT_EQ(upgrade("http://127.0.0.1:1"), 403u) << "another port is another origin";
+  EXPECT_EQ(upgrade("https://127.0.0.1:" + std::to_string(server_->port())), 403u) << "another scheme too";
+  EXPECT_EQ(upgrade("http://127.0.0.1:" + std::to_string(server_->port())), 101u);
+  EXPECT_EQ(upgrade(""), 101u);
+}
+
+// Ten wrong tokens from one address, then one a second: meanwhile every request from it is
+// refused with 429, the right token too (so that guessing stays slow); other addresses are not.
+TEST_F(ConsoleServerTest, WrongTokensAreRateLimitedPerAddress) {
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(get("/api/state?token=guess" + std::to_string(i)).status, 401u) << i;
+  EXPECT_EQ(get("/api/state?token=guess10").status, 429u);
+  EXPECT_EQ(get("/api/state", tok()).status, 429u) << "no guess gets through while the address is limited";
+  EXPECT_GE(server_->stats().token_tries_refused, 2u);
+  // Another address (loopback 127.0.0.2) is not limited.
+  net::io_context ioc;
+  tcp::socket other(ioc);
+  other.open(tcp::v4());
+  other.bind(tcp::endpoint(net::ip::make_address("127.0.0.2"), 0));
+  other.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), server_->port()));
+  http::request<http::empty_body> req{http::verb::get, "/api/signals", 11};
+  req.set(http::field::host, "127.0.0.1");
+  req.set(http::field::authorization, "Bearer " + tok());
+  http::write(other, req);
+  beast::flat_buffer buffer;
+  http::response<http::string_body> res;
+  http::read(other, buffer, res);
+  EXPECT_NE(res.result_int(), 429u);
+  std::this_thread::sleep_for(1200ms);  // one try back
+  EXPECT_NE(get("/api/signals", tok()).status, 429u);
+}
+
+TEST(ConsoleProtocol, TokensCompareByDigest) {
+  EXPECT_TRUE(token_matches("0123456789abcdef", "0123456789abcdef"));
+  EXPECT_FALSE(token_matches("0123456789abcdef0", "0123456789abcdef")) << "a longer guess";
+  EXPECT_FALSE(token_matches("0123456789abcde", "0123456789abcdef")) << "a shorter one";
+  EXPECT_FALSE(token_matches("", ""));
+  EXPECT_FALSE(token_matches("x", ""));
+}
+
+// The token from a file (its first line), else the command line's, else the environment's; a
+// bad one names where it came from, never the token.
+TEST(ConsoleProtocol, TokenFromAFileOrTheEnvironment) {
+  const auto file = std::filesystem::temp_directory_path() / ("cabsim_console_token_test_" + std::to_string(::getpid()));
+  std::ofstream(file) << "file-token-1234\r\nsecond line ignored\n";
+  setenv("CABSIM_CONSOLE_TOKEN", "env-token-12345", 1);
+  ChosenToken t = choose_console_token("", file);
+  EXPECT_EQ(t.token, "file-token-1234") << "the line end (CR LF) is not part of it";
+  EXPECT_EQ(t.from, file.string());
+  t = choose_console_token("cmdline-token-1", "");
+  EXPECT_EQ(t.token, "cmdline-token-1");
+  EXPECT_EQ(t.from, "--console-token");
+  t = choose_console_token("", "");
+  EXPECT_EQ(t.token, "env-token-12345");
+  EXPECT_EQ(t.from, "CABSIM_CONSOLE_TOKEN");
+  unsetenv("CABSIM_CONSOLE_TOKEN");
+  t = choose_console_token("", "");
+  EXPECT_EQ(t.from, "");
+  EXPECT_EQ(t.token.size(), 32u) << "none given: one is made";
+
+  const auto error_of = [](const std::string& given, const std::filesystem::path& f) -> std::string {
+    try {
+      choose_console_token(given, f);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  std::ofstream(file) << "secret7\n";
+  EXPECT_EQ(error_of("", file), file.string() + ":1: a console token is 8 to 256 printable ASCII characters without spaces");
+  std::ofstream(file) << "\nthe-token-on-line-2\n";
+  EXPECT_EQ(error_of("", file), file.string() + ":1: the console token file's first line is empty");
+  EXPECT_EQ(error_of("with space 123", ""), "--console-token: a console token is 8 to 256 printable ASCII characters without spaces");
+  setenv("CABSIM_CONSOLE_TOKEN", std::string(257, 'x').c_str(), 1);
+  EXPECT_EQ(error_of("", ""), "CABSIM_CONSOLE_TOKEN: a console token is 8 to 256 printable ASCII characters without spaces");
+  unsetenv("CABSIM_CONSOLE_TOKEN");
+  EXPECT_EQ(error_of("", "/dev/zero"), "/dev/zero: cannot read console token file: not a regular file (a device, FIFO or socket)");
+  EXPECT_EQ(error_of("", file.string() + ".missing"), file.string() + ".missing: cannot open console token file (missing or unreadable)");
+  std::filesystem::remove(file);
+}
+
+namespace {
+double process_cpu_s() {
+  tms t{};
+  times(&t);
+  return static_cast<double>(t.tms_utime + t.tms_stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+std::size_t open_descriptors() {
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator("/proc/self/fd")) ++n;
+  return n;
+}
+}  // namespace
+
+// Idle connections beyond the caps are closed at once and those within them after the request
+// timeout; a client at another address is still served meanwhile.
+TEST_F(ConsoleServerTest, IdleConnectionsAreCappedAndTimedOut) {
+  net::io_context ioc;
+  std::vector<std::unique_ptr<tcp::socket>> idle;
+  for (int i = 0; i < 100; ++i) {
+    auto s = std::make_unique<tcp::socket>(ioc);
+    s->open(tcp::v4());
+    s->bind(tcp::endpoint(net::ip::make_address("127.0.0.2"), 0));
+    s->connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), server_->port()));
+    idle.push_back(std::move(s));
+  }
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(server_->stats().refused_connections, 36u) << "64 from one address at most";
+  EXPECT_LE(server_->stats().connections, 64u);
+  EXPECT_EQ(get("/api/signals", tok()).status, 200u) << "another address is served";
+  std::this_thread::sleep_for(2500ms);  // the 2 s request timeout of the fixture
+  EXPECT_EQ(server_->stats().connections, 0u) << "the idle ones were closed";
+  std::size_t closed = 0;
+  for (auto& s : idle) {
+    char byte;
+    beast::error_code ec;
+    s->read_some(net::buffer(&byte, 1), ec);
+    closed += ec == net::error::eof || ec == net::error::connection_reset;
+  }
+  EXPECT_EQ(closed, idle.size());
+}
+
+// Out of file descriptors the accept fails at once while the connections wait in the backlog:
+// the server backs off instead of spinning (it used to take a whole core), and serves again when
+// descriptors are free.
+TEST_F(ConsoleServerTest, OutOfDescriptorsTheServerBacksOffInsteadOfSpinning) {
+  rlimit old{};
+  ASSERT_EQ(getrlimit(RLIMIT_NOFILE, &old), 0);
+  net::io_context ioc;
+  std::vector<std::unique_ptr<tcp::socket>> waiting;
+  rlimit tight = old;
+  tight.rlim_cur = open_descriptors() + 30;
+  ASSERT_EQ(setrlimit(RLIMIT_NOFILE, &tight), 0);
+  for (int i = 0; i < 20; ++i) {  // each takes a descriptor here and, once accepted, one in the server
+    auto s = std::make_unique<tcp::socket>(ioc);
+    beast::error_code ec;
+    s->connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), server_->port()), ec);
+    if (ec) break;
+    waiting.push_back(std::move(s));
+  }
+  std::this_thread::sleep_for(200ms);
+  const double cpu0 = process_cpu_s();
+  std::this_thread::sleep_for(1000ms);
+  const double cpu = process_cpu_s() - cpu0;
+  const std::uint64_t errors = server_->stats().accept_errors;
+  waiting.clear();
+  ASSERT_EQ(setrlimit(RLIMIT_NOFILE, &old), 0);
+  EXPECT_GT(errors, 0u) << "the accepts did fail for want of descriptors";
+  EXPECT_LT(errors, 40u) << "and were retried with a back-off, not in a loop";
+  EXPECT_LT(cpu, 0.5) << "the process's CPU seconds in one second";
+  std::this_thread::sleep_for(1200ms);  // the back-off is at most a second
+  EXPECT_EQ(get("/api/signals", tok()).status, 200u) << "served again once descriptors are free";
 }
 
 TEST(ConsoleProtocol, CommandsWithoutStateOrSinkAreRefused) {

@@ -4,16 +4,7 @@ set -u
 cabsim="$1"
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-
-expect_error() {  # expect_error PATTERN ARGS...
-  local pattern="$1"; shift
-  "$cabsim" "$@" >"$dir/out" 2>"$dir/err"
-  local rc=$?
-  [ $rc -eq 2 ] || fail "'$*' exited $rc, expected 2 ($(cat "$dir/err"))"
-  [ "$(wc -l <"$dir/err")" -eq 1 ] || fail "'$*' printed more than one error line: $(cat "$dir/err")"
-  grep -q -- "$pattern" "$dir/err" || fail "'$*' error '$(cat "$dir/err")' lacks '$pattern'"
-}
+source "$(dirname "$0")/../common/expect_error.sh"  # fail, expect_error
 
 expect_error "cabsim: error: /no/such.toml: cannot open" run --fast --duration 1 --scenario /no/such.toml
 printf 'title = "x"\nterrain = "t"\nvehicle = "v"\n[start]\nx_m = 0\ny_m = 0\nspeed_mps = 99\n' >"$dir/s.toml"
