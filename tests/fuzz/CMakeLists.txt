@@ -7,6 +7,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "CABSIM_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
 endif()
 find_package(ZLIB REQUIRED)
+find_package(OpenSSL REQUIRED)  # the console's token digests (console_protocol.cpp)
 set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 add_compile_options(-O1 -g ${sanitizers} -fsanitize=fuzzer-no-link)
 add_link_options(${sanitizers})
@@ -28,7 +29,7 @@ add_library(cabsim_parsers STATIC
 target_include_directories(cabsim_parsers PUBLIC ${root} ${BULLET_INCLUDE_DIRS})
 target_compile_definitions(cabsim_parsers PUBLIC CABSIM_SOURCE_DIR="${root}")
 target_link_libraries(cabsim_parsers PUBLIC tomlplusplus::tomlplusplus Eigen3::Eigen Boost::headers Boost::system
-  nlohmann_json::nlohmann_json PNG::PNG ZLIB::ZLIB Threads::Threads)
+  nlohmann_json::nlohmann_json PNG::PNG ZLIB::ZLIB OpenSSL::Crypto Threads::Threads)
 
 set(targets tir rdf crg vrml png toml recording motion_link console)
 foreach(t ${targets})
