@@ -47,6 +47,7 @@ public:
   const EnvelopeOutput& step(const Pose* command);
 
   PlatformState state() const { return out_.state; }
+  bool resting_at_park() const { return settled_at(park_); }
   const EnvelopeOutput& output() const { return out_; }
   const PlatformGeometry& geometry() const { return geometry_; }
   // The usable stroke the tracker keeps to: [min_length + end_margin, max_length − end_margin].

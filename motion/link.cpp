@@ -176,7 +176,8 @@ std::string LinkReport::to_json() const {
                    {"speed_violations", speed_violations},
                    {"jumps", jumps},
                    {"last_state", last_state},
-                   {"last_sequence", last_sequence}};
+                   {"last_sequence", last_sequence},
+                   {"last_lengths", last_lengths}};
   return j.dump();
 }
 
@@ -231,6 +232,7 @@ void LinkChecker::check(std::span<const std::uint8_t> bytes, double arrival_s) {
     report_.mean_rate_hz = static_cast<double>(report_.valid - 1) / (last_arrival_ - first_arrival_);
   report_.last_state = r->state;
   report_.last_sequence = r->sequence;
+  for (std::size_t i = 0; i < 6; ++i) report_.last_lengths[i] = r->lengths[i];
   last_ = r;
 }
 

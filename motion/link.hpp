@@ -8,6 +8,7 @@
 // (the latest pose, repeated if no new one came, so the base's watchdog never trips), DOF mode
 // first, then engage / new position / park by cabsim's platform state; the base's responses are
 // decoded on the same thread and their machine state and fault word made available.
+#include <array>
 #include <atomic>
 #include <memory>
 #include <string>
@@ -69,6 +70,7 @@ struct LinkReport {
   std::uint64_t length_violations = 0, speed_violations = 0, jumps = 0;
   int last_state = -1;
   std::uint32_t last_sequence = 0;
+  std::array<double, 6> last_lengths{};  // where the last valid datagram left the actuators, m
   std::string to_json() const;
 };
 

@@ -97,7 +97,17 @@ void MotionComponent::on_external_step(const StepContext& ctx) {
   WashoutInput in;
   in.specific_force = Vec3(signals_.value(in_[0]), signals_.value(in_[1]), signals_.value(in_[2]));
   in.angular_velocity = Vec3(signals_.value(in_[3]), signals_.value(in_[4]), signals_.value(in_[5]));
-  const MotionFrame& f = cue_->step(ctx.time_s, in);
+  publish(cue_->step(ctx.time_s, in));
+}
+
+bool MotionComponent::on_safe_stop(const StepContext& ctx) {
+  SafetyEnvelope& env = cue_->envelope();
+  env.estop();
+  publish(cue_->step(ctx.time_s, WashoutInput{}));  // no cue: the e-stop ramp alone
+  return env.resting_at_park();
+}
+
+void MotionComponent::publish(const MotionFrame& f) {
   const auto p = f.pose.vector();
   for (std::size_t i = 0; i < 6; ++i) {
     pose_[i].set(p[static_cast<Eigen::Index>(i)]);

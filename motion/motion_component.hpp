@@ -14,7 +14,8 @@
 // motion/state (CONTRACT numbering), motion/felt/fx, fy, fz, p, q, r; with a Moog link also
 // motion/link_ok, motion/moog/state (the base's machine state) and motion/moog/faults (its fault
 // word). A Moog base that stops answering after it had answered e-stops the platform; one that
-// reports a fault state is handed to on_base_fault().
+// reports a fault state is handed to on_base_fault(). After a failure ends the session
+// (on_safe_stop) the platform is e-stopped to park before the link closes.
 #include <array>
 #include <functional>
 #include <memory>
@@ -36,6 +37,9 @@ public:
   ~MotionComponent() override;
 
   void on_external_step(const StepContext& ctx) override;
+  // After a failure: the platform e-stopped (its fastest ramp within the envelope) to park, one
+  // frame a step on the link; true once it rests there.
+  bool on_safe_stop(const StepContext& ctx) override;
   // New tuning applied smoothly; geometry changes wait until the platform is parked.
   void reload(const MotionSettings& settings) {
     settings_ = settings;
@@ -52,6 +56,8 @@ public:
   SafetyEnvelope& envelope() { return cue_->envelope(); }
 
 private:
+  void publish(const MotionFrame& f);
+
   SignalTable& signals_;
   MotionSettings settings_;
   double dt_;

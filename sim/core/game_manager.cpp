@@ -33,6 +33,14 @@ void GameManager::paused_step() {
   for (auto& c : components_) c->on_paused(ctx);
 }
 
+bool GameManager::safe_stop_step(std::int64_t n) {
+  const double dt = clock_.external_step_s();
+  const StepContext ctx{steps_ - 1 + n, clock_.time_s() + static_cast<double>(n) * dt, dt};
+  bool at_rest = true;
+  for (auto& c : components_) at_rest = c->on_safe_stop(ctx) && at_rest;
+  return at_rest;
+}
+
 Actor* GameManager::find_actor(const std::string& name) const {
   for (const auto& a : game_actors_)
     if (a->name() == name) return a.get();

@@ -65,6 +65,11 @@ public:
   // Called instead, about every external step of wall time, while the session is paused and
   // simulation time stands still (a console keeps showing the state; a logger logs nothing).
   virtual void on_paused(const StepContext&) {}
+  // Called instead, once per external step of wall time, after a session has ended on a failure
+  // (diverged physics), until every component returns true: what drives hardware that must not
+  // be left where it was (the motion platform) brings it to rest here. Time goes on from the
+  // last step's; nothing is simulated or logged.
+  virtual bool on_safe_stop(const StepContext&) { return true; }
 };
 
 class GameManager {
@@ -105,6 +110,9 @@ public:
 
   // While paused: components get on_paused() with the current time; no actor runs.
   void paused_step();
+  // After a failure: the n-th (1, 2, …) step of bringing the components to rest. True once
+  // every component is at rest.
+  bool safe_stop_step(std::int64_t n);
 
   Actor* find_actor(const std::string& name) const;
 

@@ -98,6 +98,9 @@ private:
 
 // Brake ramp of the safe state: full brake in one second, gently, not a step.
 constexpr double kSafeBrakeRatePerS = 1.0;
+// The longest a failed session waits for its components to come to rest (a motion platform's
+// e-stop ramp from full stroke takes about a second).
+constexpr double kSafeStopLimitS = 10.0;
 }  // namespace
 
 std::filesystem::path default_output_dir(const std::filesystem::path& scenario_file) {
@@ -543,11 +546,34 @@ void Session::run_loop() {
     if (!options_.fast && !every_tick) pacer_.wait_until(manager_->clock().time_s());
     check_outputs();
   }
+  if (vehicle_->failed()) {
+    safe_state_.set(1.0);  // for what comes to rest now, whichever tick of its last step it failed in
+    bring_to_rest();
+  }
   if (stop_.load()) {
     std::lock_guard<std::mutex> lock(requests_mutex_);
     stopped_because_ = stop_reason_;
   }
   priority_.reset();  // restored after the loop, so threads started later do not inherit it
+}
+
+// Diverged physics ends the session, but what it drives is brought to rest before the links
+// close: the components' on_safe_stop() once per external step, paced in real time unless
+// replaying (a live platform link sees the ramp frame by frame, not one jump), for at most
+// kSafeStopLimitS.
+void Session::bring_to_rest() {
+  const double dt = manager_->clock().external_step_s();
+  const auto limit = static_cast<std::int64_t>(std::ceil(kSafeStopLimitS / dt));
+  auto due = std::chrono::steady_clock::now();
+  for (std::int64_t n = 1; n <= limit; ++n) {
+    const bool at_rest = manager_->safe_stop_step(n);
+    if (!replaying_) {  // the step's frame gets its step of time on the link, the last one too
+      due += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(dt));
+      std::this_thread::sleep_until(due);
+    }
+    if (at_rest) return;
+  }
+  std::cerr << "cabsim: error: after the physics failed, not every output came to rest within " << kSafeStopLimitS << " s\n";
 }
 
 nlohmann::json Session::finish_run() {

@@ -9,7 +9,9 @@
 //      in their order: cab outputs, motion, frames, sound, exercise, console), then the CSV
 //      logger last, so it logs their outputs too.
 // run() is set-up (the logger and the recording's header), the loop, and the finish (the
-// summary, written once, with the exercise's result).
+// summary, written once, with the exercise's result). A vehicle whose physics diverges ends the
+// loop at that step; before the finish, the components bring what they drive to rest
+// (Component::on_safe_stop: the motion platform e-stopped to park, frame by frame in real time).
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -124,6 +126,7 @@ private:
   nlohmann::json make_summary(double wall_s) const;
   void start_run();
   void run_loop();
+  void bring_to_rest();
   nlohmann::json finish_run();
   void check_outputs();
 

@@ -164,6 +164,9 @@ int Terrain::height_map_surface(double x, double y) const {
 }
 
 bool Terrain::raycast(const double from[3], const double to[3], RayHit& hit) const {
+  // A non-finite ray (a diverged body's) hits nothing: NaN would index the height map anywhere.
+  for (int k = 0; k < 3; ++k)
+    if (!std::isfinite(from[k]) || !std::isfinite(to[k])) return false;
   const bool ground = raycast_height_map(from, to, hit);
   if (ground) hit.friction_factor = 1.0;
   // Imported surfaces: the nearest crossing wins, so a road above the ground is hit first.

@@ -218,7 +218,9 @@ double Vehicle::brake_torque(int i) const {
 }
 
 void Vehicle::updateAction(btCollisionWorld*, btScalar dt_scalar) {
-  if (failed_) return;
+  // Bullet calls the action after integrating the pose: a diverged body never casts its wheels'
+  // rays (a NaN ray indexed the height map out of bounds); advance() then ends the physics.
+  if (failed_ || !body_state_sane()) return;
   const double dt = static_cast<double>(dt_scalar);
   velocity_before_ = body_->getLinearVelocity();
   angular_before_ = body_->getAngularVelocity();
@@ -279,17 +281,25 @@ void Vehicle::fail(const std::string& why) {
   sig_->physics_ok.set(0.0);
 }
 
-void Vehicle::advance(const TickContext& ctx) {
-  if (failed_) return;
-  const btTransform& t = body_->getWorldTransform();
+// Finite, and no faster than any vehicle goes (150 m/s, 60 rad/s): otherwise the solver diverged.
+bool Vehicle::body_state_sane() const {
+  const btVector3 p = body_->getWorldTransform().getOrigin();
   const btVector3 v = body_->getLinearVelocity();
   const btVector3 w = body_->getAngularVelocity();
-  const double px = t.getOrigin().x(), py = t.getOrigin().y(), pz = t.getOrigin().z();
-  if (!std::isfinite(px) || !std::isfinite(py) || !std::isfinite(pz) || !std::isfinite(v.length()) ||
-      !std::isfinite(w.length()) || v.length() > 150.0f || w.length() > 60.0f) {
+  const double speed = v.length(), spin = w.length();
+  return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()) && std::isfinite(speed) &&
+         std::isfinite(spin) && speed <= 150.0 && spin <= 60.0;
+}
+
+void Vehicle::advance(const TickContext& ctx) {
+  if (failed_) return;
+  if (!body_state_sane()) {
     fail("vehicle physics diverged at t = " + std::to_string(ctx.time_s) + " s (position or velocity not finite or absurd)");
     return;
   }
+  const btTransform& t = body_->getWorldTransform();
+  const btVector3 v = body_->getLinearVelocity();
+  const btVector3 w = body_->getAngularVelocity();
   for (int k = 0; k < 3; ++k) {
     accel_world_[k] = static_cast<double>(v[k] - velocity_before_[k]) / ctx.dt_s;
   }

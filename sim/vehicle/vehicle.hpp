@@ -115,6 +115,7 @@ private:
   void publish(const TickContext& ctx);
   void sum_contact_impulse(double dt_s);
   void fail(const std::string& why);
+  bool body_state_sane() const;
 
   VehicleDef def_;
   PhysicsWorld& physics_;

@@ -11,10 +11,12 @@ target_link_libraries(bench_motion PRIVATE cabsim_motion Boost::system)
 
 # Tests that drive motion/ inside a real session (cross the rooms: tests may).
 if(TARGET cabsim_session)
-  add_executable(motion_session_tests test_outsim.cpp)
+  add_executable(motion_session_tests test_outsim.cpp test_platform_divergence.cpp)
   target_link_libraries(motion_session_tests PRIVATE cabsim_motion cabsim_session GTest::gtest_main)
   target_compile_definitions(motion_session_tests PRIVATE CABSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(motion_session_tests TEST_PREFIX "motion." DISCOVERY_TIMEOUT 60)
+  # Counts the frames of the paced ramp to park on a live link: alone, so none is coalesced.
+  cabsim_run_serial(motion_session_tests motion.PlatformDivergence.ADivergingVehicleLeavesThePlatformEStoppedAtPark)
 endif()
 
 # Benchmark (not a test): the end-to-end latency through the real `cabsim run` (cab line in over

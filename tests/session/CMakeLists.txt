@@ -1,5 +1,5 @@
 add_executable(session_tests test_session.cpp test_soil_wheels.cpp test_scenario_errors.cpp test_scripted_inputs.cpp test_recording.cpp test_exercise.cpp test_training.cpp
-  test_road_surface.cpp)
+  test_road_surface.cpp test_divergence.cpp)
 target_link_libraries(session_tests PRIVATE cabsim_session GTest::gtest_main)
 target_compile_definitions(session_tests PRIVATE CABSIM_SAMPLE_DATA="${CABSIM_SAMPLE_DATA}")
 gtest_discover_tests(session_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
@@ -42,6 +42,10 @@ endif()
 # Hostile input through the command line (issue 22): devices, FIFOs, long spans, wrong JSON types.
 add_test(NAME cli.hostile_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_input.sh $<TARGET_FILE:cabsim>)
 set_tests_properties(cli.hostile_input PROPERTIES TIMEOUT 300)
+# A diverging vehicle stops run and replay (exit 1, one line), the platform e-stopped to park over
+# its link: real time against platform-sim's fixed listening window, so alone.
+add_test(NAME cli.divergence_stops_the_session COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/divergence.sh $<TARGET_FILE:cabsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.divergence_stops_the_session PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 cabsim_run_serial(session_tests Session.RealTimePacingNeverRunsAheadOfTheClock Session.LiveSourcePacesTickByTick
                   Session.PacingCountsEveryStepAcrossAPause Session.StopSaysWhoStoppedIt)
 add_test(NAME cli.full_disk_is_an_error COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/full_disk.sh $<TARGET_FILE:cabsim>)

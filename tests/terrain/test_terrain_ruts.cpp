@@ -2,6 +2,8 @@
 // height, tilts the normal at the rut's edge and is what a wheel ray hits; on the road nothing moves.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "sim/core/paths.hpp"
 #include "sim/terrain/terrain.hpp"
 
@@ -52,4 +54,23 @@ TEST(TerrainRuts, HeightNormalAndRaysFollowTheRutOnMudOnly) {
   double flat[3];
   t->normal(mud_x + 3.0, mud_y, flat);
   EXPECT_NEAR(flat[0], 0.0, 0.05);
+}
+
+// Regression (issue 22): a diverged body's NaN wheel ray indexed the height map out of bounds
+// (SIGSEGV in raycast_height_map). A non-finite ray hits nothing; a finite one still hits.
+TEST(TerrainRuts, ANonFiniteRayHitsNothing) {
+  auto t = training_ground();
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const double ground = t->height(0.0, -80.0);
+  for (const double bad : {nan, inf, -inf}) {
+    for (int k = 0; k < 6; ++k) {
+      double from[3] = {0.0, -80.0, ground + 1.0}, to[3] = {0.0, -80.0, ground - 1.0};
+      (k < 3 ? from[k] : to[k - 3]) = bad;
+      RayHit hit{};
+      EXPECT_FALSE(t->raycast(from, to, hit)) << "coordinate " << k << " = " << bad;
+    }
+  }
+  const double from[3] = {0.0, -80.0, ground + 1.0}, to[3] = {0.0, -80.0, ground - 1.0};
+  RayHit hit{};
+  EXPECT_TRUE(t->raycast(from, to, hit));
 }
