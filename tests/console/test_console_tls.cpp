@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 
 #include <unistd.h>
 
@@ -201,6 +202,9 @@ TEST_F(ConsoleTlsTest, AClientThatNeverHandshakesIsClosed) {
   EXPECT_EQ(ec, net::error::eof);
   EXPECT_GT(waited, 0.8);
   EXPECT_LT(waited, 3.0);
+  // Its place under the caps is given back as the closed connection's handler ends, just after.
+  const auto deadline = std::chrono::steady_clock::now() + 1s;
+  while (server_->stats().connections != 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
   EXPECT_EQ(server_->stats().connections, 0u);
 }
 
