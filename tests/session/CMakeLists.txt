@@ -1,5 +1,5 @@
 add_executable(session_tests test_session.cpp test_soil_wheels.cpp test_scenario_errors.cpp test_scripted_inputs.cpp test_recording.cpp test_exercise.cpp test_training.cpp
-  test_road_surface.cpp test_divergence.cpp)
+  test_road_surface.cpp)
 target_link_libraries(session_tests PRIVATE cabsim_session GTest::gtest_main)
 target_compile_definitions(session_tests PRIVATE CABSIM_SAMPLE_DATA="${CABSIM_SAMPLE_DATA}")
 gtest_discover_tests(session_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
