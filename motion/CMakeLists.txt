@@ -1,7 +1,7 @@
 # motion: washout, Stewart kinematics, safety envelope, platform links, and their subcommands.
 add_library(cabsim_motion
   settings.cpp stewart.cpp filters.cpp washout.cpp envelope.cpp cueing.cpp
-  link_protocol.cpp link.cpp moog.cpp motion_component.cpp outsim_component.cpp offline.cpp svg_plot.cpp png_plot.cpp cli.cpp)
+  link_protocol.cpp link.cpp moog.cpp motion_component.cpp outsim_component.cpp offline.cpp svg_plot.cpp png_plot.cpp cli.cpp bench_figures.cpp)
 target_link_libraries(cabsim_motion PUBLIC cabsim_core Eigen3::Eigen Boost::headers Boost::system
   nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads PRIVATE PNG::PNG)
 

@@ -36,18 +36,20 @@ SceneStateReader::SceneStateReader(const SignalTable& signals, std::size_t objec
   for (int k = 0; k < 6; ++k) pose_[k] = signals.resolve(pose[k]);
   if (free_view)
     for (int k = 0; k < 5; ++k) free_[k] = signals.resolve(kFreeViewSignals[k]);
-  speed_ = signals.find("vehicle/speed");
-  rpm_ = signals.find("engine/rpm");
-  gear_ = signals.find("driveline/gear");
-  buttons_ = signals.find("input/buttons");
-  abs_ = signals.find("brakes/abs_active");
-  indicator_left_ = signals.find("lamp/indicator_left");
-  indicator_right_ = signals.find("lamp/indicator_right");
-  oil_ = signals.find("engine/oil_pressure_low");
-  fault_ = signals.find("engine/fault");
+  speed_ = signals.resolve("vehicle/speed");
+  rpm_ = signals.resolve("engine/rpm");
+  gear_ = signals.resolve("driveline/gear");
+  buttons_ = signals.resolve("input/buttons");
+  abs_ = signals.resolve("brakes/abs_active");
+  indicator_left_ = signals.resolve("lamp/indicator_left");
+  indicator_right_ = signals.resolve("lamp/indicator_right");
+  oil_ = signals.resolve("engine/oil_pressure_low");
+  fault_ = signals.resolve("engine/fault");
+  // The vehicle's and the session's signals are always there; the platform's state only with the
+  // motion room in the build and a platform in the session (without: the HUD shows no platform).
   motion_state_ = signals.find("motion/state");
-  visibility_ = signals.find("weather/visibility_m");
-  time_of_day_ = signals.find("weather/time_of_day_h");
+  visibility_ = signals.resolve("weather/visibility_m");
+  time_of_day_ = signals.resolve("weather/time_of_day_h");
   for (std::size_t i = 0; i < object_count; ++i) {
     const std::string p = "object/" + std::to_string(i) + "/";
     auto id = [&](const char* name) { return signals.resolve(p + name); };

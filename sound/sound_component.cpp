@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <stdexcept>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -28,17 +29,14 @@ double smoothstep(double lo, double hi, double x) {
   return t * t * (3.0 - 2.0 * t);
 }
 
-// One input signal; absent from the table it reads as its fallback.
+// One input signal, resolved as the sound starts: every one is declared by the vehicle or the
+// session, so a name nobody declares is an error naming it (never a silent zero).
 struct Input {
   const double* slot = nullptr;
-  double fallback = 0.0;
-  double get() const { return slot != nullptr ? *slot : fallback; }
+  double get() const { return *slot; }
 };
 
-Input input(const SignalTable& t, const std::string& name, double fallback = 0.0) {
-  const auto id = t.find(name);
-  return {id ? t.slot(*id) : nullptr, fallback};
-}
+Input input(const SignalTable& t, const std::string& name) { return {t.slot(t.resolve(name))}; }
 
 // A source and the last values given to it, so a step only talks to OpenAL about what changed.
 struct Source {
@@ -301,6 +299,9 @@ struct SoundComponent::Impl {
     whine = make_source(load_buffer(bank.whine), vehicle.driveline, true);
     for (auto& s : impact) s = make_source(impact_b, vehicle.body, false);
     const std::size_t n_wheels = vehicle.wheels.size();
+    if (vehicle.wheel_radius_m.size() != n_wheels)
+      throw std::logic_error("SoundVehicle: " + std::to_string(n_wheels) + " wheels but " +
+                             std::to_string(vehicle.wheel_radius_m.size()) + " tyre radii");
     for (std::size_t w = 0; w < n_wheels; ++w) {
       Wheel wh;
       const std::string base = "wheel/" + std::to_string(w) + "/";
@@ -347,7 +348,7 @@ struct SoundComponent::Impl {
     torque = input(table, "engine/torque_nm");
     running = input(table, "engine/running");
     throttle = input(table, "input/throttle");
-    buttons = input(table, "input/buttons", static_cast<double>(kIgnitionBit));
+    buttons = input(table, "input/buttons");
     speed = input(table, "vehicle/speed");
     vx = input(table, "vehicle/vx");
     vy = input(table, "vehicle/vy");
@@ -440,7 +441,7 @@ struct SoundComponent::Impl {
       const double fz = wh.fz.get();
       const double contact = fz > 50.0 ? 1.0 : 0.0;
       const double load_f = std::clamp(fz / vehicle.static_wheel_load_n, 0.0, 1.5);
-      const double wheel_v = std::max(v, std::fabs(wh.omega.get()) * vehicle.wheel_radius_m);
+      const double wheel_v = std::max(v, std::fabs(wh.omega.get()) * vehicle.wheel_radius_m[w]);
       const double alpha = std::clamp(wh.slip_angle.get(), -1.3, 1.3);
       const double combined = std::hypot(wh.slip.get(), std::tan(alpha));
       const double sing = smoothstep(settings.squeal_slip_onset, settings.squeal_slip_full, combined);

@@ -85,7 +85,7 @@ struct SoundVehicle {
   std::array<double, 3> driveline = {-1.689, 0.0, -0.45};  // gear whine: the rear axle's differential
   std::vector<std::array<double, 3>> wheels = {
       {1.689, 0.91, -0.45}, {1.689, -0.91, -0.45}, {-1.689, 0.91, -0.45}, {-1.689, -0.91, -0.45}};
-  double wheel_radius_m = 0.47;
+  std::vector<double> wheel_radius_m = {0.47, 0.47, 0.47, 0.47};  // each wheel's tyre, beside `wheels`
   double idle_rpm = 800.0;
   double full_load_torque_nm = 800.0;  // the engine's peak torque: load = torque / this
   double static_wheel_load_n = 6000.0;

@@ -19,8 +19,12 @@ inline SoundVehicle sound_vehicle_from(const vehicle::VehicleDef& def, const std
   const auto& c = def.chassis;
   v.head = c.driver_head_m;
   v.wheels.clear();
+  v.wheel_radius_m.clear();
   double front_x = 0.0, rear_x = 0.0, rear_track = 1.6, hub_z = -0.4;
-  for (const vehicle::WheelPlace& p : places) v.wheels.push_back({p.centre_m[0], p.centre_m[1], p.centre_m[2]});
+  for (const vehicle::WheelPlace& p : places) {
+    v.wheels.push_back({p.centre_m[0], p.centre_m[1], p.centre_m[2]});
+    v.wheel_radius_m.push_back(p.radius_m);  // an axle may run on a tyre of its own
+  }
   for (std::size_t i = 0; i < def.axles.size() && 2 * i < places.size(); ++i) {
     const auto& a = def.axles[i];
     const double z = places[2 * i].centre_m[2];
@@ -39,7 +43,6 @@ inline SoundVehicle sound_vehicle_from(const vehicle::VehicleDef& def, const std
   // The pinion turns with the propshaft: wheel speed through the hub reduction and the final
   // drive (the transfer case sits before the propshaft, so its range does not change this).
   v.shaft_per_wheel = def.transmission.final_drive_ratio * def.transmission.hub_ratio;
-  v.wheel_radius_m = places.empty() ? def.tyre.simple.radius_m : places.front().radius_m;
   v.idle_rpm = def.engine.idle_rpm;
   const auto& torque = def.engine.full_load_torque_nm.y;
   if (!torque.empty()) v.full_load_torque_nm = std::max(1.0, *std::max_element(torque.begin(), torque.end()));

@@ -16,14 +16,8 @@
 #include "sim/session/session.hpp"
 #include "sim/terrain/roam.hpp"
 #include "sim/vehicle/vehicle_def.hpp"
-#ifdef CABSIM_WITH_MOTION
-#include "motion/cueing.hpp"
-#include "motion/settings.hpp"
-#endif
-#ifdef CABSIM_WITH_RENDER
-#include "calibration/cab.hpp"
-#include "render/offscreen_renderer.hpp"
-#endif
+#include "sim/app/rooms.hpp"
+#include "sim/core/cpu_time.hpp"
 
 namespace cabsim::app {
 
@@ -32,14 +26,6 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-// CPU time of this thread: the tick costs are compared under whatever else the machine runs
-// (a shared 2-core machine halves wall-clock figures at random); wall time is reported beside.
-double thread_cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 struct FullModel {
   double tick_us;          // CPU time per tick
@@ -105,9 +91,12 @@ double bare_bullet_tick_us(const vehicle::VehicleDef& def, const terrain::Terrai
   btRaycastVehicle car(tuning, &chassis, &raycaster);
   car.setCoordinateSystem(1, 2, 0);  // right = y, up = z, forward = x
   world.addAction(&car);
-  const double radius = def.tyre.tir_file.empty() ? def.tyre.simple.radius_m : 0.5;
-  for (const auto& axle : def.axles)
+  // The wheels where cabsim places them, each with its axle's tyre radius.
+  const std::vector<vehicle::WheelPlace> places = vehicle::wheel_layout(def, vehicle::AxleTyres(def));
+  for (std::size_t a = 0; a < def.axles.size(); ++a)
     for (int side : {1, -1}) {
+      const auto& axle = def.axles[a];
+      const double radius = places[2 * a].radius_m;
       btWheelInfo& w = car.addWheel(btVector3(static_cast<btScalar>(axle.x_m), static_cast<btScalar>(side * 0.5 * axle.track_m),
                                               static_cast<btScalar>(axle.hardpoint_z_m)),
                                     btVector3(0, 0, -1), btVector3(0, -1, 0), static_cast<btScalar>(axle.suspension.rest_length_m),
@@ -124,26 +113,6 @@ double bare_bullet_tick_us(const vehicle::VehicleDef& def, const terrain::Terrai
   world.removeRigidBody(&chassis);
   world.removeRigidBody(&ground);
   return cpu / steps * 1e6;
-}
-
-nlohmann::json washout_step_us() {
-#ifdef CABSIM_WITH_MOTION
-  const motion::MotionSettings settings = motion::load_motion_settings(resolve_content_path("calibration/platform.toml"),
-                                                       resolve_content_path("calibration/washout.toml"));
-  motion::MotionCueing cueing(settings, 0.01);
-  constexpr int kSteps = 100000;
-  const double cpu0 = thread_cpu_s();
-  for (int i = 0; i < kSteps; ++i) {
-    const double t = i * 0.01;
-    motion::WashoutInput in;
-    in.specific_force = {2.0 * std::sin(0.7 * t), 1.5 * std::sin(0.3 * t), 9.81};
-    in.angular_velocity = {0.05 * std::sin(1.1 * t), 0.02 * std::sin(0.5 * t), 0.1 * std::sin(0.2 * t)};
-    cueing.step(t, in);
-  }
-  return (thread_cpu_s() - cpu0) / kSteps * 1e6;
-#else
-  return nullptr;
-#endif
 }
 
 // The eye driving the default course at 20 m/s, a frame every 1/60 s, 40 000-triangle budget.
@@ -167,32 +136,6 @@ nlohmann::json roam_update_ms(const terrain::Terrain& terrain) {
   return total / kFrames;
 }
 
-nlohmann::json render_frame_ms(const terrain::Terrain& terrain) {
-#ifdef CABSIM_WITH_RENDER
-  try {
-    const calibration::CabDef cab = calibration::load_cab(resolve_content_path("calibration/cab.toml"));
-    render::OffscreenRenderer renderer(cab, 640, 360);
-    renderer.set_terrain(terrain.heightmap());
-    double total = 0.0;
-    constexpr int kFrames = 20;
-    for (int f = 0; f < kFrames + 3; ++f) {
-      render::Pose p;
-      p.x = -100.0 + 0.3 * f;
-      p.y = -80.0;
-      p.z = terrain.height(p.x, p.y) + 0.9;
-      const auto t0 = Clock::now();
-      renderer.render_vehicle(p, Eigen::Vector3d(0.2, 0.45, 0.75));
-      if (f >= 3) total += seconds_since(t0) * 1e3;
-    }
-    return total / kFrames;
-  } catch (const std::exception&) {
-    return nullptr;  // no GL context on this machine
-  }
-#else
-  (void)terrain;
-  return nullptr;
-#endif
-}
 }  // namespace
 
 void register_bench_command(CLI::App& app) {
@@ -217,10 +160,12 @@ void register_bench_command(CLI::App& app) {
                           {"bullet_baseline_tick_us", bare}, {"ratio", full.tick_us / bare},
                           {"realtime_factor", full.realtime_factor}, {"wall_realtime_factor", full.wall_realtime_factor}});
     }
-    const nlohmann::json out = {{"vehicles", vehicles},
-                                {"washout_step_us", washout_step_us()},
-                                {"roam_update_ms", roam_update_ms(reference.terrain())},
-                                {"render_frame_ms", render_frame_ms(reference.terrain())}};
+    // CONTRACT's keys are always there: a figure of a room this build leaves out is null.
+    nlohmann::json out = {{"vehicles", vehicles},
+                          {"washout_step_us", nullptr},
+                          {"roam_update_ms", roam_update_ms(reference.terrain())},
+                          {"render_frame_ms", nullptr}};
+    for (const BenchFigure& figure : room_bench_figures()) out[figure.name] = figure.measure(reference.terrain());
     std::cout << out.dump(2) << "\n";
   });
 }

@@ -11,10 +11,12 @@
 #include "cab_io/session_part.hpp"
 #endif
 #ifdef CABSIM_WITH_MOTION
+#include "motion/bench_figures.hpp"
 #include "motion/cli.hpp"
 #include "motion/session_part.hpp"
 #endif
 #ifdef CABSIM_WITH_RENDER
+#include "render/bench_figures.hpp"
 #include "render/cli.hpp"
 #include "render/session_part.hpp"
 #endif
@@ -31,7 +33,18 @@ namespace {
 struct Room {
   void (*register_commands)(CLI::App&) = nullptr;                  // its subcommands, if any
   std::unique_ptr<session::SessionPart> (*session_part)() = nullptr;  // what it adds to a session
+  BenchFigure bench{};                                             // its figure in `cabsim bench`
 };
+
+#ifdef CABSIM_WITH_MOTION
+nlohmann::json washout_step_us(const terrain::Terrain&) { return motion::washout_step_us(); }
+#endif
+#ifdef CABSIM_WITH_RENDER
+nlohmann::json render_frame_ms(const terrain::Terrain& terrain) {
+  const std::optional<double> ms = render::render_frame_ms(terrain);
+  return ms ? nlohmann::json(*ms) : nlohmann::json(nullptr);
+}
+#endif
 
 // The rooms, in a session's run order, decided here and in Session (sim/session/session.hpp):
 //   1. the session's own world: terrain, physics, the vehicle, the scenario's objects;
@@ -49,10 +62,10 @@ const Room kRooms[] = {
 #endif
     {register_terrain_commands, nullptr},
 #ifdef CABSIM_WITH_MOTION
-    {register_motion_commands, motion::make_session_part},  // washout, platform link; OutSim
+    {register_motion_commands, motion::make_session_part, {"washout_step_us", washout_step_us}},  // washout, platform link; OutSim
 #endif
 #ifdef CABSIM_WITH_RENDER
-    {register_render_commands, render::make_session_part},  // frames, video, the live display
+    {register_render_commands, render::make_session_part, {"render_frame_ms", render_frame_ms}},  // frames, video, the live display
 #endif
 #ifdef CABSIM_WITH_SOUND
     {nullptr, sound::make_session_part},
@@ -75,6 +88,13 @@ std::vector<std::unique_ptr<session::SessionPart>> session_parts() {
   for (const Room& room : kRooms)
     if (room.session_part) parts.push_back(room.session_part());
   return parts;
+}
+
+std::vector<BenchFigure> room_bench_figures() {
+  std::vector<BenchFigure> figures;
+  for (const Room& room : kRooms)
+    if (room.bench.measure) figures.push_back(room.bench);
+  return figures;
 }
 
 }  // namespace cabsim::app

@@ -23,6 +23,7 @@
 #include "sim/session/scenario_objects.hpp"
 #include "sim/session/scripted_inputs.hpp"
 #include "sim/terrain/static_surface.hpp"
+#include "sim/vehicle/vehicle_analysis.hpp"
 #include "sim/vehicle/virtual_driver.hpp"
 
 namespace cabsim::session {
@@ -200,7 +201,7 @@ void Session::build(const TomlDocument& scenario_doc, const TomlDocument& vehicl
   }
   std::optional<vehicle::ManualShifter> shifter;
   if (vehicle_def.transmission.manual())
-    shifter.emplace(vehicle_def, vehicle_->tyre().unloaded_radius_m(), vehicle_->powertrain().state().gear);
+    shifter.emplace(vehicle_def, vehicle::driven_wheel_radius_m(vehicle_def, vehicle_->tyres()), vehicle_->powertrain().state().gear);
   source_ = std::make_unique<PosedVirtualDriver>(driver, signals, std::move(shifter), scenario_.clock.external_step_s);
 }
 

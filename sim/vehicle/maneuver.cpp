@@ -63,7 +63,7 @@ public:
     rpm_ = s.resolve("engine/rpm");
     torque_ = s.resolve("engine/torque_nm");
     if (def.transmission.manual())
-      shifter_.emplace(def, vehicle_->tyre().unloaded_radius_m(), vehicle_->powertrain().state().gear);
+      shifter_.emplace(def, driven_wheel_radius_m(def, vehicle_->tyres()), vehicle_->powertrain().state().gear);
     trace_.names.push_back("t");
     for (const std::string& n : s.names()) trace_.names.push_back(n);
   }
@@ -160,7 +160,7 @@ nlohmann::json brake(Context& c, ManeuverResult& result) {
   while (rig.time() < 1.0 - 1e-9) rig.step(driven(driver, rig.time()));
   const double v0 = rig.speed(), t0 = rig.time(), yaw0 = rig.yaw();
   double px = rig.x(), py = rig.y(), distance = 0.0;
-  const double radius = rig.vehicle().tyre().unloaded_radius_m();
+  const AxleTyres& tyres = rig.vehicle().tyres();
   std::vector<int> locked_steps(static_cast<std::size_t>(c.def.wheel_count()), 0);
   bool locked = false, stopped = false, abs_acted = false;
   while (rig.time() - t0 < 60.0 && !rig.vehicle().failed()) {
@@ -176,6 +176,7 @@ nlohmann::json brake(Context& c, ManeuverResult& result) {
     for (std::size_t i = 0; i < locked_steps.size(); ++i) {
       const WheelState& w = rig.vehicle().wheels()[i];
       abs_acted = abs_acted || w.abs_releasing;
+      const double radius = tyres.of_wheel(static_cast<int>(i)).unloaded_radius_m();
       const bool still = std::fabs(v) > 2.0 && std::fabs(w.omega * radius) < 0.02 * std::fabs(v);
       locked_steps[i] = still ? locked_steps[i] + 1 : 0;
       if (locked_steps[i] >= 10) locked = true;  // 0.1 s at rest while the vehicle slides
@@ -186,7 +187,7 @@ nlohmann::json brake(Context& c, ManeuverResult& result) {
     }
   }
   const double time = rig.time() - t0;
-  const double peak_mu = peak_mu_x_at_static_load(c.def, rig.vehicle().tyre(), c.mu_scale);
+  const double peak_mu = peak_mu_x_at_static_load(c.def, rig.vehicle().tyres(), c.mu_scale);
   nlohmann::json j = {{"initial_speed_mps", v0},
                       {"stopping_distance_m", stopped ? nlohmann::json(distance) : nlohmann::json(nullptr)},
                       {"stopping_time_s", stopped ? nlohmann::json(time) : nlohmann::json(nullptr)},
@@ -283,8 +284,8 @@ nlohmann::json circle(Context& c, ManeuverResult& result) {
   // origin on the 4x4). The 0.5 s means remove the path follower's steering ripple, which in
   // the regressor would flatten the slope.
   const double ay_start = 0.3, ay_rate = 0.15;  // m/s^2, m/s^2 per s
-  const std::unique_ptr<TyreModel> tyre = make_tyre(c.def.tyre);
-  const double mu_y = peak_mu_y_at_static_load(c.def, *tyre, c.mu_scale);
+  const AxleTyres tyres(c.def);
+  const double mu_y = peak_mu_y_at_static_load(c.def, tyres, c.mu_scale);
   const double linear_max = std::max(1.0, 0.3 * mu_y * kGravity);  // load transfer stays small
   // The coast starts a little above the linear range: its first seconds are a transient (the
   // drive torque and what it did to the yaw balance fade) and are not measured.
@@ -390,7 +391,7 @@ nlohmann::json circle(Context& c, ManeuverResult& result) {
   }
   if (!ay.empty()) ground_force /= static_cast<double>(ay.size());
   const double rolling = c.surfaces.at(c.surface).rolling_resistance;
-  const SingleTrackModel model = single_track_model(c.def, *tyre, ground_force, rolling);
+  const SingleTrackModel model = single_track_model(c.def, tyres, ground_force, rolling);
   std::vector<double> y;
   for (std::size_t k = 0; k < ay.size(); ++k) y.push_back(delta[k] - model.curvature_gain_rad_m * rho[k]);
   const double k = ay.size() > 10 ? polyfit(ay, y, {0, 1, 3})[1] : NAN;
@@ -423,8 +424,8 @@ nlohmann::json step_steer(Context& c, ManeuverResult& result) {
   // model, capped at the lock); throttle held where it was.
   // The linear model at this operating point: throttle held against the drag at u.
   const SingleTrackModel model =
-      single_track_model(c.def, rig.vehicle().tyre(), 0.5 * 1.225 * c.def.chassis.drag_area_m2 * u * u);
-  const double ay_goal = std::min(4.0, 0.5 * peak_mu_y_at_static_load(c.def, rig.vehicle().tyre(), c.mu_scale) * kGravity);
+      single_track_model(c.def, rig.vehicle().tyres(), 0.5 * 1.225 * c.def.chassis.drag_area_m2 * u * u);
+  const double ay_goal = std::min(4.0, 0.5 * peak_mu_y_at_static_load(c.def, rig.vehicle().tyres(), c.mu_scale) * kGravity);
   const double steer = std::clamp(model.steer_for(u, ay_goal) / front_max_steer_rad(c.def), -1.0, 1.0);
   const double t_step = rig.time(), ramp = 0.1;
   std::vector<double> times, rates;

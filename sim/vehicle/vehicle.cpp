@@ -8,8 +8,6 @@
 
 #include "sim/core/error.hpp"
 #include "sim/vehicle/physics_world.hpp"
-#include "sim/vehicle/magic_formula.hpp"
-#include "sim/vehicle/simple_tyre.hpp"
 #include "sim/terrain/soil.hpp"
 #include "sim/vehicle/vehicle_analysis.hpp"
 #include "sim/vehicle/vehicle_signals.hpp"
@@ -24,18 +22,13 @@ btVector3 to_bt(double x, double y, double z) {
 }
 }  // namespace
 
-std::unique_ptr<TyreModel> make_tyre(const TyreDef& def) {
-  if (!def.tir_file.empty()) return std::make_unique<MagicFormulaTyre>(MagicFormulaTyre::from_file(def.tir_file));
-  return std::make_unique<SimpleTyre>(def.simple);
-}
-
 Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& signals, const StartPose& start)
     : GameActor("vehicle"),
       def_(def),
       physics_(physics),
       terrain_(physics.terrain()),
-      tyre_(make_tyre(def.tyre)),
-      layout_(wheel_layout(def, *tyre_)),
+      tyres_(std::make_unique<AxleTyres>(def)),
+      layout_(wheel_layout(def, *tyres_)),
       powertrain_(def.engine, def.transmission),
       driveline_(def),
       wheels_(static_cast<std::size_t>(def.wheel_count())),
@@ -123,7 +116,7 @@ Vehicle::Vehicle(const VehicleDef& def, PhysicsWorld& physics, SignalTable& sign
     s.rolling_scale.push_back(signals.resolve("surface/" + surface.name + "/rolling_resistance"));
   }
   signals_ = &signals;
-  static_axle_load_n_ = static_axle_loads(def_, tyre_->unloaded_radius_m());
+  static_axle_load_n_ = static_axle_loads(def_, *tyres_);
   build_body(start);
   physics_.world().addAction(this);
 }
@@ -169,9 +162,11 @@ void Vehicle::build_body(const StartPose& start) {
   const btVector3 forward = t.getBasis().getColumn(0);
   body_->setLinearVelocity(forward * static_cast<btScalar>(start.speed_mps));
   physics_.world().addRigidBody(body_.get());
-  for (auto& w : wheels_) w.omega = start.speed_mps / tyre_->unloaded_radius_m();
-  // A vehicle that starts moving starts in the gear its shift map would hold at that speed.
-  powertrain_.preselect_gear(start.speed_mps / tyre_->unloaded_radius_m());
+  for (std::size_t i = 0; i < wheels_.size(); ++i)
+    wheels_[i].omega = start.speed_mps / tyres_->of_wheel(static_cast<int>(i)).unloaded_radius_m();
+  // A vehicle that starts moving starts in the gear its shift map would hold at that speed (the
+  // gearbox sees the first driven wheel's spin).
+  powertrain_.preselect_gear(wheels_[static_cast<std::size_t>(driveline_.driven_wheels().front())].omega);
   // Start near the static load so the first ticks do not drop the chassis.
   for (std::size_t i = 0; i < wheels_.size(); ++i) wheels_[i].compression_m = layout_[i].ride_compression_m;
 }
@@ -180,9 +175,9 @@ void Vehicle::apply_def(const VehicleDef& def) {
   if (def.wheel_count() != def_.wheel_count())
     throw InputError("a reloaded vehicle must keep its wheel count (" + std::to_string(def_.wheel_count()) + ")");
   def_ = def;
-  tyre_ = make_tyre(def.tyre);
-  layout_ = wheel_layout(def_, *tyre_);
-  static_axle_load_n_ = static_axle_loads(def_, tyre_->unloaded_radius_m());
+  tyres_ = std::make_unique<AxleTyres>(def);
+  layout_ = wheel_layout(def_, *tyres_);
+  static_axle_load_n_ = static_axle_loads(def_, *tyres_);
   // The engine keeps running (or not) across a reload; its speed restarts at idle.
   const bool running = powertrain_.state().running;
   powertrain_ = Powertrain(def.engine, def.transmission);
@@ -196,7 +191,7 @@ double Vehicle::speed_mps() const {
 }
 
 double Vehicle::wheel_inertia(int i) const {
-  double inertia = def_.tyre.wheel_inertia_kgm2;
+  double inertia = def_.axle_tyre(static_cast<std::size_t>(i / 2)).wheel_inertia_kgm2;
   if (def_.axles[static_cast<std::size_t>(i / 2)].driven) inertia += def_.transmission.driveline_inertia_kgm2;
   return inertia;
 }
@@ -228,10 +223,10 @@ void Vehicle::updateAction(btCollisionWorld*, btScalar dt_scalar) {
   // Driveline: the gearbox drives the differential tree, which gives each driven wheel its torque
   // for this tick from the wheels' speeds and last tick's tyre torques.
   const std::vector<int>& driven = driveline_.driven_wheels();
-  const double radius = tyre_->unloaded_radius_m();
   driven_state_.resize(driven.size());
   for (std::size_t k = 0; k < driven.size(); ++k) {
     const WheelState& w = wheels_[static_cast<std::size_t>(driven[k])];
+    const double radius = tyres_->of_wheel(driven[k]).unloaded_radius_m();
     driven_state_[k] = {w.omega, wheel_inertia(driven[k]), -w.fx_n * radius};
   }
   Signals& sg = *sig_;

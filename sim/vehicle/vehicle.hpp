@@ -22,6 +22,7 @@
 #include "sim/vehicle/powertrain.hpp"
 #include "sim/vehicle/tyre.hpp"
 #include "sim/vehicle/vehicle_def.hpp"
+#include "sim/vehicle/axle_tyres.hpp"
 #include "sim/vehicle/wheel_layout.hpp"
 
 class btRigidBody;
@@ -85,7 +86,8 @@ public:
   const std::string& failure() const { return failure_; }
   const VehicleDef& def() const { return def_; }
   const std::vector<WheelState>& wheels() const { return wheels_; }
-  const TyreModel& tyre() const { return *tyre_; }
+  // Wheel i's tyre is tyres().of_wheel(i) (an axle may run on its own tyre).
+  const AxleTyres& tyres() const { return *tyres_; }
   // Where the wheels are and how big: what the physics uses, for the drawing and the sound.
   const std::vector<WheelPlace>& layout() const { return layout_; }
   const Powertrain& powertrain() const { return powertrain_; }
@@ -120,7 +122,7 @@ private:
   VehicleDef def_;
   PhysicsWorld& physics_;
   terrain::Terrain& terrain_;
-  std::unique_ptr<TyreModel> tyre_;
+  std::unique_ptr<AxleTyres> tyres_;
   std::vector<WheelPlace> layout_;
   Powertrain powertrain_;
   Driveline driveline_;                     // the differential tree
@@ -150,8 +152,5 @@ private:
   IndicatorFlasher flasher_;
   SignalTable* signals_ = nullptr;
 };
-
-// The tyre model a definition names: the Magic Formula from its .tir file, or the simple tyre.
-std::unique_ptr<TyreModel> make_tyre(const TyreDef& def);
 
 }  // namespace cabsim::vehicle

@@ -5,17 +5,23 @@
 
 namespace cabsim::vehicle {
 
-std::vector<double> static_axle_loads(const VehicleDef& def, double wheel_radius_m, double gravity,
+std::vector<double> static_axle_loads(const VehicleDef& def, const AxleTyres& tyres, double gravity,
                                       double drive_force_n) {
   // Rigid tyres, linear springs. At the design attitude (level, CG at cg_height_m) axle i is
   // compressed by c_i = rest_length - (cg_height + hardpoint_z - R); the body then sinks by d and
   // pitches nose-down by theta until F_i = 2 k_i (c_i + d + x_i theta) carry the weight with no
   // pitch moment: sum F_i = m g, sum x_i F_i = 0. A drive force F at the ground (holding speed
   // against drag, or accelerating) pitches the body nose-up by F h: sum x_i F_i = -F h.
+  // R is each axle's own tyre radius.
+  const auto compression = [&](std::size_t i) {
+    const AxleDef& a = def.axles[i];
+    return a.suspension.rest_length_m - (def.chassis.cg_height_m + a.hardpoint_z_m - tyres.of_axle(i).unloaded_radius_m());
+  };
   double s_k = 0.0, s_kx = 0.0, s_kxx = 0.0, s_kc = 0.0, s_kxc = 0.0;
-  for (const AxleDef& a : def.axles) {
+  for (std::size_t i = 0; i < def.axles.size(); ++i) {
+    const AxleDef& a = def.axles[i];
     const double k = 2.0 * a.suspension.spring_n_per_m;
-    const double c = a.suspension.rest_length_m - (def.chassis.cg_height_m + a.hardpoint_z_m - wheel_radius_m);
+    const double c = compression(i);
     s_k += k;
     s_kx += k * a.x_m;
     s_kxx += k * a.x_m * a.x_m;
@@ -28,21 +34,38 @@ std::vector<double> static_axle_loads(const VehicleDef& def, double wheel_radius
   const double d = ((weight - s_kc) * s_kxx - s_kx * moment) / det;
   const double theta = (s_k * moment - s_kx * (weight - s_kc)) / det;
   std::vector<double> loads;
-  for (const AxleDef& a : def.axles) {
-    const double c = a.suspension.rest_length_m - (def.chassis.cg_height_m + a.hardpoint_z_m - wheel_radius_m);
-    loads.push_back(2.0 * a.suspension.spring_n_per_m * (c + d + a.x_m * theta));
+  for (std::size_t i = 0; i < def.axles.size(); ++i) {
+    const AxleDef& a = def.axles[i];
+    loads.push_back(2.0 * a.suspension.spring_n_per_m * (compression(i) + d + a.x_m * theta));
   }
   return loads;
 }
 
-double peak_mu_x_at_static_load(const VehicleDef& def, const TyreModel& tyre, double mu_scale) {
-  const double mean_load = def.chassis.mass_kg * 9.81 / def.wheel_count();
-  return mu_scale * tyre.peak_mu_x(mean_load);
+double driven_wheel_radius_m(const VehicleDef& def, const AxleTyres& tyres) {
+  for (std::size_t a = 0; a < def.axles.size(); ++a)
+    if (def.axles[a].driven) return tyres.of_axle(a).unloaded_radius_m();
+  return tyres.of_axle(0).unloaded_radius_m();  // a vehicle file always has a driven axle
 }
 
-double peak_mu_y_at_static_load(const VehicleDef& def, const TyreModel& tyre, double mu_scale) {
+namespace {
+// The mean over the axles of a tyre's peak friction at the mean static wheel load. With one tyre
+// on every axle that is the tyre's own number (no averaging, so its rounding stays as it was).
+template <class PeakMu>
+double mean_peak_mu(const VehicleDef& def, const AxleTyres& tyres, PeakMu peak_mu) {
   const double mean_load = def.chassis.mass_kg * 9.81 / def.wheel_count();
-  return mu_scale * tyre.peak_mu_y(mean_load);
+  if (tyres.uniform()) return peak_mu(tyres.of_axle(0), mean_load);
+  double sum = 0.0;
+  for (std::size_t a = 0; a < tyres.axle_count(); ++a) sum += peak_mu(tyres.of_axle(a), mean_load);
+  return sum / static_cast<double>(tyres.axle_count());
+}
+}  // namespace
+
+double peak_mu_x_at_static_load(const VehicleDef& def, const AxleTyres& tyres, double mu_scale) {
+  return mu_scale * mean_peak_mu(def, tyres, [](const TyreModel& t, double fz) { return t.peak_mu_x(fz); });
+}
+
+double peak_mu_y_at_static_load(const VehicleDef& def, const AxleTyres& tyres, double mu_scale) {
+  return mu_scale * mean_peak_mu(def, tyres, [](const TyreModel& t, double fz) { return t.peak_mu_y(fz); });
 }
 
 double SingleTrackModel::understeer_deg_per_g(double gravity) const {
@@ -70,7 +93,7 @@ std::vector<double> lateral_load_transfer_per_ay(const VehicleDef& def) {
   return out;
 }
 
-SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre, double drive_force_n,
+SingleTrackModel single_track_model(const VehicleDef& def, const AxleTyres& tyres, double drive_force_n,
                                     double rolling_resistance) {
   // Axle i: slip angle alpha_i = k_i delta - beta - x_i rho (rho = r / u = curvature), force
   // C_i alpha_i. Equilibrium: sum C_i alpha_i = m ay, sum e_i C_i alpha_i = 0, with the force's
@@ -83,11 +106,12 @@ SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre
   // gradient is a small difference of two large slip angles, and with load-sensitive tyres
   // (C roughly proportional to Fz well below the nominal load) a 3 % shift of load between the
   // axles moves it by 0.6 deg/g on the 4x4.
-  const std::vector<double> loads = static_axle_loads(def, tyre.unloaded_radius_m(), 9.81, drive_force_n);
+  const std::vector<double> loads = static_axle_loads(def, tyres, 9.81, drive_force_n);
   const double front_max = def.axles.front().max_steer_deg;
   double s_c = 0.0, s_x = 0.0, s_k = 0.0, p_c = 0.0, p_x = 0.0, p_k = 0.0;
   for (std::size_t i = 0; i < def.axles.size(); ++i) {
     const AxleDef& a = def.axles[i];
+    const TyreModel& tyre = tyres.of_axle(i);
     const double c = 2.0 * tyre.cornering_stiffness(0.5 * loads[i]);
     // The tyre's side force acts a pneumatic trail t behind the wheel centre (the aligning
     // moment Mz = t Fy): for the yaw balance the axle sits at x_i - t_i.

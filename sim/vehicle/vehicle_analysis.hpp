@@ -5,26 +5,31 @@
 // does, and the physics tests compare the two.
 #include <vector>
 
+#include "sim/vehicle/axle_tyres.hpp"
 #include "sim/vehicle/tyre.hpp"
 #include "sim/vehicle/vehicle_def.hpp"
 
 namespace cabsim::vehicle {
 
 // Static load of each axle (both wheels together, N) on its linear springs and rigid tyres of
-// radius wheel_radius_m, from the file's geometry: the design attitude (level, CG at cg_height_m)
+// their axle's tyre radius, from the file's geometry: the design attitude (level, CG at cg_height_m)
 // corrected by the heave and pitch that balance weight and moment. Three and four axles are
 // statically indeterminate, so the springs and rest lengths decide the shares.
 // drive_force_n: a forward force at the ground (drag or acceleration it balances) and the nose-up
 // pitch moment F h it brings, which moves load to the rear axles.
-std::vector<double> static_axle_loads(const VehicleDef& def, double wheel_radius_m, double gravity = 9.81,
+std::vector<double> static_axle_loads(const VehicleDef& def, const AxleTyres& tyres, double gravity = 9.81,
                                       double drive_force_n = 0.0);
 
-// Peak longitudinal / lateral friction coefficient of the tyre at the mean static wheel load, on a
+// The tyre radius of the first driven axle: the wheel speed a gearbox's shift speeds are read at.
+double driven_wheel_radius_m(const VehicleDef& def, const AxleTyres& tyres);
+
+// Peak longitudinal / lateral friction coefficient of the tyres (their mean over the axles where
+// axles run on different tyres) at the mean static wheel load, on a
 // surface with friction scaling mu_scale. The mean load is the bound: for a tyre whose force
 // m(Fz) = mu(Fz) Fz is concave in the load (load sensitivity), sum m(Fz_i) with sum Fz_i fixed is
 // largest when all loads are equal, so no load transfer can brake or corner harder than this.
-double peak_mu_x_at_static_load(const VehicleDef& def, const TyreModel& tyre, double mu_scale);
-double peak_mu_y_at_static_load(const VehicleDef& def, const TyreModel& tyre, double mu_scale);
+double peak_mu_x_at_static_load(const VehicleDef& def, const AxleTyres& tyres, double mu_scale);
+double peak_mu_y_at_static_load(const VehicleDef& def, const AxleTyres& tyres, double mu_scale);
 
 // The steady-state linear single-track model: every axle a cornering stiffness C_i (both wheels,
 // at its load at the operating point) at x_i from the CG, steered by k_i = max_steer_i / max_steer_front times the
@@ -42,7 +47,7 @@ struct SingleTrackModel {
 // rolling_resistance: the surface's coefficient. Each wheel's rolling resistance is proportional
 // to its load, so the lateral load transfer of a turn makes the outer wheels roll harder than the
 // inner ones: a yaw moment against the turn, linear in ay (with open differentials or coasting).
-SingleTrackModel single_track_model(const VehicleDef& def, const TyreModel& tyre, double drive_force_n = 0.0,
+SingleTrackModel single_track_model(const VehicleDef& def, const AxleTyres& tyres, double drive_force_n = 0.0,
                                     double rolling_resistance = 0.0);
 
 // Lateral load transfer of each axle per unit lateral acceleration (N per m/s^2: outer wheel

@@ -85,24 +85,6 @@ DifferentialDef read_differential(const ConfigTable& t, bool inter_axle) {
   return d;
 }
 
-AxleDef read_axle(const ConfigTable& t) {
-  AxleDef a;
-  a.x_m = t.real("x_m", Range::between(-20.0, 20.0));
-  a.track_m = t.real("track_m", Range::between(0.5, 5.0));
-  a.hardpoint_z_m = t.real("hardpoint_z_m", Range::between(-3.0, 3.0), a.hardpoint_z_m);
-  a.max_steer_deg = t.real("max_steer_deg", Range::between(-60.0, 60.0), 0.0);
-  a.driven = t.boolean("driven", false);
-  a.brake_torque_nm = t.real("brake_torque_nm", Range::between(0.0, 1e5));
-  a.handbrake = t.boolean("handbrake", false);
-  a.suspension = read_suspension(t.table("suspension"));
-  if (auto d = t.table_if("differential")) {
-    if (!a.driven) t.fail("differential", "only a driven axle has a differential");
-    a.differential = read_differential(*d, false);
-  }
-  t.finish();
-  return a;
-}
-
 TyreDef read_tyre(const ConfigTable& t) {
   TyreDef d;
   if (auto file = t.path_if("tir_file")) d.tir_file = *file;
@@ -119,6 +101,25 @@ TyreDef read_tyre(const ConfigTable& t) {
   s.relaxation_m = t.real("relaxation_m", Range::between(0.01, 3.0), s.relaxation_m);
   t.finish();
   return d;
+}
+
+AxleDef read_axle(const ConfigTable& t) {
+  AxleDef a;
+  a.x_m = t.real("x_m", Range::between(-20.0, 20.0));
+  a.track_m = t.real("track_m", Range::between(0.5, 5.0));
+  a.hardpoint_z_m = t.real("hardpoint_z_m", Range::between(-3.0, 3.0), a.hardpoint_z_m);
+  a.max_steer_deg = t.real("max_steer_deg", Range::between(-60.0, 60.0), 0.0);
+  a.driven = t.boolean("driven", false);
+  a.brake_torque_nm = t.real("brake_torque_nm", Range::between(0.0, 1e5));
+  a.handbrake = t.boolean("handbrake", false);
+  a.suspension = read_suspension(t.table("suspension"));
+  if (auto d = t.table_if("differential")) {
+    if (!a.driven) t.fail("differential", "only a driven axle has a differential");
+    a.differential = read_differential(*d, false);
+  }
+  if (auto tyre = t.table_if("tyre")) a.tyre = read_tyre(*tyre);
+  t.finish();
+  return a;
 }
 
 EngineDef read_engine(const ConfigTable& t) {

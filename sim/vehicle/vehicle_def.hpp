@@ -4,6 +4,7 @@
 // (content/vehicles/*.toml). Every field has the unit in its name where it could be misread.
 #include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,18 +45,6 @@ struct DifferentialDef {
   double front_torque_fraction = 0.0;
 };
 
-struct AxleDef {
-  double x_m = 0.0;                  // longitudinal position of the axle from the CG, forward +
-  double track_m = 1.6;
-  double hardpoint_z_m = 0.0;        // suspension hard point height relative to the CG
-  double max_steer_deg = 0.0;        // road-wheel angle at full steering input (negative: counter-steer)
-  bool driven = false;
-  DifferentialDef differential;      // between this axle's wheels (driven axles only)
-  double brake_torque_nm = 3000.0;   // per wheel at full pedal
-  bool handbrake = false;
-  SuspensionDef suspension;
-};
-
 struct SimpleTyreDef {
   double radius_m = 0.45;
   double width_m = 0.3;
@@ -72,6 +61,19 @@ struct TyreDef {
   std::filesystem::path tir_file;    // a TeimOrbit file (Magic Formula), or empty for the simple tyre
   SimpleTyreDef simple;
   double wheel_inertia_kgm2 = 2.0;   // wheel, tyre and hub
+};
+
+struct AxleDef {
+  double x_m = 0.0;                  // longitudinal position of the axle from the CG, forward +
+  double track_m = 1.6;
+  double hardpoint_z_m = 0.0;        // suspension hard point height relative to the CG
+  double max_steer_deg = 0.0;        // road-wheel angle at full steering input (negative: counter-steer)
+  bool driven = false;
+  DifferentialDef differential;      // between this axle's wheels (driven axles only)
+  double brake_torque_nm = 3000.0;   // per wheel at full pedal
+  bool handbrake = false;
+  SuspensionDef suspension;
+  std::optional<TyreDef> tyre;       // [axle.tyre]: this axle's own tyre; absent: the vehicle's [tyre]
 };
 
 struct EngineDef {
@@ -157,6 +159,8 @@ struct VehicleDef {
   BrakeDef brakes;
 
   int wheel_count() const { return static_cast<int>(axles.size()) * 2; }
+  // The tyre axle `a` runs on: its own [axle.tyre], else the vehicle's [tyre].
+  const TyreDef& axle_tyre(std::size_t a) const { return axles[a].tyre ? *axles[a].tyre : tyre; }
 };
 
 // Reads and validates a vehicle file; on any error throws InputError and nothing is kept.

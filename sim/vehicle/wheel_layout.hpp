@@ -8,7 +8,7 @@
 namespace cabsim::vehicle {
 
 struct VehicleDef;
-class TyreModel;
+class AxleTyres;
 
 struct WheelPlace {
   std::array<double, 3> hardpoint_m{};  // top of the suspension, fixed to the body (the ray's start)
@@ -19,6 +19,6 @@ struct WheelPlace {
   double rim_radius_m = 0.0;
 };
 
-std::vector<WheelPlace> wheel_layout(const VehicleDef& def, const TyreModel& tyre);
+std::vector<WheelPlace> wheel_layout(const VehicleDef& def, const AxleTyres& tyres);
 
 }  // namespace cabsim::vehicle

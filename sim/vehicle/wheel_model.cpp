@@ -41,7 +41,7 @@ double standstill_hold(double speed_mps) { return std::clamp(1.0 - (speed_mps - 
 
 // The wheels' places at ride height (wheel_layout.hpp): each suspension under its share of the
 // weight (mass g / wheel count), as the vehicle starts.
-std::vector<WheelPlace> wheel_layout(const VehicleDef& def, const TyreModel& tyre) {
+std::vector<WheelPlace> wheel_layout(const VehicleDef& def, const AxleTyres& tyres) {
   std::vector<WheelPlace> wheels;
   const double static_load = def.chassis.mass_kg * kGravity / def.wheel_count();
   for (int i = 0; i < def.wheel_count(); ++i) {
@@ -51,6 +51,7 @@ std::vector<WheelPlace> wheel_layout(const VehicleDef& def, const TyreModel& tyr
     w.hardpoint_m = {axle.x_m, y, axle.hardpoint_z_m};
     w.ride_compression_m = static_load / axle.suspension.spring_n_per_m;
     w.centre_m = {axle.x_m, y, axle.hardpoint_z_m - axle.suspension.rest_length_m + w.ride_compression_m};
+    const TyreModel& tyre = tyres.of_wheel(i);
     w.radius_m = tyre.unloaded_radius_m();
     w.width_m = tyre.width_m();
     w.rim_radius_m = tyre.rim_radius_m();
@@ -98,7 +99,7 @@ void Vehicle::wheel_forces(int i, double dt, double drive_torque, const btVector
   t.dt = dt;
   t.left = (i % 2) == 0;
   t.flat = std::lround(sig_->fault_puncture_wheel.get()) == i;
-  t.radius = (t.flat ? kFlatRadiusFraction : 1.0) * tyre_->unloaded_radius_m();
+  t.radius = (t.flat ? kFlatRadiusFraction : 1.0) * tyres_->of_wheel(i).unloaded_radius_m();
   t.up = up;
   t.down = -up;
   steer(t);
@@ -206,7 +207,7 @@ void Vehicle::contact_frame(WheelTick& t) {
 // implicitly so it is stable at any speed; the slip the tyre feels is u / sigma.
 void Vehicle::relax_deflection(WheelTick& t) {
   WheelState& w = wheels_[static_cast<std::size_t>(t.index)];
-  const TyreRelaxation relaxation = tyre_->relaxation_lengths(w.fz_n);
+  const TyreRelaxation relaxation = tyres_->of_wheel(t.index).relaxation_lengths(w.fz_n);
   t.sigma_x = relaxation.longitudinal_m;
   t.sigma_y = relaxation.lateral_m;
   t.slip_velocity_x = w.omega * t.radius - t.vx;
@@ -227,7 +228,7 @@ Vehicle::ContactGrip Vehicle::grip(const WheelTick& t) const {
   ContactGrip g;
   g.mu_scale = signals_->value(sig_->mu_scale[static_cast<std::size_t>(w.surface)]) * t.hit.friction_factor;
   g.fz_ref = std::max(w.fz_n, 1.0);
-  g.at_load = tyre_->load_response(g.fz_ref);
+  g.at_load = tyres_->of_wheel(t.index).load_response(g.fz_ref);
   g.mu_x = g.mu_scale * g.at_load.peak_mu_x;
   g.mu_y = g.mu_scale * g.at_load.peak_mu_y;
   g.k_x = g.at_load.longitudinal_slip_stiffness / t.sigma_x;
@@ -290,7 +291,7 @@ void Vehicle::tyre(WheelTick& t) {
   tin.slip_angle_rad = t.flat ? std::atan(kFlatCorneringFraction * w.deflection_y_m / t.sigma_y) : w.slip_angle_rad;
   tin.vx_mps = t.vx;
   tin.mu_scale = g.mu_scale;
-  const TyreOutput f = tyre_->forces(tin);
+  const TyreOutput f = tyres_->of_wheel(t.index).forces(tin);
   // At low speed the deflection spring is damped (Pacejka's low-speed model), so a parked
   // vehicle settles instead of ringing. The damping is a fraction of critical for the chassis
   // share on the tyre's spring; longitudinally it is also capped so that the explicit wheel-spin
@@ -303,7 +304,7 @@ void Vehicle::tyre(WheelTick& t) {
     const double c_y = 0.5 * 2.0 * std::sqrt(g.k_y * mass_share);
     w.fx_n = f.fx_n + fade * c_x * t.slip_velocity_x;
     w.fy_n = f.fy_n - fade * c_y * t.vy;
-    const double peak_mu_x = w.fz_n == g.fz_ref ? g.at_load.peak_mu_x : tyre_->peak_mu_x(w.fz_n);
+    const double peak_mu_x = w.fz_n == g.fz_ref ? g.at_load.peak_mu_x : tyres_->of_wheel(t.index).peak_mu_x(w.fz_n);
     const double limit = 1.2 * tin.mu_scale * peak_mu_x * w.fz_n;
     w.fx_n = std::clamp(w.fx_n, -limit, limit);
     w.fy_n = std::clamp(w.fy_n, -limit, limit);
@@ -395,7 +396,7 @@ double Vehicle::soil_and_rut(const WheelTick& t) {
 // The wheel's spin: drive, tyre and brake torques over the wheel's inertia, and ABS.
 void Vehicle::integrate_wheel(int i, double dt, double drive_torque, double brake_torque) {
   WheelState& w = wheels_[static_cast<std::size_t>(i)];
-  const double radius = tyre_->unloaded_radius_m();
+  const double radius = tyres_->of_wheel(i).unloaded_radius_m();
   const double inertia = wheel_inertia(i);
   // Free spin-up from drive and tyre force, then the brake removes speed up to its capacity but
   // never reverses the wheel: a locked wheel stays exactly at rest.

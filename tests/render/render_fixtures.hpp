@@ -1,5 +1,6 @@
 #pragma once
 // What several render tests set up alike: flat ground and the vehicle's pose signals.
+#include <utility>
 #include <vector>
 
 #include "sim/core/signals.hpp"
@@ -17,10 +18,34 @@ inline terrain::Heightmap flat_ground(int samples = 201) {
   return terrain::Heightmap(samples, samples, std::vector<float>(static_cast<std::size_t>(samples) * samples, 0.0f), def);
 }
 
-// vehicle/x, y, z, roll, pitch, yaw (s[0..5]); the CG 0.5 m up at the origin, facing east.
+// What the vehicle and the session own besides the pose, which the scene and its HUD read,
+// declared as a session declares them, at rest, in clear weather at noon (the strict signal table
+// refuses a reader of a name nobody declares). Writable handles, so tests change them.
+struct SceneInputs {
+  Signal speed, rpm, gear, buttons, abs, indicator_left, indicator_right, oil_pressure_low, engine_fault;
+  Signal visibility, time_of_day;
+  explicit SceneInputs(SignalTable& t) {
+    speed = t.add_real("vehicle/speed", "m/s");
+    rpm = t.add_real("engine/rpm", "rpm");
+    gear = t.add("driveline/gear", {.kind = SignalKind::integer});
+    buttons = t.add("input/buttons", {.unit = "bits", .kind = SignalKind::integer});
+    for (auto [handle, name] : {std::pair{&abs, "brakes/abs_active"}, {&indicator_left, "lamp/indicator_left"},
+                                {&indicator_right, "lamp/indicator_right"}, {&oil_pressure_low, "engine/oil_pressure_low"},
+                                {&engine_fault, "engine/fault"}})
+      *handle = t.add(name, {.unit = "bool", .kind = SignalKind::boolean});
+    visibility = t.add("weather/visibility_m", {.unit = "m", .access = SignalAccess::writable, .min = 1.0,
+                                                .max = 100000.0, .initial = 20000.0});
+    time_of_day = t.add("weather/time_of_day_h", {.unit = "h", .access = SignalAccess::writable, .min = 0.0,
+                                                  .max = 24.0, .initial = 12.0});
+  }
+};
+
+// vehicle/x, y, z, roll, pitch, yaw (s[0..5]); the CG 0.5 m up at the origin, facing east; and
+// the scene's other inputs.
 struct PoseSignals {
   SignalTable table;
   std::vector<Signal> s;
+  SceneInputs scene{table};
   PoseSignals() {
     for (const char* n : {"vehicle/x", "vehicle/y", "vehicle/z", "vehicle/roll", "vehicle/pitch", "vehicle/yaw"})
       s.push_back(table.add_real(n, "m"));

@@ -132,11 +132,8 @@ TEST(TimeOfDay, SunRisesInTheEastCulminatesSouthAndSetsInTheWest) {
 }
 
 TEST(SceneObjects, FrameExportPosesThemFromTheirSignalsAndFollowsTheTimeOfDay) {
-  SignalTable signals;
-  std::vector<Signal> v;
-  for (const char* n : {"vehicle/x", "vehicle/y", "vehicle/z", "vehicle/roll", "vehicle/pitch", "vehicle/yaw"})
-    v.push_back(signals.add_real(n, "m"));
-  v[2].set(0.5);
+  fixtures::PoseSignals pose;
+  SignalTable& signals = pose.table;
   const calibration::CabDef cab = calibration::load_cab(calibration::default_cab_path());
   const terrain::Heightmap ground = flat_roam_ground();
   FrameExportOptions options;
@@ -162,8 +159,7 @@ TEST(SceneObjects, FrameExportPosesThemFromTheirSignalsAndFollowsTheTimeOfDay) {
   exporter.on_external_step(StepContext{1, 0.02, 0.01});
   EXPECT_EQ(orange_count(img, 0, 0, 0).second, 0);
   const double noon = mean_brightness(img);
-  Signal hour = signals.add_real("weather/time_of_day_h", "h");
-  hour.set(23.0);
+  pose.scene.time_of_day.set(23.0);
   FrameExportComponent night(signals, ground, cab, {}, 1, 160, 90, kEyeOffset, options);
   night.on_external_step(StepContext{0, 0.01, 0.01});
   EXPECT_LT(mean_brightness(night.renderer().images()[1]), 0.2 * noon);

@@ -209,11 +209,9 @@ TEST(Offscreen, PatternDrawsTheHorizonAtEyeHeightInEveryChannel) {
 }
 
 TEST(FrameExport, WritesOnePngPerChannelEveryNSteps) {
-  SignalTable signals;
-  const char* names[] = {"vehicle/x", "vehicle/y", "vehicle/z", "vehicle/roll", "vehicle/pitch", "vehicle/yaw"};
-  std::vector<Signal> s;
-  for (const char* n : names) s.push_back(signals.add_real(n, "m"));
-  s[2].set(0.5);
+  fixtures::PoseSignals pose;
+  SignalTable& signals = pose.table;
+  std::vector<Signal>& s = pose.s;
   s[5].set(kPi / 2);  // facing north
   const calibration::CabDef cab = calibration::load_cab(calibration::default_cab_path());
   const std::filesystem::path dir = std::filesystem::path(testing::TempDir()) / "cabsim_frames";

@@ -183,7 +183,8 @@ TEST(Fog, FollowsWeatherVisibility) {
   const calibration::CabDef cab = calibration::load_cab(calibration::default_cab_path());
   const terrain::Heightmap ground = flat_ground();
   PoseSignals sig;
-  Signal visibility = sig.table.add("weather/visibility_m", {.unit = "m", .access = SignalAccess::writable, .initial = 3000.0});
+  Signal& visibility = sig.scene.visibility;
+  visibility.set(3000.0);
   FrameExportOptions o = red_body_options("chase");
   o.body.visible = false;
   FrameExportComponent exporter(sig.table, ground, cab, std::filesystem::path(testing::TempDir()) / "cabsim_fog", 1, 320,

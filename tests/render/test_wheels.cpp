@@ -11,6 +11,7 @@
 #include "render/offscreen_renderer.hpp"
 #include "render/views.hpp"
 #include "render/wheel_meshes.hpp"
+#include "tests/render/render_fixtures.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/signals.hpp"
 
@@ -292,12 +293,12 @@ namespace {
 struct ExportSignals {
   SignalTable table;
   std::vector<Signal> pose, wheel;  // wheel: steer, omega, compression of each wheel in turn
-  Signal buttons;
+  fixtures::SceneInputs scene{table};
+  Signal& buttons = scene.buttons;
   ExportSignals() {
     for (const char* n : {"vehicle/x", "vehicle/y", "vehicle/z", "vehicle/roll", "vehicle/pitch", "vehicle/yaw"})
       pose.push_back(table.add_real(n, "m"));
     pose[2].set(kPose.z);
-    buttons = table.add("input/buttons", {.unit = "bits", .kind = SignalKind::integer});
   }
   void add_wheels() {
     for (int i = 0; i < 4; ++i)
@@ -358,8 +359,8 @@ TEST(IndicatorLamps, TheOverlayShowsTheLampsAsTheVehiclesFlasherLightsThem) {
   // lamp/indicator_left|right as they are at each frame, whatever the switch, and the handbrake
   // from its button.
   ExportSignals sig;
-  Signal left = sig.table.add("lamp/indicator_left", {.unit = "bool", .kind = SignalKind::boolean});
-  Signal right = sig.table.add("lamp/indicator_right", {.unit = "bool", .kind = SignalKind::boolean});
+  Signal& left = sig.scene.indicator_left;
+  Signal& right = sig.scene.indicator_right;
   const calibration::CabDef cab = calibration::load_cab(calibration::default_cab_path());
   FrameExportOptions o;
   o.view = "free";  // the overlay is on in every view but the driver's

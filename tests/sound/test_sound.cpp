@@ -384,7 +384,8 @@ TEST(Sound, SourcesSitWhereTheVehicleDefinitionPutsThem) {
   EXPECT_DOUBLE_EQ(v.full_load_torque_nm, 790.0);
   EXPECT_DOUBLE_EQ(v.idle_rpm, 750.0);
   EXPECT_NEAR(v.static_wheel_load_n, 2400.0 * 9.81 / 4.0, 1e-9);
-  EXPECT_DOUBLE_EQ(v.wheel_radius_m, 0.47);
+  ASSERT_EQ(v.wheel_radius_m.size(), 4u);
+  for (double r : v.wheel_radius_m) EXPECT_DOUBLE_EQ(r, 0.47);
   EXPECT_DOUBLE_EQ(v.driveline[0], -1.7);  // the rear differential
   EXPECT_DOUBLE_EQ(v.shaft_per_wheel, def.transmission.final_drive_ratio * def.transmission.hub_ratio);
 }

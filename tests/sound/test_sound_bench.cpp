@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   t.add_real("vehicle/vy", "m/s");
   t.add_real("vehicle/vz", "m/s");
   t.add("session/paused", {.kind = SignalKind::boolean});
+  t.add("input/buttons", {.kind = SignalKind::integer, .initial = 2});  // the ignition on
   Signal impulse = t.add("vehicle/impact_impulse_ns", {.unit = "N s", .min = 0.0});
   struct W { Signal omega, slip, alpha, fz, surface; };
   std::vector<W> wheels;

@@ -8,17 +8,14 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "sim/core/cpu_time.hpp"
 #include "sim/terrain/deformation.hpp"
 #include "sim/terrain/soil.hpp"
 
 using namespace cabsim::terrain;
 
 namespace {
-double thread_cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+using cabsim::thread_cpu_s;
 
 struct Result {
   double cpu_us_per_tick = 0, sampled_max_us = 0, memory_mib = 0, refused = 0, mean_rut_depth_m = 0;

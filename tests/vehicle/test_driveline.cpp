@@ -139,7 +139,7 @@ TEST(SplitMu, OpenDifferentialsSpinTheIceWheelsLockedOnesDriveOff) {
       d.run(go, 0.01);
     }
     climbed[locked] = d.x() - x0;
-    const double radius = d.vehicle().tyre().unloaded_radius_m();
+    const double radius = d.vehicle().tyres().of_wheel(0).unloaded_radius_m();
     ice_spin[locked] = d.signal("wheel/0/omega") * radius - std::max(0.0, d.signal("vehicle/speed"));
     partner_gap[locked] = std::fabs(d.signal("wheel/0/omega") - d.signal("wheel/1/omega"));
     EXPECT_EQ(d.signal("driveline/differential_lock"), locked);
@@ -180,7 +180,7 @@ TEST(LimitedSlip, TorqueBiasRatioHoldsInTheSteadyState) {
   EXPECT_NEAR(ratio_sum[0] / n, bias_ratio, 0.15);
   EXPECT_NEAR(ratio_sum[1] / n, bias_ratio, 0.15);
   // And the ice wheels do spin (the bias ratio is the limit, reached only while slipping).
-  const double radius = d.vehicle().tyre().unloaded_radius_m();
+  const double radius = d.vehicle().tyres().of_wheel(0).unloaded_radius_m();
   EXPECT_GT(d.signal("wheel/0/omega") * radius, d.signal("vehicle/speed") + 0.5);
 }
 

@@ -76,8 +76,9 @@ TEST(SingleTrackModel, TwoAxlesIsTheTextbookFormula) {
   // K = m / L (b / Cf - a / Cr), A = L, for a tyre without aligning moment (the simple tyre).
   VehicleDef def = load_vehicle_def(read_toml_file(resolve_content_path("content/vehicles/passenger_car.toml")));
   def.tyre.tir_file.clear();
-  const auto tyre = make_tyre(def.tyre);
-  const auto loads = static_axle_loads(def, tyre->unloaded_radius_m());
+  const AxleTyres tyres(def);
+  const TyreModel* tyre = &tyres.of_axle(0);
+  const auto loads = static_axle_loads(def, tyres);
   const double a = def.axles[0].x_m, b = -def.axles[1].x_m;
   EXPECT_NEAR(loads[0] + loads[1], def.chassis.mass_kg * kG, 1e-6 * def.chassis.mass_kg * kG);
   EXPECT_NEAR(loads[0] * a, loads[1] * b, 1e-6 * loads[0] * a);  // no pitch moment
@@ -92,7 +93,7 @@ TEST(SingleTrackModel, TwoAxlesIsTheTextbookFormula) {
   const double tr = -tyre->forces(probe).mz_nm / tyre->forces(probe).fy_n;
   EXPECT_GT(tf, 0.0);
   const double a_eff = a - tf, b_eff = b + tr;
-  const SingleTrackModel m = single_track_model(def, *tyre);
+  const SingleTrackModel m = single_track_model(def, tyres);
   EXPECT_NEAR(m.curvature_gain_rad_m, a_eff + b_eff, 1e-6);
   EXPECT_NEAR(m.understeer_rad_per_mps2, def.chassis.mass_kg / (a_eff + b_eff) * (b_eff / cf - a_eff / cr), 1e-9);
 }
@@ -145,7 +146,6 @@ TEST_P(EveryVehicle, KineticEnergyNeverRisesFasterThanEnginePower) {
   double p_max = 0.0;
   for (double rpm = 0; rpm <= def.engine.max_rpm * 1.1; rpm += 1.0)
     p_max = std::max(p_max, def.engine.full_load_torque_nm(rpm) * rpm * 2.0 * M_PI / 60.0);
-  const auto tyre = make_tyre(def.tyre);
   const auto vx = r.trace.series("vehicle/vx"), vy = r.trace.series("vehicle/vy"), vz = r.trace.series("vehicle/vz");
   const auto rpm = r.trace.series("engine/rpm"), t = r.trace.series("t");
   std::vector<std::vector<double>> omega;
@@ -156,7 +156,7 @@ TEST_P(EveryVehicle, KineticEnergyNeverRisesFasterThanEnginePower) {
     const double we = rpm[k] * 2.0 * M_PI / 60.0;
     e += 0.5 * def.engine.inertia_kgm2 * we * we;
     for (int i = 0; i < def.wheel_count(); ++i) {
-      const double inertia = def.tyre.wheel_inertia_kgm2 +
+      const double inertia = def.axle_tyre(static_cast<std::size_t>(i / 2)).wheel_inertia_kgm2 +
                              (def.axles[static_cast<std::size_t>(i / 2)].driven ? def.transmission.driveline_inertia_kgm2 : 0.0);
       e += 0.5 * inertia * omega[static_cast<std::size_t>(i)][k] * omega[static_cast<std::size_t>(i)][k];
     }
@@ -239,8 +239,7 @@ TEST_P(EveryVehicle, StandsAtItsStaticRideHeightWithAllSpringsLoaded) {
   EXPECT_NEAR(z.back(), def.chassis.cg_height_m, 0.01);  // the ground is at z = 0
   EXPECT_LT(std::fabs(pitch.back()), 0.2 * M_PI / 180.0);
   EXPECT_LT(std::fabs(roll.back()), 0.05 * M_PI / 180.0);
-  const auto tyre = make_tyre(def.tyre);
-  const auto loads = static_axle_loads(def, tyre->unloaded_radius_m());
+  const auto loads = static_axle_loads(def, AxleTyres(def));
   for (int i = 0; i < def.wheel_count(); ++i) {
     const auto fz = r.trace.series("wheel/" + std::to_string(i) + "/fz");
     for (double f : fz) ASSERT_GT(f, 0.0) << "wheel " << i;
@@ -275,10 +274,13 @@ TEST_P(EveryVehicle, StepSteerAndCoastdownGiveSaneFigures) {
   const double dv = v0 - 5.0 / 3.6;
   // The wheels and driveline spin down too: they add I / R^2 each to the mass being slowed.
   double rotating = 0.0;
-  const double radius = make_tyre(c.def.tyre)->unloaded_radius_m();
-  for (const AxleDef& a : c.def.axles)
-    rotating += 2.0 * (c.def.tyre.wheel_inertia_kgm2 + (a.driven ? c.def.transmission.driveline_inertia_kgm2 : 0.0)) /
+  const AxleTyres tyres(c.def);
+  for (std::size_t k = 0; k < c.def.axles.size(); ++k) {
+    const AxleDef& a = c.def.axles[k];
+    const double radius = tyres.of_axle(k).unloaded_radius_m();
+    rotating += 2.0 * (c.def.axle_tyre(k).wheel_inertia_kgm2 + (a.driven ? c.def.transmission.driveline_inertia_kgm2 : 0.0)) /
                 (radius * radius);
+  }
   const double mass_ratio = (c.def.chassis.mass_kg + rotating) / c.def.chassis.mass_kg;
   EXPECT_LT(t, mass_ratio * dv / (0.010 * kG)) << c.summary.dump();
   EXPECT_GT(t, dv / (0.010 * kG + 0.5 * 1.225 * c.def.chassis.drag_area_m2 * v0 * v0 / c.def.chassis.mass_kg) * 0.8)
