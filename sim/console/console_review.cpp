@@ -329,7 +329,7 @@ ReviewService::~ReviewService() {
   if (worker_.joinable()) worker_.join();
 }
 
-ReviewService::Answer ReviewService::request(std::string_view name, double speed_limit_mps) {
+ReviewService::Answer ReviewService::request(std::string_view name, double speed_limit_mps, const std::string& client) {
   const auto file = recording_path(dir_, name);
   if (!file) return {400, {{"error", "not a recording's name (a plain file name ending .cbrec)"}}, nullptr};
   std::error_code ec;
@@ -339,20 +339,31 @@ ReviewService::Answer ReviewService::request(std::string_view name, double speed
   const auto now = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mutex_);
   auto found = entries_.find(std::string(name));
-  const std::size_t pending = static_cast<std::size_t>(
-      std::count_if(entries_.begin(), entries_.end(), [](const auto& kv) { return kv.second.pending; }));
-  if (found == entries_.end() && pending >= kMaxPending)
-    return {503, {{"error", "the review queue is full (" + std::to_string(pending) + " recordings waiting); ask again later"}}, nullptr};
+  const auto waiting = [this](const std::string* by) {
+    return static_cast<std::size_t>(std::count_if(entries_.begin(), entries_.end(), [by](const auto& kv) {
+      return kv.second.pending && (!by || kv.second.queued_by == *by);
+    }));
+  };
+  const std::size_t pending = waiting(nullptr), mine = waiting(&client);
+  const bool room = pending < kMaxPending && mine < kMaxPendingPerClient;
+  if (found == entries_.end() && !room)
+    return {503,
+            {{"error", mine >= kMaxPendingPerClient
+                           ? "you have " + std::to_string(mine) + " reviews waiting (at most " + std::to_string(kMaxPendingPerClient) +
+                                 " a client); ask again when one is done"
+                           : "the review queue is full (" + std::to_string(pending) + " recordings waiting); ask again later"}},
+            nullptr};
   Entry& e = found != entries_.end() ? found->second : entries_[std::string(name)];
   e.used = ++uses_;
   const bool changed = e.modified != modified || e.bytes != bytes;
   // A recording still being written changes all the time: its review is redone at most every
   // kRereviewS, so that asking often does not keep the worker replaying it over and over.
   const bool due = !e.has_result || now - e.reviewed_at >= std::chrono::duration<double>(kRereviewS);
-  if (changed && !e.pending && due && pending < kMaxPending) {  // new, or changed since: (re)review it
+  if (changed && !e.pending && due && room) {  // new, or changed since: (re)review it
     e.modified = modified;
     e.bytes = bytes;
     e.pending = true;
+    e.queued_by = client;
     e.progress->store(0.0);
     queue_.emplace_back(name);
     wake_.notify_one();

@@ -83,10 +83,12 @@ public:
   // Thread-safe and quick: starts the replay if needed, never waits for it. A speed limit below
   // 0 means "the exercise's or the default". The text of a finished review has "events" with
   // the speeding events for that limit added, and "speed_limit_used_mps"; it is made once and
-  // kept, so asking again costs nothing. At most kMaxPending reviews wait or run at once (more:
-  // 503); a recording that is still growing is reviewed again at most every kRereviewS.
-  Answer request(std::string_view name, double speed_limit_mps = -1.0);
+  // kept, so asking again costs nothing. At most kMaxPending reviews wait or run at once, at most
+  // kMaxPendingPerClient asked for by one `client` (the server's: its address); more: 503. A
+  // recording that is still growing is reviewed again at most every kRereviewS.
+  Answer request(std::string_view name, double speed_limit_mps = -1.0, const std::string& client = "");
   static constexpr std::size_t kMaxPending = 4;
+  static constexpr std::size_t kMaxPendingPerClient = 2;
   static constexpr double kRereviewS = 10.0;
   nlohmann::json list() const { return list_recordings(dir_); }
   std::uint64_t replays() const { return replays_.load(); }  // reviews computed so far
@@ -97,6 +99,7 @@ private:
     std::filesystem::file_time_type modified{};
     std::uintmax_t bytes = 0;
     bool pending = false;     // queued or being reviewed
+    std::string queued_by;    // the client whose request queued it
     bool has_result = false;  // a review (perhaps of an older version of the file) is at hand
     bool failed = false;
     int error_status = 0;

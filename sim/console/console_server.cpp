@@ -273,7 +273,8 @@ using Response = http::response<http::string_body>;
 using Request = http::request<http::string_body>;
 
 // /api/recordings and /api/recordings/NAME/review: names only, never paths.
-Response recordings_request(Hub& hub, const Request& req, std::string_view path, std::string_view query) {
+Response recordings_request(Hub& hub, const Request& req, std::string_view path, std::string_view query,
+                            const std::string& address) {
   const std::string dir = hub.options.recordings_dir.string();
   if (path == "/api/recordings")
     return json_response(req, http::status::ok,
@@ -296,7 +297,7 @@ Response recordings_request(Hub& hub, const Request& req, std::string_view path,
       return error_response(req, http::status::bad_request, "speed_limit_kmh must be a number in (0, 400]");
     limit_mps = kmh / 3.6;
   }
-  ReviewService::Answer a = hub.reviews->request(*name, limit_mps);
+  ReviewService::Answer a = hub.reviews->request(*name, limit_mps, address);
   if (a.text) return make_response(req, static_cast<http::status>(a.status), *a.text, "application/json");
   auto res = json_response(req, static_cast<http::status>(a.status), a.body);
   if (a.status == 503) res.set(http::field::retry_after, "2");
@@ -404,7 +405,7 @@ http::response<http::string_body> handle_request(Hub& hub, const http::request<h
     return json_response(req, http::status::ok,
                          json{{"available", static_cast<bool>(hub.sink.scenario)},
                               {"scenarios", scenarios_json(hub.sink.scenarios_dir)}});
-  if (path == "/api/recordings" || path.substr(0, 16) == "/api/recordings/") return recordings_request(hub, req, path, query);
+  if (path == "/api/recordings" || path.substr(0, 16) == "/api/recordings/") return recordings_request(hub, req, path, query, address);
   if (path == "/api/configs" || path.substr(0, 13) == "/api/configs/") return configs_request(hub, req, path);
   if (path == "/api/thumbnails" || path.substr(0, 15) == "/api/thumbnail/") return thumbnail_request(hub, req, path);
   if (path == "/api/track") {

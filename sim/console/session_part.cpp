@@ -68,6 +68,15 @@ private:
     if (token.from == "--console-token")
       std::cerr << "cabsim: note: --console-token can be read by every user of this machine (ps, /proc/PID/cmdline); "
                    "give it in a file (--console-token-file) or in CABSIM_CONSOLE_TOKEN\n";
+    if (!token_file_.empty() && readable_by_others(token_file_))
+      std::cerr << "cabsim: note: " << token_file_ << " can be read by other users of this machine: chmod 600 it\n";
+  }
+
+  static bool readable_by_others(const std::filesystem::path& file) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::perms p = fs::status(file, ec).permissions();
+    return !ec && (p & (fs::perms::group_read | fs::perms::others_read)) != fs::perms::none;
   }
 
   int port_ = 0;

@@ -47,6 +47,7 @@ start --console-token-file "$dir/token" --console-tls-cert "$dir/cert.pem" --con
 grep -qx "cabsim: console at https://127.0.0.1:$port/ (token from $dir/token)" "$dir/out" ||
   fail "the console line: $(cat "$dir/out")"
 grep -q "$token" "$dir/out" "$dir/err" && fail "the token was printed"
+grep -q "can be read by other users" "$dir/err" && fail "a note on a chmod 600 token file"
 tr '\0' ' ' <"/proc/$pid/cmdline" | grep -q "$token" && fail "the token is on the command line"
 [ "$(https_get /api/signals "$token")" = "HTTP/1.1 200 OK" ] || fail "HTTPS with the file's token: '$(https_get /api/signals "$token")'"
 [ "$(https_get /api/signals wrong-token-1)" = "HTTP/1.1 401 Unauthorized" ] || fail "HTTPS with a wrong token"
@@ -64,6 +65,13 @@ grep -q "$env_token" "$dir/out" "$dir/err" && fail "the environment's token was 
 status=$(printf 'GET /api/signals HTTP/1.1\r\nHost: localhost\r\nAuthorization: Bearer %s\r\nConnection: close\r\n\r\n' "$env_token" |
   timeout 10 bash -c "exec 3<>/dev/tcp/127.0.0.1/$port; cat >&3; cat <&3" | head -1 | tr -d '\r')
 [ "$status" = "HTTP/1.1 200 OK" ] || fail "HTTP with the environment's token: '$status'"
+stop
+
+# A token file others can read is used, with a note.
+chmod 644 "$dir/token"
+start --console-token-file "$dir/token"
+grep -q "cabsim: note: $dir/token can be read by other users of this machine: chmod 600 it" "$dir/err" ||
+  fail "no note on a token file others can read: $(cat "$dir/err")"
 stop
 
 # --console-token still works, and says that ps shows it; a made token is printed once.

@@ -235,20 +235,29 @@ TEST(ConsoleReviewService, ASecondReviewOfTheSameRecordingIsNotRecomputed) {
   EXPECT_EQ(service.replays(), 1u) << "no recording was replayed twice";
 }
 
-// Review work is bounded: at most kMaxPending recordings wait or replay at once; asking for
-// more is answered 503 and queues nothing, while asking again for one that waits adds nothing.
-TEST(ConsoleReviewService, TheQueueOfReviewsIsBounded) {
+// Review work is bounded: at most kMaxPendingPerClient recordings waiting for one client and
+// kMaxPending for all; asking for more is answered 503 and queues nothing, while asking again
+// for one that waits adds nothing.
+TEST(ConsoleReviewService, TheQueueOfReviewsIsBoundedPerClientAndInAll) {
+  static_assert(ReviewService::kMaxPendingPerClient == 2 && ReviewService::kMaxPending == 4);
   const fs::path dir = temp_dir("queue");
-  constexpr std::size_t kCopies = ReviewService::kMaxPending + 3;
-  for (std::size_t i = 0; i < kCopies; ++i) fs::copy_file(recorded().file, dir / ("r" + std::to_string(i) + ".cbrec"));
+  for (int i = 0; i < 6; ++i) fs::copy_file(recorded().file, dir / ("r" + std::to_string(i) + ".cbrec"));
   ReviewService service(dir);
-  std::vector<int> status;
-  for (std::size_t i = 0; i < kCopies; ++i) status.push_back(service.request("r" + std::to_string(i) + ".cbrec").status);
-  for (std::size_t i = 0; i < kCopies; ++i) EXPECT_EQ(status[i], i < ReviewService::kMaxPending ? 202 : 503) << i;
-  EXPECT_EQ(service.request("r0.cbrec").status, 202) << "one that waits is asked for again";
-  EXPECT_EQ(finished_review(service, "r" + std::to_string(ReviewService::kMaxPending - 1) + ".cbrec").status, 200);
-  EXPECT_EQ(service.replays(), ReviewService::kMaxPending) << "the refused ones were never replayed";
-  EXPECT_EQ(finished_review(service, "r" + std::to_string(kCopies - 1) + ".cbrec").status, 200) << "once there is room";
+  const auto ask = [&](int i, const std::string& client) { return service.request("r" + std::to_string(i) + ".cbrec", -1.0, client); };
+  EXPECT_EQ(ask(0, "10.0.0.1").status, 202);
+  EXPECT_EQ(ask(1, "10.0.0.1").status, 202);
+  const ReviewService::Answer third = ask(2, "10.0.0.1");
+  EXPECT_EQ(third.status, 503);
+  EXPECT_EQ(third.body["error"], "you have 2 reviews waiting (at most 2 a client); ask again when one is done");
+  EXPECT_EQ(ask(2, "10.0.0.2").status, 202) << "another client is not held up by the first";
+  EXPECT_EQ(ask(3, "10.0.0.2").status, 202);
+  const ReviewService::Answer full = ask(4, "10.0.0.3");
+  EXPECT_EQ(full.status, 503);
+  EXPECT_EQ(full.body["error"], "the review queue is full (4 recordings waiting); ask again later");
+  EXPECT_EQ(ask(0, "10.0.0.3").status, 202) << "one that waits is asked for again";
+  EXPECT_EQ(finished_review(service, "r3.cbrec").status, 200);
+  EXPECT_EQ(service.replays(), 4u) << "the refused ones were never replayed";
+  EXPECT_EQ(finished_review(service, "r5.cbrec").status, 200) << "once there is room";
   fs::remove_all(dir);
 }
 
