@@ -19,7 +19,11 @@ void RealTimePacer::wait_until(double sim_time_s) {
   ++bins_[bin];
   ++waits_;
   if (late_s > 1e-3) ++over_1ms_;
-  max_s_ = std::max(max_s_, late_s);
+  if (late_s > 10e-3) ++over_10ms_;
+  if (late_s > max_s_) {
+    max_s_ = late_s;
+    max_at_s_ = sim_time_s;
+  }
 }
 
 void RealTimePacer::resume(Clock::time_point now, double sim_time_s) {
@@ -30,7 +34,9 @@ LatenessFigures RealTimePacer::lateness() const {
   LatenessFigures f;
   f.waits = waits_;
   f.over_1ms = over_1ms_;
+  f.over_10ms = over_10ms_;
   f.max_ms = max_s_ * 1e3;
+  f.max_at_s = max_at_s_;
   if (waits_ == 0) return f;
   // The upper edge of the bin holding the quantile (an upper bound, 10 us fine), capped by the max.
   auto quantile_ms = [&](double q) {

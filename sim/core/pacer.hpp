@@ -14,7 +14,9 @@ namespace cabsim {
 struct LatenessFigures {
   std::int64_t waits = 0;
   double median_ms = 0.0, p99_ms = 0.0, max_ms = 0.0;
-  std::int64_t over_1ms = 0;  // waits that woke more than 1 ms late
+  double max_at_s = 0.0;       // the simulation time the latest wake-up was for
+  std::int64_t over_1ms = 0;   // waits that woke more than 1 ms late
+  std::int64_t over_10ms = 0;  // and more than 10 ms: a stall rather than a late tick
 };
 
 class RealTimePacer {
@@ -33,8 +35,8 @@ private:
   static constexpr std::size_t kBins = 10000;
   Clock::time_point start_;
   std::vector<std::uint32_t> bins_;
-  std::int64_t waits_ = 0, over_1ms_ = 0;
-  double max_s_ = 0.0;
+  std::int64_t waits_ = 0, over_1ms_ = 0, over_10ms_ = 0;
+  double max_s_ = 0.0, max_at_s_ = 0.0;
 };
 
 // The calling thread at a real-time priority (SCHED_FIFO) while this lives, its old policy back

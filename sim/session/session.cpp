@@ -456,7 +456,9 @@ nlohmann::json Session::make_summary(double wall_s) const {
                    {"lateness_median_ms", f.median_ms},
                    {"lateness_p99_ms", f.p99_ms},
                    {"lateness_max_ms", f.max_ms},
-                   {"late_over_1ms", f.over_1ms}};
+                   {"lateness_max_at_s", f.max_at_s},
+                   {"late_over_1ms", f.over_1ms},
+                   {"late_over_10ms", f.over_10ms}};
   }
   return j;
 }

@@ -163,8 +163,10 @@ line = lambda k, v: print("  %-34s %s" % (k, v))
 print("soak: %.0f s simulated in %.0f s (exit %d)%s" % (s["sim_time_s"], s["wall_time_s"], rc, "; stopped: " + s["stopped"] if s.get("stopped") else ""))
 line("resident memory, MiB", "first %.1f, after %.0f s %.1f, max %.1f, last %.1f; growth %.2f MiB/h" % (
     fig["rss_first_mib"], warm, fig["rss_after_warmup_mib"], fig["rss_max_mib"], fig["rss_last_mib"], fig["rss_growth_mib_per_h"]))
-line("tick lateness (%s), ms" % p.get("unit"), "median %.3f, p99 %.3f, max %.3f; %s of %s waits over 1 ms; RT priority %s" % (
-    p.get("lateness_median_ms", float("nan")), p.get("lateness_p99_ms", float("nan")), p.get("lateness_max_ms", float("nan")), p.get("late_over_1ms"), p.get("waits"), p.get("realtime_priority")))
+line("tick lateness (%s), ms" % p.get("unit"), "median %.3f, p99 %.3f, max %.3f (at t = %.2f s); RT priority %s" % (
+    p.get("lateness_median_ms", float("nan")), p.get("lateness_p99_ms", float("nan")), p.get("lateness_max_ms", float("nan")),
+    p.get("lateness_max_at_s", float("nan")), p.get("realtime_priority")))
+line("", "of %s waits, %s over 1 ms, %s over 10 ms" % (p.get("waits"), p.get("late_over_1ms"), p.get("late_over_10ms")))
 line("cab lines", "%d applied, %d dropped (%d damaged sent), %d sequence gaps" % (
     fig["cab_lines_ok"], fig["cab_lines_bad"], bad_sent, fig["cab_seq_gaps"]))
 pl = fig["platform"]

@@ -235,6 +235,9 @@ TEST(Session, LiveSourcePacesTickByTick) {
   const nlohmann::json& p = summary["pacing"];
   EXPECT_LE(p["lateness_median_ms"].get<double>(), p["lateness_p99_ms"].get<double>());
   EXPECT_LE(p["lateness_p99_ms"].get<double>(), p["lateness_max_ms"].get<double>());
+  EXPECT_LE(p["late_over_10ms"].get<int>(), p["late_over_1ms"].get<int>());
+  EXPECT_GT(p["lateness_max_at_s"].get<double>(), 0.0) << "the worst wake-up was for one of the ticks";
+  EXPECT_LE(p["lateness_max_at_s"].get<double>(), summary["sim_time_s"].get<double>());
 }
 
 // A log that cannot be written (/dev/full fails every write with ENOSPC) is named at once and,
