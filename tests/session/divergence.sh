@@ -23,8 +23,15 @@ sed -e "s|^terrain = .*|terrain = \"$src/content/terrains/training_ground.toml\"
     -e "s|^surfaces = .*|surfaces = \"$src/content/surfaces.toml\"|" \
     -e "s|^vehicle = .*|vehicle = \"$dir/vehicle.toml\"|" "$src/content/scenarios/default.toml" >"$dir/scenario.toml"
 
+# A build that leaves rooms out has not their options: the display's, the sound's, the motion's.
+run_help=$("$cabsim" run --help)
+quiet=(--headless)
+grep -q -- '--display ' <<<"$run_help" && quiet+=(--display none)
+grep -q -- '--no-sound' <<<"$run_help" && quiet+=(--no-sound)
+replay_quiet=()
+"$cabsim" replay --help | grep -q -- '--display ' && replay_quiet=(--display none)
 motion=()
-if "$cabsim" run --help | grep -q -- '--motion'; then
+if grep -q -- '--motion' <<<"$run_help"; then
   port=$((20000 + RANDOM % 20000))
   "$cabsim" platform-sim --listen "udp:127.0.0.1:$port" --duration 8 --report "$dir/platform.json" >/dev/null 2>"$dir/ps.err" &
   ps=$!
@@ -32,7 +39,7 @@ if "$cabsim" run --help | grep -q -- '--motion'; then
   motion=(--motion "udp:127.0.0.1:$port")
 fi
 # Real time, so the link's frames are the session's steps (the platform check is against them).
-"$cabsim" run --scenario "$dir/scenario.toml" --duration 20 --headless --display none --no-sound \
+"$cabsim" run --scenario "$dir/scenario.toml" --duration 20 "${quiet[@]}" \
   --realtime-priority 0 "${motion[@]}" --log "$dir/run.csv" --summary "$dir/run.json" --record "$dir/run.cbrec" \
   >"$dir/run.out" 2>"$dir/run.err"
 rc=$?
@@ -78,7 +85,7 @@ print("platform: %d frames for %d steps, all in the envelope, e-stopped to park"
 PY
 fi
 
-"$cabsim" replay "$dir/run.cbrec" --log "$dir/replay.csv" --display none >/dev/null 2>"$dir/replay.err"
+"$cabsim" replay "$dir/run.cbrec" --log "$dir/replay.csv" "${replay_quiet[@]}" >/dev/null 2>"$dir/replay.err"
 rc=$?
 [ "$rc" -eq 1 ] || fail "replay exited $rc, not 1: $(cat "$dir/replay.err")"
 cmp -s "$dir/run.err" "$dir/replay.err" || fail "the replay's error differs: $(cat "$dir/replay.err")"
