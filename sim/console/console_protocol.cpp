@@ -11,6 +11,8 @@
 #include <sstream>
 #include <system_error>
 
+#include <boost/asio/ip/address.hpp>
+
 #include "sim/core/error.hpp"
 #include "sim/core/error_text.hpp"
 #include "sim/core/input_file.hpp"
@@ -380,6 +382,12 @@ bool token_matches(std::string_view given, const TokenDigest& expected) {
 
 bool token_matches(std::string_view given, std::string_view expected) {
   return !expected.empty() && token_matches(given, token_digest(expected));
+}
+
+bool is_loopback_address(const std::string& bind_address) {
+  boost::system::error_code ec;
+  const auto address = boost::asio::ip::make_address(bind_address, ec);
+  return !ec && address.is_loopback();
 }
 
 std::optional<std::string> percent_decode(std::string_view s, bool plus_is_space) {

@@ -112,6 +112,10 @@ TokenDigest token_digest(std::string_view token);
 bool token_matches(std::string_view given, const TokenDigest& expected);
 bool token_matches(std::string_view given, std::string_view expected);  // false if expected is empty
 
+// True if a server bound to this address is reachable from this machine only (127.0.0.0/8, ::1);
+// false for any other address, the unspecified ones (0.0.0.0, ::) and text that is no address.
+bool is_loopback_address(const std::string& bind_address);
+
 // Percent-decodes a URL component ('+' is a space only in a query); nullopt on a malformed
 // escape or an encoded NUL.
 std::optional<std::string> percent_decode(std::string_view s, bool plus_is_space = false);

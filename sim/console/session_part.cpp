@@ -60,6 +60,9 @@ private:
     std::vector<EditableConfig> configs;
     for (const session::EditableFile& f : offers.editable_files) configs.push_back(toml_file_config(f.name, f.file, f.validate, nullptr));
     if (offers.frames) co.thumbnails = frame_folder_thumbnails(offers.frames->dir, offers.frames->screens, offers.frames->every);
+    if (tls_cert_.empty() && !is_loopback_address(bind_))
+      std::cerr << "cabsim: note: the console on " << bind_ << " is reachable from the network over plain HTTP, its token "
+                   "in clear: give --console-tls-cert and --console-tls-key for HTTPS\n";
     console_ = std::make_unique<SessionConsole>(co, resolve_content_path("content/scenarios"), std::move(configs));
     // A token the user gave is never printed (the terminal's output may be kept in a log); one
     // made here is, once: the instructor has no other way to learn it.

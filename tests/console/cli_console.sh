@@ -62,6 +62,7 @@ CABSIM_CONSOLE_TOKEN=$env_token start
 grep -qx "cabsim: console at http://127.0.0.1:$port/ (token from CABSIM_CONSOLE_TOKEN)" "$dir/out" ||
   fail "the console line: $(cat "$dir/out")"
 grep -q "$env_token" "$dir/out" "$dir/err" && fail "the environment's token was printed"
+grep -q "reachable from the network" "$dir/err" && fail "a network note for a console on 127.0.0.1"
 status=$(printf 'GET /api/signals HTTP/1.1\r\nHost: localhost\r\nAuthorization: Bearer %s\r\nConnection: close\r\n\r\n' "$env_token" |
   timeout 10 bash -c "exec 3<>/dev/tcp/127.0.0.1/$port; cat >&3; cat <&3" | head -1 | tr -d '\r')
 [ "$status" = "HTTP/1.1 200 OK" ] || fail "HTTP with the environment's token: '$status'"
@@ -81,6 +82,13 @@ stop
 start
 grep -qE "^cabsim: console at http://127.0.0.1:$port/\?token=[0-9a-f]{32}$" "$dir/out" || fail "made token: $(cat "$dir/out")"
 stop
+
+# Another address than this machine's own without TLS: a note before it listens (192.0.2.1, a
+# documentation address that is no interface here, so nothing listens beyond loopback).
+"$cabsim" run --duration 1 --console 1 --console-bind 192.0.2.1 >"$dir/out" 2>"$dir/err"
+grep -q "cabsim: note: the console on 192.0.2.1 is reachable from the network over plain HTTP" "$dir/err" ||
+  fail "no note for a plain console on the network: $(cat "$dir/err")"
+grep -q "cannot listen on 192.0.2.1" "$dir/err" || fail "192.0.2.1 was listened on: $(cat "$dir/err")"
 
 expect_error "console-tls-key" run --duration 1 --console 1 --console-tls-cert "$dir/cert.pem"
 expect_error "console-tls-cert" run --duration 1 --console 1 --console-tls-key "$dir/key.pem"

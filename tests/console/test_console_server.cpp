@@ -715,6 +715,13 @@ TEST_F(ConsoleServerTest, OutOfDescriptorsTheServerBacksOffInsteadOfSpinning) {
   EXPECT_EQ(get("/api/signals", tok()).status, 200u) << "served again once descriptors are free";
 }
 
+// Which --console-bind addresses are this machine's only (the others get a note without TLS).
+TEST(ConsoleProtocol, LoopbackAddressesAreThisMachinesOnly) {
+  for (const char* a : {"127.0.0.1", "127.0.0.2", "127.255.255.254", "::1"}) EXPECT_TRUE(is_loopback_address(a)) << a;
+  for (const char* a : {"0.0.0.0", "::", "10.1.2.3", "192.168.0.10", "fe80::1", "128.0.0.1", "localhost", "", "127.0.0.1 "})
+    EXPECT_FALSE(is_loopback_address(a)) << a;
+}
+
 TEST(ConsoleProtocol, CommandsWithoutStateOrSinkAreRefused) {
   CommandSink none;
   const json r = handle_command(R"({"cmd":"pause"})", nullptr, none);
