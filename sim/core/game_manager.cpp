@@ -5,12 +5,10 @@ namespace cabsim {
 GameManager::~GameManager() {
   while (!components_.empty()) components_.pop_back();
   while (!game_actors_.empty()) game_actors_.pop_back();
-  while (!actors_.empty()) actors_.pop_back();
 }
 
 void GameManager::tick() {
   const TickContext ctx{clock_.tick_count(), clock_.time_s(), clock_.tick_s()};
-  messages_.deliver();
   for (auto& a : game_actors_) a->synchronize(ctx);
   for (auto& a : game_actors_) a->advance(ctx);
   clock_.advance_tick();
@@ -39,14 +37,6 @@ bool GameManager::safe_stop_step(std::int64_t n) {
   bool at_rest = true;
   for (auto& c : components_) at_rest = c->on_safe_stop(ctx) && at_rest;
   return at_rest;
-}
-
-Actor* GameManager::find_actor(const std::string& name) const {
-  for (const auto& a : game_actors_)
-    if (a->name() == name) return a.get();
-  for (const auto& a : actors_)
-    if (a->name() == name) return a.get();
-  return nullptr;
 }
 
 }  // namespace cabsim

@@ -1,26 +1,21 @@
 #pragma once
-// The game manager: actors, components, the deferred message queue and the clock.
+// The game manager: actors, components, the signal table and the clock.
 //
 // Run order of one internal tick (the only place it is decided):
-//   1. deliver the messages posted since the last delivery (MessageQueue's order);
-//   2. synchronize(ctx) on every game actor, in the order they were added: each reads the inputs
+//   1. synchronize(ctx) on every game actor, in the order they were added: each reads the inputs
 //      it needs from others' published state (Chrono::Vehicle's synchronize);
-//   3. advance(ctx) on every game actor, in the same order: each integrates its own state;
-//   4. the clock moves on by one tick.
+//   2. advance(ctx) on every game actor, in the same order: each integrates its own state;
+//   3. the clock moves on by one tick.
 // After every ticks_per_step ticks (one external step) every component gets on_external_step(),
 // in the order components were added (end_external_step(); step_external() does both, a session
-// that samples a live input before every tick calls tick() itself, then end_external_step()). Components see a consistent state: no actor runs while
-// they do.
-//
-// Non-game actors (scenery, static objects) are owned and named here but never ticked.
-// Ownership is by unique_ptr in two vectors, hot ticking state apart from bookkeeping.
+// that samples a live input before every tick calls tick() itself, then end_external_step()).
+// Components see a consistent state: no actor runs while they do.
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "sim/core/clock.hpp"
-#include "sim/core/messages.hpp"
 #include "sim/core/signals.hpp"
 
 namespace cabsim {
@@ -37,30 +32,23 @@ struct StepContext {
   double dt_s = 0.01;
 };
 
-class Actor {
+class GameActor {
 public:
-  explicit Actor(std::string name) : name_(std::move(name)) {}
-  virtual ~Actor() = default;
-  Actor(const Actor&) = delete;
-  Actor& operator=(const Actor&) = delete;
+  explicit GameActor(std::string name) : name_(std::move(name)) {}
+  virtual ~GameActor() = default;
+  GameActor(const GameActor&) = delete;
+  GameActor& operator=(const GameActor&) = delete;
   const std::string& name() const { return name_; }
+  virtual void synchronize(const TickContext&) {}
+  virtual void advance(const TickContext& ctx) = 0;
 
 private:
   std::string name_;
 };
 
-class GameActor : public Actor {
-public:
-  using Actor::Actor;
-  virtual void synchronize(const TickContext&) {}
-  virtual void advance(const TickContext& ctx) = 0;
-};
-
 class Component {
 public:
   virtual ~Component() = default;
-  // Called once when added: subscribe to message types here.
-  virtual void subscribe(MessageQueue&) {}
   virtual void on_external_step(const StepContext& ctx) = 0;
   // Called instead, about every external step of wall time, while the session is paused and
   // simulation time stands still (a console keeps showing the state; a logger logs nothing).
@@ -87,17 +75,9 @@ public:
     return ref;
   }
   template <class T, class... Args>
-  T& add_actor(Args&&... args) {
-    auto owned = std::make_unique<T>(std::forward<Args>(args)...);
-    T& ref = *owned;
-    actors_.push_back(std::move(owned));
-    return ref;
-  }
-  template <class T, class... Args>
   T& add_component(Args&&... args) {
     auto owned = std::make_unique<T>(std::forward<Args>(args)...);
     T& ref = *owned;
-    owned->subscribe(messages_);
     components_.push_back(std::move(owned));
     return ref;
   }
@@ -114,9 +94,6 @@ public:
   // every component is at rest.
   bool safe_stop_step(std::int64_t n);
 
-  Actor* find_actor(const std::string& name) const;
-
-  MessageQueue& messages() { return messages_; }
   SignalTable& signals() { return signals_; }
   const SignalTable& signals() const { return signals_; }
   const Clock& clock() const { return clock_; }
@@ -125,10 +102,8 @@ public:
 
 private:
   Clock clock_;
-  MessageQueue messages_;
   SignalTable signals_;
   std::vector<std::unique_ptr<GameActor>> game_actors_;
-  std::vector<std::unique_ptr<Actor>> actors_;
   std::vector<std::unique_ptr<Component>> components_;
   std::int64_t steps_ = 0;
 };

@@ -2,41 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
-#include <nlohmann/json.hpp>
-
-#include "sim/core/error.hpp"
-#include "sim/core/error_text.hpp"
-#include "sim/core/input_file.hpp"
-
 namespace cabsim::terrain {
-
-namespace {
-
-// Line and column (1-based) of a byte offset.
-std::pair<int, int> position_of(const std::string& text, std::size_t offset) {
-  int line = 1, col = 1;
-  for (std::size_t i = 0; i < offset && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      col = 1;
-    } else {
-      ++col;
-    }
-  }
-  return {line, col};
-}
-
-// The line where "key" first appears, for messages about its value.
-int line_of_key(const std::string& text, const std::string& key) {
-  const std::size_t at = text.find('"' + key + '"');
-  return at == std::string::npos ? 0 : position_of(text, at).first;
-}
-
-}  // namespace
 
 std::vector<std::optional<SoilParams>> soil_by_surface(const SurfaceTable& surfaces) {
   std::vector<std::optional<SoilParams>> out;
@@ -55,47 +23,6 @@ std::vector<std::optional<SoilParams>> soil_by_surface(const SurfaceTable& surfa
     out.push_back(p);
   }
   return out;
-}
-
-SoilParams load_scm_soil(const std::filesystem::path& file) {
-  const std::string text = read_input_file(file, 16 * kMiB, "soil file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text, nullptr, true, /*ignore_comments=*/true);
-  } catch (const nlohmann::json::parse_error& e) {
-    const auto [line, col] = position_of(text, e.byte > 0 ? e.byte - 1 : 0);
-    std::string what = e.what();
-    if (const auto p = what.find("syntax error"); p != std::string::npos) what = what.substr(p);
-    throw InputError(file.string(), line, col, "not valid JSON: " + printable(what, 200));
-  }
-  const std::string section = "Soil parameters";
-  if (!j.is_object() || !j.contains(section) || !j[section].is_object())
-    throw InputError(file.string(), 1, 1, "no \"" + section + "\" object (a Chrono SCM terrain file has one)");
-  const nlohmann::json& s = j[section];
-  const auto number = [&](const std::string& key, double lo, double hi, bool lo_open) {
-    const int line = line_of_key(text, key);
-    if (!s.contains(key)) throw InputError(file.string(), line_of_key(text, section), 0, "\"" + section + "\" lacks \"" + key + "\"");
-    if (!s[key].is_number()) throw InputError(file.string(), line, 0, "\"" + key + "\" must be a number");
-    const double v = s[key].get<double>();
-    if (!std::isfinite(v) || (lo_open ? v <= lo : v < lo) || v > hi) {
-      std::ostringstream m;
-      m << "\"" << key << "\" = " << v << " is out of range; allowed " << (lo_open ? "(" : "[") << lo << ", " << hi << "]";
-      throw InputError(file.string(), line, 0, m.str());
-    }
-    return v;
-  };
-  SoilParams p;
-  p.k_phi = number("Bekker Kphi", 0.0, 1e10, false);
-  p.k_c = number("Bekker Kc", 0.0, 1e9, false);
-  p.n = number("Bekker n exponent", 0.0, 2.5, true);
-  p.cohesion_pa = number("Mohr cohesive limit", 0.0, 1e7, false);
-  p.friction_rad = number("Mohr friction limit", 0.0, 60.0, false) * M_PI / 180.0;  // the file gives degrees
-  p.janosi_k_m = number("Janosi shear coefficient", 0.0, 1.0, true);
-  p.elastic_pa_per_m = number("Elastic stiffness", 0.0, 1e12, true);
-  p.damping_pa_s_per_m = number("Damping", 0.0, 1e10, false);
-  if (p.k_phi == 0.0 && p.k_c == 0.0)
-    throw InputError(file.string(), line_of_key(text, "Bekker Kphi"), 0, "\"Bekker Kphi\" and \"Bekker Kc\" are both 0: the soil would bear no load");
-  return p;
 }
 
 double bekker_static_sinkage(const SoilParams& soil, double radius_m, double width_m, double load_n) {

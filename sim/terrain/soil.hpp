@@ -8,15 +8,16 @@
 //   compaction work      R_c = b (k_c / b + k_phi) (z1^(n+1) - z0^(n+1)) / (n + 1)
 //   shear strength       tau_max = c + sigma tan(phi)                    (Mohr-Coulomb)
 //   thrust               H = (A c + W tan(phi)) (1 - K / (s L) (1 - exp(-s L / K)))  (Janosi-Hanamoto)
-#include <filesystem>
 #include <optional>
-#include <string>
 #include <vector>
 
 #include "sim/terrain/surfaces.hpp"
 
 namespace cabsim::terrain {
 
+// The defaults are about Chrono's soft SCM soil (scm_soft.json: Bekker Kphi 2e6, Kc 0, n 1.1, Mohr
+// cohesion 0 and friction 30 deg, Janosi 0.01 m, elastic stiffness 4e7). A session's soils come
+// from the surface table (content/surfaces.toml).
 struct SoilParams {
   double k_c = 0.0;            // Bekker cohesive modulus, Pa / m^(n-1)
   double k_phi = 2e6;          // Bekker frictional modulus, Pa / m^n
@@ -25,17 +26,12 @@ struct SoilParams {
   double friction_rad = 0.5236;  // Mohr-Coulomb internal friction angle phi
   double janosi_k_m = 0.01;    // Janosi-Hanamoto shear deformation modulus K
   double elastic_pa_per_m = 4e7;  // unloading stiffness: the rut springs back by p / this
-  double damping_pa_s_per_m = 3e4;  // kept from the file for the dynamic contact (not used here)
 };
 
 // The soil model's parameters of each surface of the table (Bekker-Wong, Mohr-Coulomb,
 // Janosi-Hanamoto as the table gives them), by surface index; empty where the surface is not
 // deformable or has no soil.
 std::vector<std::optional<SoilParams>> soil_by_surface(const SurfaceTable& surfaces);
-
-// A Chrono SCM terrain file (JSON with // comments), e.g. ../shared/data/soil/scm_soft.json:
-// its "Soil parameters" object. Missing or out-of-range values are refused with file:line.
-SoilParams load_scm_soil(const std::filesystem::path& file);
 
 // What the soil under one place remembers: how deep it has been pressed for good (plastic, below
 // the undisturbed surface, after the elastic spring-back). A rut of that depth is what the

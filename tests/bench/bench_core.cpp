@@ -1,7 +1,7 @@
 // Figures of the foundation, printed as JSON in one run (a benchmark, not a test):
 //   manager_tick_ns          the game manager's own cost per internal tick with 100 game actors
 //                            and 10 components (actors and components do almost nothing, so what
-//                            is measured is dispatch, message delivery and the clock);
+//                            is measured is dispatch and the clock);
 //   default_session_realtime_factor   the default scenario headless with --fast, logging on.
 // Usage: bench_core [--session-seconds S]
 #include <chrono>
@@ -18,8 +18,6 @@
 using namespace cabsim;
 
 namespace {
-struct Ping { int value; };
-
 class CountingActor final : public GameActor {
 public:
   explicit CountingActor(int i) : GameActor("actor" + std::to_string(i)) {}
@@ -28,26 +26,20 @@ public:
   double sum_ = 0.0;
 };
 
-class PingComponent final : public Component {
+class StepComponent final : public Component {
 public:
-  void subscribe(MessageQueue& q) override {
-    q.subscribe<Ping>([this](const Ping& p) { received_ += p.value; });
-  }
   void on_external_step(const StepContext& ctx) override { steps_ += ctx.step; }
-  long received_ = 0, steps_ = 0;
+  long steps_ = 0;
 };
 
 double manager_tick_ns() {
   GameManager gm;
   for (int i = 0; i < 100; ++i) gm.add_game_actor<CountingActor>(i);
-  for (int i = 0; i < 10; ++i) gm.add_component<PingComponent>();
+  for (int i = 0; i < 10; ++i) gm.add_component<StepComponent>();
   constexpr int kSteps = 20000;  // 200 000 ticks
   for (int i = 0; i < 100; ++i) gm.step_external();  // warm up
   const auto start = std::chrono::steady_clock::now();
-  for (int i = 0; i < kSteps; ++i) {
-    gm.messages().post(Ping{1});  // one message a step, delivered to 10 subscribers
-    gm.step_external();
-  }
+  for (int i = 0; i < kSteps; ++i) gm.step_external();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return s * 1e9 / (kSteps * gm.clock().ticks_per_step());
 }

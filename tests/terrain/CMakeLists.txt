@@ -22,4 +22,3 @@ add_test(NAME cli.road_converter COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/road_c
 # Prints the rut layer's cost per 8-wheel tick and its memory after 10 km in mud (JSON); not a test.
 add_executable(bench_deformation bench_deformation.cpp)
 target_link_libraries(bench_deformation PRIVATE cabsim_terrain)
-target_compile_definitions(bench_deformation PRIVATE CABSIM_SAMPLE_DATA="${CABSIM_SAMPLE_DATA}")

@@ -1,12 +1,11 @@
 // Benchmark, not a test (issue 4's figures): an 8x8 carrier's eight wheels pressing ruts into soft
-// soil (the real SCM "soft" parameters of tests/data/soil) at 1 kHz while it weaves across new
+// soil (SoilParams' defaults, the real SCM "soft" parameters of Chrono's scm_soft.json) at 1 kHz while it weaves across new
 // ground at 10 m/s for 10 km. Prints JSON: CPU time per tick for the eight wheels (soil model +
 // rut edit, as the vehicle does each tick) and the fine layer's memory at the end.
 #include <time.h>
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 
 #include "sim/core/cpu_time.hpp"
 #include "sim/terrain/deformation.hpp"
@@ -90,7 +89,7 @@ void print(const char* name, double distance_m, const Result& r, bool comma) {
 
 int main(int argc, char** argv) {
   const double distance_m = argc > 1 ? std::atof(argv[1]) : 10000.0;
-  const SoilParams soil = load_scm_soil(std::filesystem::path(CABSIM_SAMPLE_DATA) / "soil/scm_soft.json");
+  const SoilParams soil{};  // the defaults: about Chrono's scm_soft.json
   // Both on the same first kilometre for the cost comparison, then the scheduled one the whole way.
   const double compare_m = std::min(1000.0, distance_m);
   const Result every = drive(soil, compare_m, false), sched_short = drive(soil, compare_m, true);

@@ -76,7 +76,7 @@ TEST(Deformation, MemoryIsBoundedByTheTileBudget) {
 
 TEST(Deformation, SoilAndRutTogetherMakeTheSecondPassSinkLess) {
   // The soil's compaction memory is the rut depth stored in the layer.
-  const SoilParams soft = load_scm_soil(std::string(CABSIM_SAMPLE_DATA) + "/soil/scm_soft.json");
+  const SoilParams soft{};  // the defaults: about Chrono's scm_soft.json
   DeformationLayer layer({}, [](double, double) { return true; });
   WheelOnSoil w;
   w.load_n = 8000.0;

@@ -1,33 +1,30 @@
-// Bekker-Wong / Mohr-Coulomb / Janosi soil on the real Chrono SCM parameter files.
+// Bekker-Wong / Mohr-Coulomb / Janosi soil on the parameters of the Chrono SCM sample files.
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 
-#include "sim/core/error.hpp"
 #include "sim/terrain/soil.hpp"
 
 using namespace cabsim;
 using namespace cabsim::terrain;
 
 namespace {
-const std::string kSoil = std::string(CABSIM_SAMPLE_DATA) + "/soil/";
-
-std::filesystem::path write_temp(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / name;
-  std::ofstream(path) << text;
-  return path;
+// The soils of Chrono's SCM sample files (projectchrono/chrono data/vehicle/cosim/terrain/): scm_soft.json (Bekker Kphi 2e6,
+// Kc 0, n 1.1, Mohr cohesion 0, friction 30 deg, Janosi 0.01 m, elastic stiffness 4e7) and
+// scm_hard.json (Kphi 2e7, friction 20 deg, elastic stiffness 2e8, the rest the same).
+SoilParams scm_soil(double k_phi, double friction_deg, double elastic_pa_per_m) {
+  SoilParams s;
+  s.k_c = 0.0;
+  s.k_phi = k_phi;
+  s.n = 1.1;
+  s.cohesion_pa = 0.0;
+  s.friction_rad = friction_deg * M_PI / 180.0;
+  s.janosi_k_m = 0.01;
+  s.elastic_pa_per_m = elastic_pa_per_m;
+  return s;
 }
-
-std::string error_of(const std::filesystem::path& file) {
-  try {
-    load_scm_soil(file);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+const SoilParams soft_soil = scm_soil(2e6, 30.0, 4e7);
+SoilParams hard_soil() { return scm_soil(2e7, 20.0, 2e8); }
 
 // Vertical reaction of Bekker pressure integrated over the contact arc of a rigid wheel sunk z:
 // W = b R integral_0^theta0 k (R (cos t - cos theta0))^n cos t dt. Independent of the closed form.
@@ -43,21 +40,8 @@ double integrated_load(const SoilParams& s, double radius, double width, double 
 }
 }  // namespace
 
-TEST(Soil, LoadsTheRealScmFiles) {
-  const SoilParams soft = load_scm_soil(kSoil + "scm_soft.json");
-  EXPECT_DOUBLE_EQ(soft.k_phi, 2e6);
-  EXPECT_DOUBLE_EQ(soft.k_c, 0.0);
-  EXPECT_DOUBLE_EQ(soft.n, 1.1);
-  EXPECT_NEAR(soft.friction_rad, 30.0 * M_PI / 180.0, 1e-12);
-  EXPECT_DOUBLE_EQ(soft.janosi_k_m, 0.01);
-  EXPECT_DOUBLE_EQ(soft.elastic_pa_per_m, 4e7);
-  const SoilParams hard = load_scm_soil(kSoil + "scm_hard.json");
-  EXPECT_DOUBLE_EQ(hard.k_phi, 2e7);
-  EXPECT_NEAR(hard.friction_rad, 20.0 * M_PI / 180.0, 1e-12);
-}
-
 TEST(Soil, StaticSinkageIsBekkersAndCarriesTheLoad) {
-  const SoilParams soft = load_scm_soil(kSoil + "scm_soft.json");
+  const SoilParams soft = soft_soil;
   WheelOnSoil w;
   w.radius_m = 0.45;
   w.width_m = 0.3;
@@ -72,7 +56,7 @@ TEST(Soil, StaticSinkageIsBekkersAndCarriesTheLoad) {
   // Bekker's compaction resistance b k z^(n+1) / (n+1).
   EXPECT_NEAR(c.compaction_resistance_n, 0.3 * 2e6 * std::pow(c.sinkage_m, 2.1) / 2.1, 1e-6);
   // Harder soil, lighter load or wider wheel: less sinkage.
-  const SoilParams hard = load_scm_soil(kSoil + "scm_hard.json");
+  const SoilParams hard = hard_soil();
   EXPECT_LT(wheel_on_soil(hard, {}, w).sinkage_m, c.sinkage_m / 3);
   WheelOnSoil light = w;
   light.load_n = 2500.0;
@@ -83,7 +67,7 @@ TEST(Soil, StaticSinkageIsBekkersAndCarriesTheLoad) {
 }
 
 TEST(Soil, SecondPassSinksLess) {
-  const SoilParams soft = load_scm_soil(kSoil + "scm_soft.json");
+  const SoilParams soft = soft_soil;
   WheelOnSoil w;
   w.load_n = 8000.0;
   const SoilContact first = wheel_on_soil(soft, {}, w);
@@ -101,7 +85,7 @@ TEST(Soil, SecondPassSinksLess) {
 }
 
 TEST(Soil, TractionFollowsJanosiUpToTheMohrCoulombLimit) {
-  const SoilParams soft = load_scm_soil(kSoil + "scm_soft.json");
+  const SoilParams soft = soft_soil;
   WheelOnSoil w;
   w.load_n = 8000.0;
   w.slip = 0.0;
@@ -120,33 +104,4 @@ TEST(Soil, TractionFollowsJanosiUpToTheMohrCoulombLimit) {
   EXPECT_LT(wheel_on_soil(soft, {}, w).traction_n, 0.0) << "braking slip gives braking force";
   w.radius_m = 0.0;
   EXPECT_THROW(wheel_on_soil(soft, {}, w), std::invalid_argument);
-}
-
-TEST(Soil, RefusesMalformedFilesWithPosition) {
-  std::ifstream in(kSoil + "scm_soft.json");
-  const std::string real((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  // Truncated in the middle of the parameters: a syntax error with its line.
-  const std::string truncated = real.substr(0, real.find("\"Janosi"));
-  const std::string e1 = error_of(write_temp("cabsim_soil_truncated.json", truncated));
-  EXPECT_NE(e1.find("cabsim_soil_truncated.json:"), std::string::npos) << e1;
-  EXPECT_NE(e1.find("not valid JSON"), std::string::npos) << e1;
-  // A bad number.
-  std::string bad = real;
-  bad.replace(bad.find("1.1"), 3, "\"x\"");
-  const std::string e2 = error_of(write_temp("cabsim_soil_badnum.json", bad));
-  EXPECT_NE(e2.find(":15:"), std::string::npos) << e2;
-  EXPECT_NE(e2.find("must be a number"), std::string::npos) << e2;
-  // Out of range, with the allowed range named.
-  std::string range = real;
-  range.replace(range.find("30,"), 2, "95");
-  const std::string e3 = error_of(write_temp("cabsim_soil_range.json", range));
-  EXPECT_NE(e3.find("Mohr friction limit"), std::string::npos) << e3;
-  EXPECT_NE(e3.find("allowed [0, 60]"), std::string::npos) << e3;
-  // A key missing.
-  std::string missing = real;
-  missing.erase(missing.find("\"Damping\""), std::string("\"Damping\": 3e4").size());
-  missing.erase(missing.rfind(',', missing.find("}", missing.find("Elastic"))), 1);
-  const std::string e4 = error_of(write_temp("cabsim_soil_missing.json", missing));
-  EXPECT_NE(e4.find("lacks \"Damping\""), std::string::npos) << e4;
-  EXPECT_NE(error_of("/nonexistent/soil.json").find("cannot open"), std::string::npos);
 }

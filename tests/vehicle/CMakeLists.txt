@@ -1,4 +1,4 @@
-add_executable(vehicle_tests test_tir_file.cpp test_magic_formula.cpp test_powertrain_data.cpp test_maneuvers.cpp test_impact.cpp
+add_executable(vehicle_tests test_tir_file.cpp test_magic_formula.cpp test_maneuvers.cpp test_impact.cpp
   test_driveline.cpp test_physics_world.cpp test_puncture.cpp test_wheel_layout.cpp)
 target_link_libraries(vehicle_tests PRIVATE cabsim_vehicle GTest::gtest_main)
 target_compile_definitions(vehicle_tests PRIVATE CABSIM_SAMPLE_DATA="${CABSIM_SAMPLE_DATA}")
