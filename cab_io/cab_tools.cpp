@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <istream>
 #include <mutex>
 #include <ostream>
@@ -16,26 +15,14 @@
 #include "cab_io/link_transport.hpp"
 #include "sim/core/driver_input.hpp"
 #include "sim/core/error.hpp"
-#include "sim/core/input_file.hpp"
 #include "sim/core/mailbox.hpp"
+#include "sim/core/scripted_inputs.hpp"
 
 namespace cabsim::cab {
 
 namespace {
 
 using SteadyClock = std::chrono::steady_clock;
-
-constexpr const char* kHeader = "t,steer,throttle,brake,clutch,gear,handbrake";
-
-struct Column {
-  const char* name;
-  double lo, hi;
-  bool whole;
-};
-constexpr Column kColumns[] = {{"t", 0.0, 1e9, false},        {"steer", -1.0, 1.0, false},
-                               {"throttle", 0.0, 1.0, false}, {"brake", 0.0, 1.0, false},
-                               {"clutch", 0.0, 1.0, false},   {"gear", -1.0, 9.0, true},
-                               {"handbrake", 0.0, 1.0, true}};
 
 std::string trim(std::string s) {
   while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == '\t')) s.pop_back();
@@ -137,8 +124,7 @@ bool apply_command(const std::string& line, DriverInput& state, std::ostream& er
       }
     std::vector<std::string> names;
     for (const auto& b : kButtons) names.emplace_back(b.name);
-    const std::string near = nearest_name(arg, names);
-    err << "cab-sim: unknown button '" << arg << "'" << (near.empty() ? "" : " (did you mean '" + near + "'?)") << '\n';
+    err << "cab-sim: unknown button '" << arg << "'" << did_you_mean(arg, names) << '\n';
     return true;
   }
   err << "cab-sim: unknown command '" << cmd
@@ -194,47 +180,8 @@ std::uint64_t run_interactive(LinkTransport& link, double rate_hz, std::istream&
 }  // namespace
 
 std::vector<ScriptRow> read_scripted_inputs(const std::filesystem::path& path) {
-  const std::string name = path.string();
-  std::istringstream file(read_input_file(path, 64 * kMiB));
-  std::string line;
-  if (!std::getline(file, line) || trim(line) != kHeader)
-    throw InputError(name, 1, 1, std::string("expected the header '") + kHeader + "'");
   std::vector<ScriptRow> rows;
-  for (int number = 2; std::getline(file, line); ++number) {
-    line = trim(line);
-    if (line.empty()) continue;
-    double v[7];
-    std::size_t start = 0;
-    for (int c = 0; c < 7; ++c) {
-      const std::size_t end = c < 6 ? line.find(',', start) : line.size();
-      const int column = static_cast<int>(start) + 1;
-      if (end == std::string::npos || (c == 6 && line.find(',', start) != std::string::npos))
-        throw InputError(name, number, column, "expected 7 comma-separated fields");
-      const std::string_view field(line.data() + start, end - start);
-      const auto [p, ec] = std::from_chars(field.data(), field.data() + field.size(), v[c]);
-      const Column& col = kColumns[c];
-      if (field.empty() || ec != std::errc() || p != field.data() + field.size() || !std::isfinite(v[c]))
-        throw InputError(name, number, column, std::string("'") + col.name + "': '" + std::string(field) + "' is not a finite number");
-      if (v[c] < col.lo || v[c] > col.hi || (col.whole && v[c] != std::floor(v[c]))) {
-        std::ostringstream what;
-        what << "'" << col.name << "': " << field << " is out of range; allowed " << (col.whole ? "whole numbers " : "")
-             << "[" << col.lo << ", " << col.hi << "]";
-        throw InputError(name, number, column, what.str());
-      }
-      start = end + 1;
-    }
-    if (!rows.empty() && v[0] < rows.back().t)
-      throw InputError(name, number, 1, "'t' must not decrease (previous row " + std::to_string(rows.back().t) + ")");
-    DriverInput in;
-    in.steer = v[1];
-    in.throttle = v[2];
-    in.brake = v[3];
-    in.clutch = v[4];
-    in.gear = static_cast<int>(v[5]);
-    in.set(CabButton::handbrake, v[6] != 0.0);  // ignition stays on, as DriverInput's default
-    rows.push_back({v[0], to_frame(in)});
-  }
-  if (rows.empty()) throw InputError(name, 2, 1, "no rows after the header");
+  for (const ScriptedRow& r : load_scripted_inputs(path)) rows.push_back({r.t, to_frame(r.input)});
   return rows;
 }
 

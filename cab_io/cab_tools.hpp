@@ -20,8 +20,8 @@ struct ScriptRow {
   CabInFrame frame;  // raw counts; seq unset
 };
 
-// Reads the CSV strictly: the exact header, seven fields a row, CONTRACT's ranges, t not
-// decreasing. Throws InputError(file, line, column, what).
+// The rows of load_scripted_inputs (sim/core/scripted_inputs.hpp: the exact header, CONTRACT's
+// ranges, t not decreasing; InputError(file, line, column, what)) as the cab's raw counts.
 std::vector<ScriptRow> read_scripted_inputs(const std::filesystem::path& path);
 
 struct CabSimOptions {

@@ -4,6 +4,7 @@
 
 #include "motion/cueing.hpp"
 #include "motion/settings.hpp"
+#include "sim/core/constants.hpp"
 #include "sim/core/cpu_time.hpp"
 #include "sim/core/paths.hpp"
 
@@ -18,7 +19,7 @@ double washout_step_us() {
   for (int i = 0; i < kSteps; ++i) {
     const double t = i * 0.01;
     WashoutInput in;
-    in.specific_force = {2.0 * std::sin(0.7 * t), 1.5 * std::sin(0.3 * t), 9.81};
+    in.specific_force = {2.0 * std::sin(0.7 * t), 1.5 * std::sin(0.3 * t), gravity_mps2};
     in.angular_velocity = {0.05 * std::sin(1.1 * t), 0.02 * std::sin(0.5 * t), 0.1 * std::sin(0.2 * t)};
     cueing.step(t, in);
   }

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "sim/core/constants.hpp"
+
 namespace cabsim::motion {
 
 namespace {
@@ -43,7 +45,7 @@ MotionCueing::MotionCueing(const MotionSettings& settings, double dt)
       dt_(dt),
       washout_(settings.washout, dt),
       envelope_(settings.geometry, settings.safety, dt),
-      felt_(dt, settings.washout.gravity) {
+      felt_(dt, standard_gravity_mps2) {
   frame_.lengths = envelope_.output().lengths;
   frame_.pose = envelope_.output().pose;
 }

@@ -8,6 +8,7 @@
 #include "motion/envelope.hpp"
 #include "motion/settings.hpp"
 #include "motion/washout.hpp"
+#include "sim/core/constants.hpp"
 
 namespace cabsim::motion {
 
@@ -18,7 +19,7 @@ struct MotionFrame {
   Pose pose{};
   Lengths lengths{};
   Lengths velocities{};
-  Vec3 felt_specific_force{0.0, 0.0, 9.80665};  // platform frame, gravity included through tilt
+  Vec3 felt_specific_force{0.0, 0.0, standard_gravity_mps2};  // platform frame, gravity included through tilt
   Vec3 felt_angular_velocity{0.0, 0.0, 0.0};    // platform frame
 };
 

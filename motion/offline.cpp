@@ -1,15 +1,18 @@
 #include "motion/offline.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "motion/png_plot.hpp"
 #include "motion/svg_plot.hpp"
+#include "sim/core/constants.hpp"
+#include "sim/core/csv_table.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/error_text.hpp"
 #include "sim/core/input_file.hpp"
@@ -17,20 +20,7 @@
 namespace cabsim::motion {
 
 namespace {
-constexpr double kG = 9.80665;
 constexpr double kMaxInputSpan_s = 36000.0;  // as --duration's limit
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t end = line.find(',', start);
-    out.push_back(line.substr(start, end == std::string::npos ? std::string::npos : end - start));
-    if (end == std::string::npos) break;
-    start = end + 1;
-  }
-  return out;
-}
 }  // namespace
 
 const std::vector<std::string>& profile_names() {
@@ -39,65 +29,42 @@ const std::vector<std::string>& profile_names() {
 }
 
 std::vector<InputSample> read_input_csv(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  std::istringstream in(read_input_file(path, 256 * kMiB, "input file"));
-  std::string line;
-  if (!std::getline(in, line)) throw InputError(file, 1, 0, "empty file: expected the header t,fx,fy,fz,p,q,r");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  const std::vector<std::string> header = split(line);
-  const auto column = [&](std::initializer_list<const char*> names) -> int {
+  const CsvTable table = CsvTable::read(path, 256 * kMiB, "input file");
+  // A cabsim session log's columns serve as well as the short names.
+  const auto column = [&](std::initializer_list<const char*> names) -> std::optional<std::size_t> {
     for (const char* n : names)
-      for (std::size_t i = 0; i < header.size(); ++i)
-        if (header[i] == n) return static_cast<int>(i);
-    return -1;
+      if (const auto c = table.column(n)) return c;
+    return std::nullopt;
   };
-  const std::array<int, 7> cols{column({"t"}),
-                                column({"fx", "driver/fx", "vehicle/fx"}),
-                                column({"fy", "driver/fy", "vehicle/fy"}),
-                                column({"fz", "driver/fz", "vehicle/fz"}),
-                                column({"p", "vehicle/p"}),
-                                column({"q", "vehicle/q"}),
-                                column({"r", "vehicle/r"})};
+  const std::array<std::optional<std::size_t>, 7> cols{column({"t"}),
+                                                       column({"fx", "driver/fx", "vehicle/fx"}),
+                                                       column({"fy", "driver/fy", "vehicle/fy"}),
+                                                       column({"fz", "driver/fz", "vehicle/fz"}),
+                                                       column({"p", "vehicle/p"}),
+                                                       column({"q", "vehicle/q"}),
+                                                       column({"r", "vehicle/r"})};
   static const std::array<const char*, 7> names{"t", "fx", "fy", "fz", "p", "q", "r"};
   for (std::size_t k = 0; k < 7; ++k)
-    if (cols[k] < 0)
-      throw InputError(file, 1, 1, std::string("header lacks column '") + names[k] + "' (expected t,fx,fy,fz,p,q,r)");
+    if (!cols[k]) table.fail_header(std::string("header lacks column '") + names[k] + "' (expected t,fx,fy,fz,p,q,r)");
   std::vector<InputSample> out;
-  int line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const std::vector<std::string> fields = split(line);
-    if (fields.size() != header.size())
-      throw InputError(file, line_no, 1, "expected " + std::to_string(header.size()) + " fields, found " +
-                                             std::to_string(fields.size()));
+  for (const CsvTable::Row& row : table.rows()) {
     std::array<double, 7> v{};
     for (std::size_t k = 0; k < 7; ++k) {
-      const std::string& f = fields[static_cast<std::size_t>(cols[k])];
-      const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), v[k]);
-      if (f.empty() || ec != std::errc() || ptr != f.data() + f.size() || !std::isfinite(v[k]))
-        throw InputError(file, line_no, cols[k] + 1, std::string("column '") + names[k] + "': '" + printable(f) +
-                                                         "' is not a finite number");
       const double bound = k == 0 ? 1e7 : k <= 3 ? 1000.0 : 100.0;
-      if (std::abs(v[k]) > bound)
-        throw InputError(file, line_no, cols[k] + 1, std::string("column '") + names[k] + "': " + f +
-                                                         " is out of range; allowed range [-" + (k == 0 ? std::string("1e7") : std::to_string(static_cast<int>(bound))) + ", " +
-                                                         (k == 0 ? std::string("1e7") : std::to_string(static_cast<int>(bound))) + "]");
+      v[k] = table.number(row, *cols[k], names[k], -bound, bound);
     }
-    if (!out.empty() && v[0] <= out.back().t)
-      throw InputError(file, line_no, cols[0] + 1, "time " + fields[static_cast<std::size_t>(cols[0])] + " is not after the previous row's");
+    if (!out.empty() && v[0] <= out.back().t) table.fail(row, *cols[0], "time " + printable(row.fields[*cols[0]]) + " is not after the previous row's");
     // The run steps through every dt of the span, so a span of 1e7 s would run for hours.
     if (!out.empty() && v[0] - out.front().t > kMaxInputSpan_s)
-      throw InputError(file, line_no, cols[0] + 1, "time " + fields[static_cast<std::size_t>(cols[0])] + " is more than the limit of " +
-                                                       std::to_string(static_cast<int>(kMaxInputSpan_s)) + " s after the first row's");
+      table.fail(row, *cols[0], "time " + printable(row.fields[*cols[0]]) + " is more than the limit of " +
+                                    std::to_string(static_cast<int>(kMaxInputSpan_s)) + " s after the first row's");
     InputSample s;
     s.t = v[0];
     s.in.specific_force = Vec3(v[1], v[2], v[3]);
     s.in.angular_velocity = Vec3(v[4], v[5], v[6]);
     out.push_back(s);
   }
-  if (out.empty()) throw InputError(file, line_no, 0, "no data rows after the header");
+  if (out.empty()) throw InputError(table.file(), table.header_line() + 1, 0, "no data rows after the header");
   return out;
 }
 
@@ -129,7 +96,7 @@ std::vector<InputSample> synthetic_profile(const std::string& name, double durat
       for (const auto& p : profile_names()) list += (list.empty() ? "" : ", ") + p;
       throw InputError("--profile: '" + name + "' is not one of: " + list);
     }
-    s.in.specific_force = Vec3(fx, fy, kG);
+    s.in.specific_force = Vec3(fx, fy, standard_gravity_mps2);
     s.in.angular_velocity = Vec3(0, q, 0);
     out.push_back(s);
   }
@@ -232,7 +199,7 @@ void write_plot_svg(const std::filesystem::path& path, const OfflineRun& run, co
 void write_plot_png(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings) {
   std::vector<double> t;
   const std::vector<PlotPanel> panels = washout_panels(run, settings, t);
-  write_png(path, raster_plot("cabsim washout", t, panels));
+  write_png_plot(path, "cabsim washout", t, panels);
 }
 
 void write_plot(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings) {

@@ -9,16 +9,13 @@
 #include <boost/asio.hpp>
 
 #include "motion/link_protocol.hpp"
+#include "sim/core/constants.hpp"
 #include "sim/core/error.hpp"
 
 namespace cabsim::motion {
 
 namespace asio = boost::asio;
 using Clock = std::chrono::steady_clock;
-
-namespace {
-constexpr double kGravity = 9.81;
-}
 
 OutSimReader::OutSimReader(const SignalTable& signals) : signals_(signals) {
   static const std::array<const char*, 15> names{"vehicle/x",  "vehicle/y",     "vehicle/z",   "vehicle/roll", "vehicle/pitch",
@@ -39,7 +36,7 @@ OutSimState OutSimReader::read(double time_s) const {
   const Eigen::Matrix3d R = (Eigen::AngleAxisd(s.yaw, Vec3::UnitZ()) * Eigen::AngleAxisd(s.pitch, Vec3::UnitY()) *
                              Eigen::AngleAxisd(s.roll, Vec3::UnitX()))
                                 .toRotationMatrix();
-  s.acceleration_world = R * Vec3(v(9), v(10), v(11)) - Vec3(0, 0, kGravity);
+  s.acceleration_world = R * Vec3(v(9), v(10), v(11)) - Vec3(0, 0, gravity_mps2);
   s.angular_velocity_world = R * Vec3(v(12), v(13), v(14));
   return s;
 }

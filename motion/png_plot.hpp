@@ -1,9 +1,7 @@
 #pragma once
-// The engineers' plot (motion/svg_plot.hpp) rasterised to a PNG: the SVG's layout, grid, tick
-// labels, anti-aliased lines (1.5 px, dashed where the SVG dashes) and legend, drawn here and
-// written with libpng. Text uses a built-in 5x7 bitmap font of upper-case letters, digits and the
-// usual signs (labels are shown in capitals): a picture for an engineer, not typography — and no
-// font library or file to find at run time.
+// The engineers' plot as a PNG: the SVG document of motion/svg_plot.hpp rendered by librsvg onto
+// a cairo image surface (its fonts through Pango and fontconfig), written by cairo. One picture,
+// drawn once: the PNG is exactly what a browser shows of the SVG, at one pixel per SVG unit.
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -23,10 +21,11 @@ struct RgbImage {
   }
 };
 
-// The same picture svg_plot() describes. Colours "#rrggbb"; anything else draws black.
+// The picture svg_plot() describes, rendered.
 RgbImage raster_plot(const std::string& title, const std::vector<double>& t, const std::vector<PlotPanel>& panels);
 
-// 8-bit RGB PNG; RuntimeFailure when the file cannot be written.
-void write_png(const std::filesystem::path& path, const RgbImage& image);
+// The same written as a PNG; RuntimeFailure when it cannot be rendered or written.
+void write_png_plot(const std::filesystem::path& path, const std::string& title, const std::vector<double>& t,
+                    const std::vector<PlotPanel>& panels);
 
 }  // namespace cabsim::motion

@@ -1,8 +1,12 @@
 #include "motion/settings.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <string_view>
+#include <tuple>
+#include <utility>
 
 #include "motion/stewart.hpp"
 #include "sim/core/config.hpp"
@@ -45,29 +49,56 @@ std::array<Vec3, 6> read_joints(const ConfigTable& t, const std::string& key) {
   return out;
 }
 
-void read_translational(const ConfigTable& root, const std::string& key, TranslationalChannel& c) {
-  auto t = root.table_if(key);
-  if (!t) return;
-  c.scale = t->real("scale", Range::between(0.0, 2.0), c.scale);
-  c.limit = t->real("limit", Range::between(0.01, 50.0), c.limit);
-  c.hp_omega = t->real("hp_omega", Range::between(0.01, 50.0), c.hp_omega);
-  c.hp_zeta = t->real("hp_zeta", Range::between(0.1, 5.0), c.hp_zeta);
-  c.hp_break = t->real("hp_break", Range::between(0.001, 50.0), c.hp_break);
-  t->finish();
+struct Member {
+  const char* key;
+  Range range;
+};
+
+// The fields of one kind of channel (translational or rotational), for each of its three axes.
+template <class Channel, std::size_t N>
+void add_axes(std::vector<WashoutField>& fields, std::array<Channel, 3> WashoutParams::*axes,
+              const std::array<const char*, 3>& names, const std::pair<Member, double Channel::*> (&members)[N]) {
+  for (std::size_t i = 0; i < 3; ++i)
+    for (const auto& [m, field] : members)
+      fields.push_back({names[i], m.key, m.range, 1.0,
+                        [axes, i, field](WashoutParams& p) -> double& { return (p.*axes)[i].*field; }});
 }
 
-void read_rotational(const ConfigTable& root, const std::string& key, RotationalChannel& c) {
-  auto t = root.table_if(key);
-  if (!t) return;
-  c.scale = t->real("scale", Range::between(0.0, 2.0), c.scale);
-  c.limit = t->real("limit", Range::between(0.01, 10.0), c.limit);
-  c.hp_omega = t->real("hp_omega", Range::between(0.01, 50.0), c.hp_omega);
-  c.hp_zeta = t->real("hp_zeta", Range::between(0.1, 5.0), c.hp_zeta);
-  t->finish();
+std::vector<WashoutField> make_washout_fields() {
+  std::vector<WashoutField> fields;
+  const std::pair<Member, double TranslationalChannel::*> translational[] = {
+      {{"scale", Range::between(0.0, 2.0)}, &TranslationalChannel::scale},
+      {{"limit", Range::between(0.01, 50.0)}, &TranslationalChannel::limit},
+      {{"hp_omega", Range::between(0.01, 50.0)}, &TranslationalChannel::hp_omega},
+      {{"hp_zeta", Range::between(0.1, 5.0)}, &TranslationalChannel::hp_zeta},
+      {{"hp_break", Range::between(0.001, 50.0)}, &TranslationalChannel::hp_break}};
+  add_axes(fields, &WashoutParams::translation, {"surge", "sway", "heave"}, translational);
+  const std::pair<Member, double RotationalChannel::*> rotational[] = {
+      {{"scale", Range::between(0.0, 2.0)}, &RotationalChannel::scale},
+      {{"limit", Range::between(0.01, 10.0)}, &RotationalChannel::limit},
+      {{"hp_omega", Range::between(0.01, 50.0)}, &RotationalChannel::hp_omega},
+      {{"hp_zeta", Range::between(0.1, 5.0)}, &RotationalChannel::hp_zeta}};
+  add_axes(fields, &WashoutParams::rotation, {"roll", "pitch", "yaw"}, rotational);
+  const std::tuple<Member, double, double TiltDef::*> tilt_members[] = {
+      {{"lp_omega", Range::between(0.01, 50.0)}, 1.0, &TiltDef::lp_omega},
+      {{"lp_zeta", Range::between(0.1, 5.0)}, 1.0, &TiltDef::lp_zeta},
+      {{"scale", Range::between(0.0, 2.0)}, 1.0, &TiltDef::scale},
+      {{"rate_limit_deg_s", Range::between(0.01, 30.0)}, kDeg, &TiltDef::rate_limit},
+      {{"angle_limit_deg", Range::between(0.0, 30.0)}, kDeg, &TiltDef::angle_limit}};
+  for (const auto& [m, unit, field] : tilt_members)
+    fields.push_back({"tilt", m.key, m.range, unit, [field](WashoutParams& p) -> double& { return p.tilt.*field; }});
+  return fields;
 }
+
 }  // namespace
 
 WashoutParams::WashoutParams() = default;
+
+const std::vector<WashoutField>& washout_fields() {
+  static const std::vector<WashoutField> fields = make_washout_fields();
+  return fields;
+}
+
 MotionSettings::MotionSettings() : geometry(default_geometry()), washout(make_default_washout()) {}
 
 void fill_radial_joints(const RadialGeometry& r, PlatformGeometry& g) {
@@ -157,19 +188,18 @@ WashoutParams load_washout_params(const std::filesystem::path& path) { return re
 WashoutParams read_washout_params(const TomlDocument& doc) {
   const ConfigTable root = ConfigTable::root(doc);
   WashoutParams p = make_default_washout();
-  read_translational(root, "surge", p.translation[0]);
-  read_translational(root, "sway", p.translation[1]);
-  read_translational(root, "heave", p.translation[2]);
-  read_rotational(root, "roll", p.rotation[0]);
-  read_rotational(root, "pitch", p.rotation[1]);
-  read_rotational(root, "yaw", p.rotation[2]);
-  if (auto t = root.table_if("tilt")) {
-    p.tilt.lp_omega = t->real("lp_omega", Range::between(0.01, 50.0), p.tilt.lp_omega);
-    p.tilt.lp_zeta = t->real("lp_zeta", Range::between(0.1, 5.0), p.tilt.lp_zeta);
-    p.tilt.scale = t->real("scale", Range::between(0.0, 2.0), p.tilt.scale);
-    p.tilt.rate_limit = t->real("rate_limit_deg_s", Range::between(0.01, 30.0), p.tilt.rate_limit / kDeg) * kDeg;
-    p.tilt.angle_limit = t->real("angle_limit_deg", Range::between(0.0, 30.0), p.tilt.angle_limit / kDeg) * kDeg;
-    t->finish();
+  const std::vector<WashoutField>& fields = washout_fields();
+  // Table by table in the list's order, each finished (unknown keys refused) before the next.
+  for (auto first = fields.begin(); first != fields.end();) {
+    const auto last = std::find_if(first, fields.end(), [&](const WashoutField& f) { return std::string_view(f.table) != first->table; });
+    if (auto t = root.table_if(first->table)) {
+      for (auto f = first; f != last; ++f) {
+        double& value = f->of(p);
+        value = t->real(f->key, f->range, value / f->si_per_file_unit) * f->si_per_file_unit;
+      }
+      t->finish();
+    }
+    first = last;
   }
   root.finish();
   return p;

@@ -4,6 +4,8 @@
 // build a fresh struct and throw InputError on any bad key, so a bad file changes nothing.
 #include <array>
 #include <filesystem>
+#include <functional>
+#include <vector>
 
 #include "sim/core/config.hpp"
 
@@ -80,9 +82,21 @@ struct WashoutParams {
   std::array<TranslationalChannel, 3> translation{};  // surge, sway, heave
   std::array<RotationalChannel, 3> rotation{};        // roll, pitch, yaw
   TiltDef tilt{};
-  double gravity = 9.80665;
   WashoutParams();
 };
+
+// Every tuning number of WashoutParams, listed once: where washout.toml has it ([table] key), its
+// allowed range in the file's unit, the file's unit in SI (degrees for the tilt's limits) and the
+// field. Reading and the reload blend both go through this list, so no field is read but left
+// out of the blend (where it would jump on reload).
+struct WashoutField {
+  const char* table;
+  const char* key;
+  Range range;
+  double si_per_file_unit;
+  std::function<double&(WashoutParams&)> of;
+};
+const std::vector<WashoutField>& washout_fields();
 
 struct MotionSettings {
   PlatformGeometry geometry{};

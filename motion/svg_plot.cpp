@@ -8,9 +8,33 @@
 namespace cabsim::motion {
 
 namespace {
-constexpr double kWidth = PlotLayout::width, kPanelHeight = PlotLayout::panel_height, kLeft = PlotLayout::left;
+struct PlotRange {
+  double lo = -1, hi = 1;
+};
 
-std::string num(double v) { return plot_number(v); }
+// Tick labels: 4 significant digits.
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+// A panel's value range: its finite values, padded 5 % each side ([-1, 1] when it has none).
+PlotRange panel_range(const PlotPanel& panel) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& series : panel.series)
+    for (double v : series.y)
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  if (!std::isfinite(lo)) lo = -1, hi = 1;
+  if (hi - lo < 1e-12) lo -= 0.5, hi += 0.5;
+  const double pad = 0.05 * (hi - lo);
+  return {lo - pad, hi + pad};
+}
+
+// At most ~2000 points a line: a 10 ms log of an hour stays a readable picture.
+std::size_t plot_stride(std::size_t points) { return std::max<std::size_t>(1, points / 2000); }
+
+constexpr double kWidth = PlotLayout::width, kPanelHeight = PlotLayout::panel_height, kLeft = PlotLayout::left;
 
 std::string escape(const std::string& s) {
   std::string out;
@@ -23,25 +47,6 @@ std::string escape(const std::string& s) {
   return out;
 }
 }  // namespace
-
-std::string plot_number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
-
-PlotRange panel_range(const PlotPanel& panel) {
-  double lo = INFINITY, hi = -INFINITY;
-  for (const auto& series : panel.series)
-    for (double v : series.y)
-      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-  if (!std::isfinite(lo)) lo = -1, hi = 1;
-  if (hi - lo < 1e-12) lo -= 0.5, hi += 0.5;
-  const double pad = 0.05 * (hi - lo);
-  return {lo - pad, hi + pad};
-}
-
-std::size_t plot_stride(std::size_t points) { return std::max<std::size_t>(1, points / 2000); }
 
 std::string svg_plot(const std::string& title, const std::vector<double>& t, const std::vector<PlotPanel>& panels) {
   const double height = PlotLayout::height(panels.size());

@@ -1,6 +1,6 @@
 #pragma once
 // Engineers' plots: stacked panels of time series over a shared time axis, written as SVG text
-// or rasterised to PNG (motion/png_plot.hpp). Both writers draw the same layout, below.
+// (rendered to PNG by motion/png_plot.hpp), in the layout below.
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -28,18 +28,6 @@ struct PlotLayout {
   static double height(std::size_t panels) { return top + static_cast<double>(panels) * (panel_height + gap); }
   static double panel_top(std::size_t index) { return top + static_cast<double>(index) * (panel_height + gap) + 20; }
 };
-
-// A panel's value range: its finite values, padded 5 % each side ([-1, 1] when it has none).
-struct PlotRange {
-  double lo = -1, hi = 1;
-};
-PlotRange panel_range(const PlotPanel& panel);
-
-// At most ~2000 points a line: a 10 ms log of an hour stays a readable picture.
-std::size_t plot_stride(std::size_t points);
-
-// Tick labels: 4 significant digits.
-std::string plot_number(double v);
 
 // Panels share the time axis `t`. Returns the whole SVG document.
 std::string svg_plot(const std::string& title, const std::vector<double>& t, const std::vector<PlotPanel>& panels);

@@ -3,33 +3,17 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/core/constants.hpp"
+
 namespace cabsim::motion {
 
 namespace {
 double lerp(double a, double b, double t) { return a + (b - a) * t; }
 
-WashoutParams blend(const WashoutParams& a, const WashoutParams& b, double t) {
+// Every field of washout_fields() from a toward b.
+WashoutParams blend(WashoutParams a, WashoutParams b, double t) {
   WashoutParams p = b;
-  for (std::size_t i = 0; i < 3; ++i) {
-    auto& c = p.translation[i];
-    const auto &ca = a.translation[i], &cb = b.translation[i];
-    c.scale = lerp(ca.scale, cb.scale, t);
-    c.limit = lerp(ca.limit, cb.limit, t);
-    c.hp_omega = lerp(ca.hp_omega, cb.hp_omega, t);
-    c.hp_zeta = lerp(ca.hp_zeta, cb.hp_zeta, t);
-    c.hp_break = lerp(ca.hp_break, cb.hp_break, t);
-    auto& r = p.rotation[i];
-    const auto &ra = a.rotation[i], &rb = b.rotation[i];
-    r.scale = lerp(ra.scale, rb.scale, t);
-    r.limit = lerp(ra.limit, rb.limit, t);
-    r.hp_omega = lerp(ra.hp_omega, rb.hp_omega, t);
-    r.hp_zeta = lerp(ra.hp_zeta, rb.hp_zeta, t);
-  }
-  p.tilt.lp_omega = lerp(a.tilt.lp_omega, b.tilt.lp_omega, t);
-  p.tilt.lp_zeta = lerp(a.tilt.lp_zeta, b.tilt.lp_zeta, t);
-  p.tilt.scale = lerp(a.tilt.scale, b.tilt.scale, t);
-  p.tilt.rate_limit = lerp(a.tilt.rate_limit, b.tilt.rate_limit, t);
-  p.tilt.angle_limit = lerp(a.tilt.angle_limit, b.tilt.angle_limit, t);
+  for (const WashoutField& f : washout_fields()) f.of(p) = lerp(f.of(a), f.of(b), t);
   return p;
 }
 
@@ -79,7 +63,7 @@ WashoutOutput ClassicalWashout::step(const WashoutInput& in) {
     design();  // coefficients change, filter states stay: outputs stay continuous
   }
   const WashoutParams& p = current_;
-  const double g = p.gravity;
+  const double g = standard_gravity_mps2;
 
   // Scale and limit the deviation from 1 g at rest, per axis.
   Vec3 f_scaled;

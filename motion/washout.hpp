@@ -13,11 +13,12 @@
 #include "motion/filters.hpp"
 #include "motion/settings.hpp"
 #include "motion/stewart.hpp"
+#include "sim/core/constants.hpp"
 
 namespace cabsim::motion {
 
 struct WashoutInput {
-  Vec3 specific_force{0.0, 0.0, 9.80665};  // at the driver's head, vehicle frame, m/s²
+  Vec3 specific_force{0.0, 0.0, standard_gravity_mps2};  // at the driver's head, vehicle frame, m/s²
   Vec3 angular_velocity{0.0, 0.0, 0.0};    // p, q, r, rad/s
 };
 

@@ -38,7 +38,7 @@ deb=$(ls "$work"/deb/cabsim_*.deb)
 dpkg-deb --info "$deb" >"$work/info"
 grep -q '^ Package: cabsim$' "$work/info" || fail "package name: $(cat "$work/info")"
 depends=$(sed -n 's/^ Depends: //p' "$work/info")
-for lib in libbullet libopenal libc6 libstdc++6 libpng; do
+for lib in libbullet libopenal libc6 libstdc++6 libpng librsvg2 libcairo2; do
   grep -q "$lib" <<<"$depends" || fail "Depends lacks $lib: $depends"
 done
 dpkg-deb --contents "$deb" >"$work/contents"

@@ -9,6 +9,7 @@ packages=(cmake g++ make pkg-config
   libbullet-dev libeigen3-dev libopenscenegraph-dev libopenal-dev libboost-dev libboost-system-dev
   libegl-dev libopengl-dev libgl1-mesa-dri libegl-mesa0 libgtest-dev libgmock-dev libbenchmark-dev
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libpng-dev zlib1g-dev socat sox
+  librsvg2-dev libcairo2-dev  # the PNG plots (motion/png_plot.cpp)
   libsndfile1-dev libsdl2-dev libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
   libx11-dev xvfb  # the live display's windows (X11); its tests run them on an Xvfb of their own
   clang libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes (scripts/fuzz.sh)

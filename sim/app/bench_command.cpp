@@ -12,6 +12,7 @@
 #include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
 #include <nlohmann/json.hpp>
 
+#include "sim/core/constants.hpp"
 #include "sim/core/paths.hpp"
 #include "sim/session/session.hpp"
 #include "sim/terrain/roam.hpp"
@@ -57,7 +58,7 @@ double bare_bullet_tick_us(const vehicle::VehicleDef& def, const terrain::Terrai
   btDbvtBroadphase broadphase;
   btSequentialImpulseConstraintSolver solver;
   btDiscreteDynamicsWorld world(&dispatcher, &broadphase, &solver, &config);
-  world.setGravity(btVector3(0, 0, -9.81f));
+  world.setGravity(btVector3(0, 0, static_cast<float>(-gravity_mps2)));
   terrain::Heightmap heights = terrain.heightmap();  // a copy: Bullet keeps a pointer to it
   const double lo = heights.min_height_m() - 5.0, hi = heights.max_height_m() + 5.0;
   btHeightfieldTerrainShape ground_shape(heights.columns(), heights.rows(), heights.heights().data(), 1.0f,
@@ -86,7 +87,7 @@ double bare_bullet_tick_us(const vehicle::VehicleDef& def, const terrain::Terrai
   chassis.setActivationState(DISABLE_DEACTIVATION);
   world.addRigidBody(&chassis);
   btRaycastVehicle::btVehicleTuning tuning;
-  tuning.m_maxSuspensionForce = static_cast<btScalar>(c.mass_kg * 9.81 * 2.0);  // the default 6 kN is far too low
+  tuning.m_maxSuspensionForce = static_cast<btScalar>(c.mass_kg * gravity_mps2 * 2.0);  // the default 6 kN is far too low
   btDefaultVehicleRaycaster raycaster(&world);
   btRaycastVehicle car(tuning, &chassis, &raycaster);
   car.setCoordinateSystem(1, 2, 0);  // right = y, up = z, forward = x

@@ -104,8 +104,7 @@ std::string check_set(const SignalCatalog& catalog, const std::string& name, dou
     std::vector<std::string_view> names;
     names.reserve(catalog.infos.size());
     for (const auto& i : catalog.infos) names.push_back(i.name);
-    const std::string nearest = nearest_name(name, names);
-    return "unknown signal '" + name + "'" + (nearest.empty() ? "" : " (nearest: '" + nearest + "')");
+    return "unknown signal '" + name + "'" + did_you_mean(name, names);
   }
   if (info->access != SignalAccess::writable) return "signal '" + name + "' is read-only";
   if (!std::isfinite(value)) return "value for '" + name + "' must be finite";
@@ -173,9 +172,8 @@ json run_command(const json& msg, const SignalCatalog* catalog, const CommandSin
   bool known = false;
   for (const auto c : kCommands) known = known || c == cmd;
   if (!known) {
-    const std::string nearest = nearest_name(cmd, kCommands);
     return reply.error("unknown command '" + cmd.substr(0, 64) + "'" +
-                       (nearest.empty() ? "" : " (nearest: '" + nearest + "')") +
+                       did_you_mean(cmd, kCommands) +
                        "; commands: pause, resume, reset, estop, engage, stop, set, scenario, config");
   }
   for (const auto& [key, value] : msg.items()) {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "sim/core/error.hpp"
 #include "sim/core/error_text.hpp"
 #include "sim/core/input_file.hpp"
 
@@ -154,8 +155,7 @@ std::string ConfigTable::choice(const std::string& key, const std::vector<std::s
     if (c == value) return value;
   std::string list;
   for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
-  const std::string near = nearest_name(value, choices);
-  fail(key, "'" + printable(value) + "' is not one of: " + list + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+  fail(key, "'" + printable(value) + "' is not one of: " + list + did_you_mean(value, choices));
 }
 
 std::vector<double> ConfigTable::reals(const std::string& key, Range range, std::size_t min_count,
@@ -230,7 +230,7 @@ void ConfigTable::finish() const {
     const auto& region = node.source();
     throw InputError(file_, static_cast<int>(region.begin.line), static_cast<int>(region.begin.column),
                      "unknown key '" + printable(qualified(key)) + "'" +
-                         (near.empty() ? "" : " (did you mean '" + qualified(near) + "'?)"));
+                         did_you_mean(near.empty() ? near : qualified(near)));
   }
 }
 

@@ -96,6 +96,12 @@ std::string library_message(std::string_view what) {
   return printable(what, 200);
 }
 
+std::string did_you_mean(const std::vector<std::string>& near) {
+  std::string tail;
+  for (const std::string& name : near) tail += (tail.empty() ? " (did you mean '" : "', '") + printable(name);
+  return tail.empty() ? "" : tail + "'?)";
+}
+
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;

@@ -68,4 +68,16 @@ std::string nearest_name(const std::string& word, const auto& candidates) {
   const std::vector<std::string> near = nearest_names(word, candidates, 1);
   return near.empty() ? std::string() : near.front();
 }
+
+// The one "did you mean" of the program's messages: the tail of every "unknown ... 'word'"
+// message, " (did you mean 'a'?)" or with several " (did you mean 'a', 'b'?)", each name made
+// printable (it may come from a user's file), or "" when `near` is empty (nothing close).
+std::string did_you_mean(const std::vector<std::string>& near);
+inline std::string did_you_mean(const std::string& nearest) {
+  return did_you_mean(nearest.empty() ? std::vector<std::string>{} : std::vector<std::string>{nearest});
+}
+// The same with up to `count` of `candidates` nearest `word`.
+std::string did_you_mean(const std::string& word, const auto& candidates, std::size_t count = 1) {
+  return did_you_mean(nearest_names(word, candidates, count));
+}
 }  // namespace cabsim

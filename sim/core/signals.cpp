@@ -73,11 +73,8 @@ std::optional<SignalId> SignalTable::find(std::string_view name) const {
 
 SignalId SignalTable::resolve(std::string_view name) const {
   if (auto id = find(name)) return *id;
-  const std::vector<std::string> near = nearest_names(std::string(name), names());
-  std::string hint;
-  for (const std::string& n : near) hint += (hint.empty() ? " (did you mean '" : "', '") + n;
   throw InputError("unknown signal '" + std::string(name) + "': no component declares it" +
-                   (hint.empty() ? "" : hint + "'?)"));
+                   did_you_mean(std::string(name), names(), 3));
 }
 
 std::string SignalTable::try_set(SignalId id, double value) {

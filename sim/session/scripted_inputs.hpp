@@ -1,21 +1,12 @@
 #pragma once
-// Scripted driver inputs from a CSV file (CONTRACT): header t,steer,throttle,brake,clutch,gear,
-// handbrake; each row's values hold until the next row's time.
-#include <filesystem>
+// A session's driver from scripted inputs (sim/core/scripted_inputs.hpp reads the file): each
+// row's values hold until the next row's time.
 #include <vector>
 
 #include "sim/core/input_source.hpp"
+#include "sim/core/scripted_inputs.hpp"
 
 namespace cabsim::session {
-
-struct ScriptedRow {
-  double t = 0.0;
-  DriverInput input;
-};
-
-// Reads and validates the whole file: times must not decrease, values must be in range; errors
-// name the file, line and column.
-std::vector<ScriptedRow> load_scripted_inputs(const std::filesystem::path& file);
 
 class ScriptedInputs final : public InputSource {
 public:

@@ -47,10 +47,9 @@ terrain::SurfaceTable scaled_surfaces(const TomlDocument& surfaces_doc, const Sc
     if (!plain.find(name)) {
       std::vector<std::string> names;
       for (const auto& s : plain.all()) names.push_back(s.name);
-      const std::string near = nearest_name(name, names);
       throw InputError(scenario_file, scenario.conditions.line, 1,
                        "[conditions] friction_scale: unknown surface '" + name + "'" +
-                           (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+                           did_you_mean(name, names));
     }
     toml::array& list = *(*scaled.root)["surface"].as_array();
     for (auto& node : list) {

@@ -1,78 +1,53 @@
 #include "sim/terrain/road_tool.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <deque>
 #include <fstream>
 #include <map>
-#include <optional>
-#include <sstream>
 
+#include "sim/core/csv_table.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/error_text.hpp"
 #include "sim/core/input_file.hpp"
-#include "sim/terrain/text_fields.hpp"
 #include "sim/terrain/heightmap.hpp"
 
 namespace cabsim::terrain {
 
 namespace {
 
-
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string f; std::getline(ss, f, ',');) out.push_back(trim(f));
-  if (!s.empty() && s.back() == ',') out.push_back("");
-  return out;
-}
-
 const char* const kColumns[] = {"x_m", "y_m", "s_m", "z_m", "cross_slope_pct", "width_m", "mu"};
+
+// The header's columns by name, checked: known names, none twice, a position and the profile.
+std::map<std::string, std::size_t> axis_columns(const CsvTable& table) {
+  std::map<std::string, std::size_t> column;
+  const std::vector<std::string>& header = table.header();
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (std::find(std::begin(kColumns), std::end(kColumns), header[i]) == std::end(kColumns))
+      table.fail_header("unknown column " + quoted_text(header[i]) + "; allowed: x_m, y_m or s_m, z_m, cross_slope_pct, width_m, mu");
+    if (!column.emplace(header[i], i).second) table.fail_header("column " + quoted_text(header[i]) + " appears twice");
+  }
+  const bool xy = column.count("x_m") && column.count("y_m"), along = column.count("s_m");
+  if (xy == along || (column.count("x_m") != column.count("y_m")))
+    table.fail_header("the header needs either x_m and y_m or s_m (not both)");
+  for (const char* need : {"z_m", "cross_slope_pct", "width_m"})
+    if (!column.count(need)) table.fail_header(std::string("the header has no ") + need + " column");
+  return column;
+}
 
 }  // namespace
 
 std::vector<RoadAxisPoint> load_road_axis_csv(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  std::istringstream in(read_input_file(path, 64 * kMiB, "road survey"));
-  std::map<std::string, std::size_t> column;
+  const CsvTable table = CsvTable::read(path, 64 * kMiB, "road survey");
+  const std::map<std::string, std::size_t> column = axis_columns(table);
   std::vector<RoadAxisPoint> axis;
-  std::string raw;
-  int line = 0;
-  while (std::getline(in, raw)) {
-    ++line;
-    const std::string s = trim(raw);
-    if (s.empty() || s[0] == '#') continue;
-    const std::vector<std::string> fields = split(s);
-    if (column.empty()) {
-      for (std::size_t i = 0; i < fields.size(); ++i) {
-        if (std::find(std::begin(kColumns), std::end(kColumns), fields[i]) == std::end(kColumns))
-          throw InputError(file, line, 0, "unknown column " + quoted_text(fields[i]) + "; allowed: x_m, y_m or s_m, z_m, cross_slope_pct, width_m, mu");
-        if (!column.emplace(fields[i], i).second) throw InputError(file, line, 0, "column " + fields[i] + " appears twice");
-      }
-      const bool xy = column.count("x_m") && column.count("y_m"), along = column.count("s_m");
-      if (xy == along || (column.count("x_m") != column.count("y_m")))
-        throw InputError(file, line, 0, "the header needs either x_m and y_m or s_m (not both)");
-      for (const char* need : {"z_m", "cross_slope_pct", "width_m"})
-        if (!column.count(need)) throw InputError(file, line, 0, std::string("the header has no ") + need + " column");
-      continue;
-    }
-    if (fields.size() != column.size())
-      throw InputError(file, line, 0, "row has " + std::to_string(fields.size()) + " fields, the header " + std::to_string(column.size()));
+  for (const CsvTable::Row& row : table.rows()) {
     const auto get = [&](const std::string& name, double lo, double hi, double fallback) {
-      auto it = column.find(name);
-      if (it == column.end()) return fallback;
-      const std::string& f = fields[it->second];
-      double v = 0.0;
-      auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
-      if (f.empty() || ec != std::errc() || end != f.data() + f.size() || !std::isfinite(v))
-        throw InputError(file, line, 0, name + ": bad number " + quoted_text(f));
-      if (v < lo || v > hi)
-        throw InputError(file, line, 0, name + " " + f + " is out of range " + std::to_string(lo) + " .. " + std::to_string(hi));
-      return v;
+      const auto it = column.find(name);
+      return it == column.end() ? fallback : table.number(row, it->second, name, lo, hi);
     };
     RoadAxisPoint p;
-    p.line = line;
+    p.line = row.line;
     p.x_m = column.count("s_m") ? get("s_m", -1e7, 1e7, 0) : get("x_m", -1e7, 1e7, 0);
     p.y_m = get("y_m", -1e7, 1e7, 0.0);
     p.z_m = get("z_m", -1e5, 1e5, 0);
@@ -81,13 +56,12 @@ std::vector<RoadAxisPoint> load_road_axis_csv(const std::filesystem::path& path)
     p.mu = get("mu", 0.0, 10.0, 1.0);
     if (!axis.empty()) {
       const double d = std::hypot(p.x_m - axis.back().x_m, p.y_m - axis.back().y_m);
-      if (d < 1e-3) throw InputError(file, line, 0, "axis point repeats the previous one (less than 1 mm apart)");
-      if (column.count("s_m") && p.x_m <= axis.back().x_m) throw InputError(file, line, 0, "s_m must increase from row to row");
+      if (d < 1e-3) table.fail(row, 0, "axis point repeats the previous one (less than 1 mm apart)");
+      if (column.count("s_m") && p.x_m <= axis.back().x_m) table.fail(row, column.at("s_m"), "s_m must increase from row to row");
     }
     axis.push_back(p);
   }
-  if (column.empty()) throw InputError(file, line, 0, "no header line (x_m,y_m,z_m,cross_slope_pct,width_m or s_m,...)");
-  if (axis.size() < 2) throw InputError(file, line, 0, "the axis needs at least two points, has " + std::to_string(axis.size()));
+  if (axis.size() < 2) throw InputError(table.file(), 0, 0, "the axis needs at least two points, has " + std::to_string(axis.size()));
   return axis;
 }
 

@@ -1,5 +1,7 @@
 #include "sim/terrain/surfaces.hpp"
 
+#include "sim/core/error.hpp"
+
 namespace cabsim::terrain {
 
 namespace {
@@ -48,8 +50,7 @@ int SurfaceTable::index_of(const std::string& name) const {
   if (auto i = find(name)) return *i;
   std::vector<std::string> names;
   for (const auto& s : surfaces_) names.push_back(s.name);
-  const std::string near = nearest_name(name, names);
-  throw InputError("unknown surface '" + name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+  throw InputError("unknown surface '" + name + "'" + did_you_mean(name, names));
 }
 
 void declare_surface_signals(SignalTable& signals, const SurfaceTable& surfaces) {

@@ -453,9 +453,8 @@ int cabsim_vehicle_get_signal(const cabsim_vehicle* vehicle, const char* name, d
       *value = s.value(*id);
       return CABSIM_OK;
     }
-    const std::string near = nearest_name(std::string(name), s.names());
     throw Refused(CABSIM_ERR_UNKNOWN_SIGNAL, "no signal '" + std::string(name) + "'" +
-                                                 (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+                                                 did_you_mean(std::string(name), s.names()));
   });
 }
 

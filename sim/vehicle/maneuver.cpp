@@ -7,6 +7,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "sim/core/constants.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/game_manager.hpp"
 #include "sim/core/paths.hpp"
@@ -21,7 +22,6 @@ namespace cabsim::vehicle {
 namespace fs = std::filesystem;
 
 namespace {
-constexpr double kGravity = 9.81;
 constexpr double kKmh = 1.0 / 3.6;
 
 // The test ground: a 5 km square plane, z = grade * x. A plane is exact on any grid (both of a
@@ -196,7 +196,7 @@ nlohmann::json brake(Context& c, ManeuverResult& result) {
                       {"abs", c.def.brakes.abs},
                       {"wheels_locked", locked},
                       {"abs_acted", abs_acted},
-                      {"friction_limit_distance_m", v0 * v0 / (2.0 * peak_mu * kGravity)},
+                      {"friction_limit_distance_m", v0 * v0 / (2.0 * peak_mu * gravity_mps2)},
                       {"heading_change_rad", std::remainder(rig.yaw() - yaw0, 2.0 * M_PI)},
                       {"stopped", stopped}};
   result.trace = rig.take_trace();
@@ -286,7 +286,7 @@ nlohmann::json circle(Context& c, ManeuverResult& result) {
   const double ay_start = 0.3, ay_rate = 0.15;  // m/s^2, m/s^2 per s
   const AxleTyres tyres(c.def);
   const double mu_y = peak_mu_y_at_static_load(c.def, tyres, c.mu_scale);
-  const double linear_max = std::max(1.0, 0.3 * mu_y * kGravity);  // load transfer stays small
+  const double linear_max = std::max(1.0, 0.3 * mu_y * gravity_mps2);  // load transfer stays small
   // The coast starts a little above the linear range: its first seconds are a transient (the
   // drive torque and what it did to the yaw balance fade) and are not measured.
   const double coast_settle_s = 3.0;
@@ -351,7 +351,7 @@ nlohmann::json circle(Context& c, ManeuverResult& result) {
       open.delta += in.steer * front_max;
       open.rho += r / v;
       open.ay += ay;
-      open.ground_force += mass * ax + 0.5 * 1.225 * drag_area * v * v;
+      open.ground_force += mass * ax + 0.5 * air_density_kg_per_m3 * drag_area * v * v;
       if (open.n * rig.dt() >= 0.5 - 1e-9) {
         windows.push_back(open);
         open = Window{};
@@ -399,8 +399,8 @@ nlohmann::json circle(Context& c, ManeuverResult& result) {
   result.trace = rig.take_trace();
   return {{"radius_m", radius},
           {"max_lateral_accel_mps2", max_ay},
-          {"understeer_gradient_deg_per_g", finite_or_null(k * kGravity * 180.0 / M_PI)},
-          {"understeer_gradient_straight_fit_deg_per_g", finite_or_null(k_straight * kGravity * 180.0 / M_PI)},
+          {"understeer_gradient_deg_per_g", finite_or_null(k * gravity_mps2 * 180.0 / M_PI)},
+          {"understeer_gradient_straight_fit_deg_per_g", finite_or_null(k_straight * gravity_mps2 * 180.0 / M_PI)},
           {"linear_model_understeer_gradient_deg_per_g", model.understeer_deg_per_g()},
           {"peak_mu_lateral", mu_y},
           {"linear_range_mps2", {ay_start, linear_max}},
@@ -424,8 +424,8 @@ nlohmann::json step_steer(Context& c, ManeuverResult& result) {
   // model, capped at the lock); throttle held where it was.
   // The linear model at this operating point: throttle held against the drag at u.
   const SingleTrackModel model =
-      single_track_model(c.def, rig.vehicle().tyres(), 0.5 * 1.225 * c.def.chassis.drag_area_m2 * u * u);
-  const double ay_goal = std::min(4.0, 0.5 * peak_mu_y_at_static_load(c.def, rig.vehicle().tyres(), c.mu_scale) * kGravity);
+      single_track_model(c.def, rig.vehicle().tyres(), 0.5 * air_density_kg_per_m3 * c.def.chassis.drag_area_m2 * u * u);
+  const double ay_goal = std::min(4.0, 0.5 * peak_mu_y_at_static_load(c.def, rig.vehicle().tyres(), c.mu_scale) * gravity_mps2);
   const double steer = std::clamp(model.steer_for(u, ay_goal) / front_max_steer_rad(c.def), -1.0, 1.0);
   const double t_step = rig.time(), ramp = 0.1;
   std::vector<double> times, rates;
@@ -591,8 +591,7 @@ ManeuverResult run_maneuver(const ManeuverOptions& options) {
 ManeuverResult run_maneuver(const ManeuverOptions& options, const VehicleDef& def) {
   const auto& names = maneuver_names();
   if (std::find(names.begin(), names.end(), options.name) == names.end()) {
-    const std::string near = nearest_name(options.name, names);
-    throw InputError("unknown maneuver '" + options.name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+    throw InputError("unknown maneuver '" + options.name + "'" + did_you_mean(options.name, names) +
                      "; one of brake, accelerate, circle, step-steer, slope-hold, coastdown");
   }
   if (options.duration_s && !(*options.duration_s > 0.0 && *options.duration_s <= 3600.0))

@@ -3,6 +3,8 @@
 #include <btBulletDynamicsCommon.h>
 #include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
 
+#include "sim/core/constants.hpp"
+
 namespace cabsim::vehicle {
 
 PhysicsWorld::PhysicsWorld(terrain::Terrain& terrain)
@@ -13,7 +15,8 @@ PhysicsWorld::PhysicsWorld(terrain::Terrain& terrain)
       broadphase_(std::make_unique<btDbvtBroadphase>()),
       solver_(std::make_unique<btSequentialImpulseConstraintSolver>()),
       world_(std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(), config_.get())) {
-  world_->setGravity(btVector3(0, 0, -9.81f));
+  // Through float, as the world has always had it (-9.81f): the logs stay what they were.
+  world_->setGravity(btVector3(0, 0, static_cast<float>(-gravity_mps2)));
   terrain::Heightmap& h = terrain_.heightmap_for_edit();
   // Bullet keeps a pointer to the heights: edits by the soil model are seen by contacts at once.
   const double lo = h.min_height_m() - 5.0, hi = h.max_height_m() + 5.0;

@@ -9,6 +9,8 @@
 #include "sim/core/error_text.hpp"
 #include "sim/core/input_file.hpp"
 
+#include "sim/core/error.hpp"
+
 namespace cabsim::vehicle {
 
 namespace {
@@ -256,9 +258,7 @@ void TirFile::check_known_keys(std::string_view section_name, const std::set<std
   for (const auto& e : s->entries) {
     if (known.count(e.key)) continue;
     std::string what = "[" + s->name + "] " + e.key + ": unknown key in this section";
-    const std::string near = nearest_name(e.key, known);
-    if (!near.empty()) what += " (did you mean " + near + "?)";
-    fail_at(e.line, 1, what);
+    fail_at(e.line, 1, what + did_you_mean(e.key, known));
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include "sim/core/constants.hpp"
 #include "sim/core/error.hpp"
 #include "sim/vehicle/physics_world.hpp"
 #include "sim/terrain/soil.hpp"
@@ -15,7 +16,6 @@
 namespace cabsim::vehicle {
 
 namespace {
-constexpr double kAirDensity = 1.225;
 
 btVector3 to_bt(double x, double y, double z) {
   return btVector3(static_cast<btScalar>(x), static_cast<btScalar>(y), static_cast<btScalar>(z));
@@ -264,7 +264,7 @@ void Vehicle::updateAction(btCollisionWorld*, btScalar dt_scalar) {
   const btVector3 v = body_->getLinearVelocity();
   const double speed = static_cast<double>(v.length());
   if (speed > 1e-3)
-    body_->applyCentralImpulse(v * static_cast<btScalar>(-0.5 * kAirDensity * def_.chassis.drag_area_m2 * speed * dt));
+    body_->applyCentralImpulse(v * static_cast<btScalar>(-0.5 * air_density_kg_per_m3 * def_.chassis.drag_area_m2 * speed * dt));
 }
 
 void Vehicle::fail(const std::string& why) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/core/constants.hpp"
+
 namespace cabsim::vehicle {
 
 std::vector<double> static_axle_loads(const VehicleDef& def, const AxleTyres& tyres, double gravity,
@@ -52,7 +54,7 @@ namespace {
 // on every axle that is the tyre's own number (no averaging, so its rounding stays as it was).
 template <class PeakMu>
 double mean_peak_mu(const VehicleDef& def, const AxleTyres& tyres, PeakMu peak_mu) {
-  const double mean_load = def.chassis.mass_kg * 9.81 / def.wheel_count();
+  const double mean_load = def.chassis.mass_kg * gravity_mps2 / def.wheel_count();
   if (tyres.uniform()) return peak_mu(tyres.of_axle(0), mean_load);
   double sum = 0.0;
   for (std::size_t a = 0; a < tyres.axle_count(); ++a) sum += peak_mu(tyres.of_axle(a), mean_load);
@@ -86,7 +88,7 @@ std::vector<double> lateral_load_transfer_per_ay(const VehicleDef& def) {
   double k_sum = 0.0;
   for (const AxleDef& a : def.axles)
     k_sum += (0.5 * a.suspension.spring_n_per_m + a.suspension.anti_roll_n_per_m) * a.track_m * a.track_m;
-  const double phi_per_ay = m * h / std::max(k_sum - m * 9.81 * h, 1e-9 * k_sum);
+  const double phi_per_ay = m * h / std::max(k_sum - m * gravity_mps2 * h, 1e-9 * k_sum);
   std::vector<double> out;
   for (const AxleDef& a : def.axles)
     out.push_back((0.5 * a.suspension.spring_n_per_m + a.suspension.anti_roll_n_per_m) * a.track_m * phi_per_ay);
@@ -106,7 +108,7 @@ SingleTrackModel single_track_model(const VehicleDef& def, const AxleTyres& tyre
   // gradient is a small difference of two large slip angles, and with load-sensitive tyres
   // (C roughly proportional to Fz well below the nominal load) a 3 % shift of load between the
   // axles moves it by 0.6 deg/g on the 4x4.
-  const std::vector<double> loads = static_axle_loads(def, tyres, 9.81, drive_force_n);
+  const std::vector<double> loads = static_axle_loads(def, tyres, gravity_mps2, drive_force_n);
   const double front_max = def.axles.front().max_steer_deg;
   double s_c = 0.0, s_x = 0.0, s_k = 0.0, p_c = 0.0, p_x = 0.0, p_k = 0.0;
   for (std::size_t i = 0; i < def.axles.size(); ++i) {

@@ -5,6 +5,7 @@
 // does, and the physics tests compare the two.
 #include <vector>
 
+#include "sim/core/constants.hpp"
 #include "sim/vehicle/axle_tyres.hpp"
 #include "sim/vehicle/tyre.hpp"
 #include "sim/vehicle/vehicle_def.hpp"
@@ -17,7 +18,7 @@ namespace cabsim::vehicle {
 // statically indeterminate, so the springs and rest lengths decide the shares.
 // drive_force_n: a forward force at the ground (drag or acceleration it balances) and the nose-up
 // pitch moment F h it brings, which moves load to the rear axles.
-std::vector<double> static_axle_loads(const VehicleDef& def, const AxleTyres& tyres, double gravity = 9.81,
+std::vector<double> static_axle_loads(const VehicleDef& def, const AxleTyres& tyres, double gravity = gravity_mps2,
                                       double drive_force_n = 0.0);
 
 // The tyre radius of the first driven axle: the wheel speed a gearbox's shift speeds are read at.
@@ -38,7 +39,7 @@ double peak_mu_y_at_static_load(const VehicleDef& def, const AxleTyres& tyres, d
 struct SingleTrackModel {
   double curvature_gain_rad_m = 0.0;   // A: road-wheel angle per curvature (the wheelbase for 2 axles)
   double understeer_rad_per_mps2 = 0.0;  // K
-  double understeer_deg_per_g(double gravity = 9.81) const;
+  double understeer_deg_per_g(double gravity = gravity_mps2) const;
   // Front road-wheel angle for steady cornering at speed u with lateral acceleration ay.
   double steer_for(double speed_mps, double ay_mps2) const;
 };

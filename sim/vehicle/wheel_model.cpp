@@ -8,6 +8,7 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include "sim/core/constants.hpp"
 #include "sim/vehicle/vehicle.hpp"
 #include "sim/vehicle/vehicle_signals.hpp"
 
@@ -23,7 +24,6 @@ constexpr double kFlatRadiusFraction = 0.85;
 constexpr double kFlatExtraRollingResistance = 0.12;
 constexpr double kFlatCorneringFraction = 0.3;
 constexpr double kDegToRad = M_PI / 180.0;
-constexpr double kGravity = 9.81;
 
 btVector3 to_bt(double x, double y, double z) {
   return btVector3(static_cast<btScalar>(x), static_cast<btScalar>(y), static_cast<btScalar>(z));
@@ -43,7 +43,7 @@ double standstill_hold(double speed_mps) { return std::clamp(1.0 - (speed_mps - 
 // weight (mass g / wheel count), as the vehicle starts.
 std::vector<WheelPlace> wheel_layout(const VehicleDef& def, const AxleTyres& tyres) {
   std::vector<WheelPlace> wheels;
-  const double static_load = def.chassis.mass_kg * kGravity / def.wheel_count();
+  const double static_load = def.chassis.mass_kg * gravity_mps2 / def.wheel_count();
   for (int i = 0; i < def.wheel_count(); ++i) {
     const AxleDef& axle = def.axles[static_cast<std::size_t>(i / 2)];
     const double y = (i % 2) == 0 ? 0.5 * axle.track_m : -0.5 * axle.track_m;

@@ -50,16 +50,16 @@ TEST(ScriptedInputs, ReadsRowsAsRawCounts) {
 
 TEST(ScriptedInputs, BadFilesNameLineColumnAndRange) {
   const std::string header = "t,steer,throttle,brake,clutch,gear,handbrake\n";
-  EXPECT_NE(csv_error("t,steer\n0,0\n").find(":1:1: expected the header"), std::string::npos);
-  EXPECT_NE(csv_error(header + "0,0,0,0,0,1,0\n0.1,1.5,0,0,0,1,0\n").find(":3:5: 'steer': 1.5 is out of range; allowed [-1, 1]"),
+  EXPECT_NE(csv_error("t,steer\n0,0\n").find(":1:1: header must be"), std::string::npos);
+  EXPECT_NE(csv_error(header + "0,0,0,0,0,1,0\n0.1,1.5,0,0,0,1,0\n").find(":3:5: steer = 1.5 is out of range; allowed [-1, 1]"),
             std::string::npos)
       << csv_error(header + "0,0,0,0,0,1,0\n0.1,1.5,0,0,0,1,0\n");
   EXPECT_NE(csv_error(header + "0,nan,0,0,0,1,0\n").find("not a finite number"), std::string::npos);
-  EXPECT_NE(csv_error(header + "0,0,0,0,0,1.5,0\n").find("whole numbers"), std::string::npos);
-  EXPECT_NE(csv_error(header + "0,0,0,0,0,1\n").find("7 comma-separated"), std::string::npos);
-  EXPECT_NE(csv_error(header + "0,0,0,0,0,1,0,9\n").find("7 comma-separated"), std::string::npos);
-  EXPECT_NE(csv_error(header + "1,0,0,0,0,1,0\n0.5,0,0,0,0,1,0\n").find("must not decrease"), std::string::npos);
-  EXPECT_NE(csv_error(header).find("no rows"), std::string::npos);
+  EXPECT_NE(csv_error(header + "0,0,0,0,0,1.5,0\n").find("gear must be a whole number"), std::string::npos);
+  EXPECT_NE(csv_error(header + "0,0,0,0,0,1\n").find("row has 6 fields, the header 7"), std::string::npos);
+  EXPECT_NE(csv_error(header + "0,0,0,0,0,1,0,9\n").find("row has 8 fields, the header 7"), std::string::npos);
+  EXPECT_NE(csv_error(header + "1,0,0,0,0,1,0\n0.5,0,0,0,0,1,0\n").find(":3:1: t must not go back in time"), std::string::npos);
+  EXPECT_NE(csv_error(header).find("no input rows"), std::string::npos);
 }
 
 TEST(CabSim, SendsTheScriptAndPrintsWhatComesBack) {

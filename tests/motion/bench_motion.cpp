@@ -34,7 +34,7 @@ int main() {
     for (int i = 0; i < per_batch; ++i, ++k) {
       const double t = static_cast<double>(k) * dt;
       WashoutInput in;
-      in.specific_force = Vec3(3.0 * std::sin(0.7 * t), 2.0 * std::sin(1.3 * t), 9.80665 + std::sin(5.0 * t));
+      in.specific_force = Vec3(3.0 * std::sin(0.7 * t), 2.0 * std::sin(1.3 * t), cabsim::standard_gravity_mps2 + std::sin(5.0 * t));
       in.angular_velocity = Vec3(0.2 * std::sin(2.1 * t), 0.1 * std::sin(1.7 * t), 0.3 * std::sin(0.4 * t));
       checksum += cue.step(t, in).lengths[0];
     }

@@ -12,7 +12,7 @@ using namespace cabsim::motion;
 
 namespace {
 constexpr double kDt = 0.01;
-constexpr double kG = 9.80665;
+constexpr double kG = cabsim::standard_gravity_mps2;
 
 // Checks one step of output against the envelope and remembers it for the next.
 struct EnvelopeChecker {

@@ -1,8 +1,10 @@
-// The washout plot as a PNG: it decodes (libpng, as any viewer would), has the SVG's size, and
-// every curve's colour lies in its own panel where the data puts it.
+// The washout plot as a PNG (the SVG rendered by librsvg): it decodes (libpng, as any viewer
+// would), has the SVG's size, every curve's colour lies in its own panel where the data puts it,
+// and the labels are drawn text.
 #include <png.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 
@@ -37,11 +39,25 @@ RgbImage decode(const std::filesystem::path& path) {
 }
 
 using Rgb = std::array<std::uint8_t, 3>;
-// Pixels of exactly this colour in [x0, x1) x [y0, y1).
+// Whether a pixel is ink of colour c: c laid over the white page at coverage of at least a half
+// (the renderer anti-aliases, so a line's edge pixels are c partly over white).
+bool ink_of(const Rgb& pixel, const Rgb& c) {
+  double num = 0, den = 0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    num += (255.0 - pixel[k]) * (255.0 - c[k]);
+    den += (255.0 - c[k]) * (255.0 - c[k]);
+  }
+  const double coverage = den > 0 ? num / den : 0;
+  if (coverage < 0.5 || coverage > 1.05) return false;
+  for (std::size_t k = 0; k < 3; ++k)
+    if (std::abs(pixel[k] - (255.0 - coverage * (255.0 - c[k]))) > 12.0) return false;
+  return true;
+}
+// Pixels of ink of this colour in [x0, x1) x [y0, y1).
 int count(const RgbImage& img, const Rgb& c, int x0, int x1, int y0, int y1) {
   int n = 0;
   for (int y = std::max(0, y0); y < std::min(img.height, y1); ++y)
-    for (int x = std::max(0, x0); x < std::min(img.width, x1); ++x) n += img.at(x, y) == c;
+    for (int x = std::max(0, x0); x < std::min(img.width, x1); ++x) n += ink_of(img.at(x, y), c);
   return n;
 }
 
@@ -100,6 +116,9 @@ TEST(PlotPng, WashoutPlotDecodesWithEachCurveInItsPanel) {
   // Stroke: the actuators' colours, orange and brown among them.
   EXPECT_GT(count(img, orange, stroke.x0, stroke.x1, stroke.y0, stroke.y1), 100);
   EXPECT_GT(count(img, brown, stroke.x0, stroke.x1, stroke.y0, stroke.y1), 100);
+  // The title is text, centred above the panels; the page beside it is blank.
+  EXPECT_GT(count(img, Rgb{0, 0, 0}, 400, 600, 4, 30), 50);
+  EXPECT_EQ(count(img, Rgb{0, 0, 0}, 0, 300, 4, 30), 0);
   // Braking pitches nose down (positive pitch, ISO): the purple curve reaches the upper half
   // of the tilt panel early in the run and is drawn in the left part of it.
   const int upper = tilt.y0 + (tilt.y1 - tilt.y0) / 2;

@@ -1,17 +1,19 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "motion/cueing.hpp"
 #include "motion/washout.hpp"
+#include "sim/core/constants.hpp"
 
 using namespace cabsim::motion;
 
 namespace {
 constexpr double kDt = 0.01;
-constexpr double kG = 9.80665;
+constexpr double kG = cabsim::standard_gravity_mps2;
 
 // Amplitude of the component of `y` at angular frequency w (least squares over whole periods).
 double amplitude(const std::vector<double>& y, double w, double dt) {
@@ -180,4 +182,32 @@ TEST(Washout, ReloadBlendsWithoutAJump) {
   EXPECT_GT(max_new_tuning, 0.0);
   EXPECT_LE(max_after_reload, 1.05 * max_new_tuning);
   EXPECT_DOUBLE_EQ(wo.params().translation[0].scale, 1.0);
+}
+
+TEST(Washout, FieldListCoversEveryTuningNumber) {
+  // WashoutParams is tuning numbers only: the list must name each of them once.
+  WashoutParams p;
+  const auto* begin = reinterpret_cast<const char*>(&p);
+  std::vector<std::ptrdiff_t> offsets;
+  for (const WashoutField& f : washout_fields()) offsets.push_back(reinterpret_cast<const char*>(&f.of(p)) - begin);
+  std::sort(offsets.begin(), offsets.end());
+  EXPECT_EQ(std::adjacent_find(offsets.begin(), offsets.end()), offsets.end()) << "a field listed twice";
+  EXPECT_EQ(offsets.size() * sizeof(double), sizeof(WashoutParams)) << "a field of WashoutParams is not in washout_fields()";
+  for (std::size_t i = 0; i < offsets.size(); ++i) EXPECT_EQ(offsets[i], static_cast<std::ptrdiff_t>(i * sizeof(double)));
+}
+
+TEST(Washout, ReloadBlendsEveryField) {
+  // Every field changed at once; halfway through the blend each is halfway, none has jumped.
+  WashoutParams from;
+  WashoutParams to = from;
+  for (const WashoutField& f : washout_fields()) f.of(to) *= 1.5;
+  ClassicalWashout wo(from, kDt);
+  wo.reload(to, 100 * kDt);
+  for (int k = 0; k < 50; ++k) wo.step({});
+  WashoutParams now = wo.params();
+  for (const WashoutField& f : washout_fields())
+    EXPECT_NEAR(f.of(now), 0.5 * (f.of(from) + f.of(to)), 1e-9 * std::abs(f.of(to))) << "[" << f.table << "] " << f.key;
+  for (int k = 0; k < 60; ++k) wo.step({});
+  now = wo.params();
+  for (const WashoutField& f : washout_fields()) EXPECT_DOUBLE_EQ(f.of(now), f.of(to)) << "[" << f.table << "] " << f.key;
 }

@@ -40,12 +40,12 @@ TEST(ScriptedInputs, ValuesHoldUntilTheNextRow) {
 
 TEST(ScriptedInputs, BadRowsNameTheLineAndWhat) {
   EXPECT_NE(error_of("t,steer\n").find(":1:1: header"), std::string::npos);
-  EXPECT_NE(error_of(kHeader + "0,0,0,0,0,1,0\n1,0,1.5,0,0,1,0\n").find(":3:1: throttle = 1.5 is out of range"), std::string::npos)
+  EXPECT_NE(error_of(kHeader + "0,0,0,0,0,1,0\n1,0,1.5,0,0,1,0\n").find(":3:5: throttle = 1.5 is out of range"), std::string::npos)
       << error_of(kHeader + "0,0,0,0,0,1,0\n1,0,1.5,0,0,1,0\n");
   EXPECT_NE(error_of(kHeader + "0,abc,0,0,0,1,0\n").find(":2:3: steer 'abc' is not a finite number"), std::string::npos)
       << error_of(kHeader + "0,abc,0,0,0,1,0\n");
   EXPECT_NE(error_of(kHeader + "1,0,0,0,0,1,0\n0.5,0,0,0,0,1,0\n").find(":3:1: t must not"), std::string::npos);
-  EXPECT_NE(error_of(kHeader + "0,0,0,0,0,1\n").find("expected 7 fields"), std::string::npos);
+  EXPECT_NE(error_of(kHeader + "0,0,0,0,0,1\n").find(":2:1: row has 6 fields, the header 7"), std::string::npos);
   EXPECT_NE(error_of(kHeader + "0,0,0,0,0,1.5,0\n").find("gear"), std::string::npos);
   EXPECT_NE(error_of(kHeader + "0,0,0,0,0,1,nan\n").find("finite"), std::string::npos);
   EXPECT_NE(error_of(kHeader).find("no input rows"), std::string::npos);

@@ -90,7 +90,7 @@ TEST(RoadTool, TerrainPatchLoadsAsATerrain) {
 
 TEST(RoadTool, MalformedAxisFilesAreRefusedWithFileAndLine) {
   auto f = write_text("bad_number.csv", "x_m,y_m,z_m,cross_slope_pct,width_m\n0,0,0,2,7\n10,0,1.o,2,7\n");
-  expect_refused([&] { load_road_axis_csv(f); }, f, 3, "z_m: bad number \"1.o\"");
+  expect_refused([&] { load_road_axis_csv(f); }, f, 3, "z_m '1.o' is not a finite number");
   f = write_text("bad_column.csv", "# c\nx_m,y_m,z_m,superelevation,width_m\n");
   expect_refused([&] { load_road_axis_csv(f); }, f, 2, "unknown column \"superelevation\"");
   f = write_text("one_point.csv", "s_m,z_m,cross_slope_pct,width_m\n0,0,2,7\n");
@@ -98,7 +98,7 @@ TEST(RoadTool, MalformedAxisFilesAreRefusedWithFileAndLine) {
   f = write_text("fields.csv", "s_m,z_m,cross_slope_pct,width_m\n0,0,2,7\n5,0,2\n");
   expect_refused([&] { load_road_axis_csv(f); }, f, 3, "row has 3 fields, the header 4");
   f = write_text("range.csv", "s_m,z_m,cross_slope_pct,width_m\n0,0,2,7\n5,0,80,7\n");
-  expect_refused([&] { load_road_axis_csv(f); }, f, 3, "cross_slope_pct 80 is out of range");
+  expect_refused([&] { load_road_axis_csv(f); }, f, 3, "cross_slope_pct = 80 is out of range");
   f = write_text("backwards.csv", "s_m,z_m,cross_slope_pct,width_m\n0,0,2,7\n-5,0,2,7\n");
   expect_refused([&] { load_road_axis_csv(f); }, f, 3, "s_m must increase");
 }

@@ -145,7 +145,7 @@ TEST(TirFile, UnknownKeySuggestsNearest) {
   const InputError e = error_of([&] { tir.check_known_keys("LONGITUDINAL_COEFFICIENTS", {"PCX1", "PDX1", "PDX2"}); });
   EXPECT_EQ(e.line(), 3);
   EXPECT_NE(e.what_only().find("PDXL"), std::string::npos) << e.what();
-  EXPECT_NE(e.what_only().find("did you mean PDX1"), std::string::npos) << e.what();
+  EXPECT_NE(e.what_only().find("did you mean 'PDX1'?"), std::string::npos) << e.what();
 }
 
 TEST(TirFile, MissingFileIsAnInputError) {
