@@ -21,7 +21,8 @@ add_library(cabsim_parsers STATIC
   ${root}/sim/terrain/static_surface.cpp ${root}/sim/terrain/heightmap.cpp ${root}/sim/terrain/terrain.cpp
   ${root}/sim/terrain/surfaces.cpp ${root}/sim/terrain/soil.cpp ${root}/sim/terrain/deformation.cpp
   ${root}/sim/vehicle/tir_file.cpp ${root}/sim/vehicle/magic_formula.cpp ${root}/sim/vehicle/vehicle_def.cpp
-  ${root}/sim/session/recording.cpp ${root}/sim/session/scenario.cpp ${root}/sim/session/exercise.cpp
+  ${root}/sim/session/recording.cpp ${root}/sim/session/scenario.cpp ${root}/sim/session/condition.cpp
+  ${root}/sim/session/exercise_def.cpp ${root}/sim/session/exercise.cpp
   ${root}/sim/console/console_protocol.cpp
   ${root}/calibration/cab.cpp
   ${root}/cab_io/cab_protocol.cpp ${root}/cab_io/input_calibration.cpp
