@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <string>
 
+#include "sim/core/constants.hpp"
 #include "sound/sound_settings.hpp"
 #include "sim/vehicle/vehicle_def.hpp"
 #include "sim/vehicle/wheel_layout.hpp"
@@ -46,7 +47,7 @@ inline SoundVehicle sound_vehicle_from(const vehicle::VehicleDef& def, const std
   v.idle_rpm = def.engine.idle_rpm;
   const auto& torque = def.engine.full_load_torque_nm.y;
   if (!torque.empty()) v.full_load_torque_nm = std::max(1.0, *std::max_element(torque.begin(), torque.end()));
-  if (def.wheel_count() > 0) v.static_wheel_load_n = c.mass_kg * 9.81 / def.wheel_count();
+  if (def.wheel_count() > 0) v.static_wheel_load_n = c.mass_kg * gravity_mps2 / def.wheel_count();
   return v;
 }
 
