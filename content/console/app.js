@@ -4,10 +4,6 @@
 const TOKEN = window.CABSIM_TOKEN || '';
 const $ = (id) => document.getElementById(id);
 const CHART_SPAN_S = 30;
-const SURFACE_COLOURS = {
-  asphalt_dry: [90, 90, 96], asphalt_wet: [62, 68, 82], gravel: [168, 150, 108], grass: [79, 138, 60],
-  mud: [107, 74, 42], sand: [216, 194, 122], snow: [238, 242, 246], ice: [168, 216, 240],
-};
 
 const state = {
   catalog: [], byName: {}, generation: -1, values: {}, time: null, step: -1, ageS: -1, fresh: false,
@@ -190,11 +186,9 @@ function drawChart(canvas, series, lo, hi, unit) {
 }
 
 // ---- map ---------------------------------------------------------------------------------
-function surfaceColour(name) {
-  if (SURFACE_COLOURS[name]) return SURFACE_COLOURS[name];
-  let hsh = 0;
-  for (const c of name) hsh = (hsh * 31 + c.charCodeAt(0)) & 0xffffff;
-  return [(hsh & 0xff), (hsh >> 8) & 0xff, (hsh >> 16) & 0xff];
+// A surface's colour as the session's surface table gives it (content/surfaces.toml map_colour).
+function surfaceColour(m, index) {
+  return (m.surface_colours && m.surface_colours[index]) || [128, 128, 128];
 }
 
 function buildMapImage(m) {
@@ -210,7 +204,7 @@ function buildMapImage(m) {
       const dx = (H(c + 1, r) - H(c - 1, r)) / (2 * cell), dy = (H(c, r + 1) - H(c, r - 1)) / (2 * cell);
       const n = Math.hypot(dx, dy, 1);
       const shade = 0.6 + 0.5 * ((-dx * light[0] - dy * light[1] + light[2]) / n - light[2]);
-      const col = surfaceColour(m.surface_names[m.surfaces[r * cols + c]] || '');
+      const col = surfaceColour(m, m.surfaces[r * cols + c]);
       const o = ((rows - 1 - r) * cols + c) * 4;  // row 0 is south: the image's last row
       data.data[o] = Math.min(255, col[0] * shade); data.data[o + 1] = Math.min(255, col[1] * shade);
       data.data[o + 2] = Math.min(255, col[2] * shade); data.data[o + 3] = 255;
@@ -278,7 +272,7 @@ function loadMap() {
     const seen = new Set(m.surfaces);
     m.surface_names.forEach((n, i) => {
       if (!seen.has(i)) return;
-      const c = surfaceColour(n), span = document.createElement('span'), sw = document.createElement('i');
+      const c = surfaceColour(m, i), span = document.createElement('span'), sw = document.createElement('i');
       sw.style.background = 'rgb(' + c.join(',') + ')';
       span.appendChild(sw); span.appendChild(document.createTextNode(n));
       legend.appendChild(span);

@@ -25,8 +25,11 @@ nlohmann::json terrain_map_json(const terrain::Terrain& terrain, int max_side) {
       surfaces.push_back(i < grid.size() ? grid[i] : 0);
     }
   }
-  nlohmann::json names = nlohmann::json::array();
-  for (const auto& s : terrain.surfaces().all()) names.push_back(s.name);
+  nlohmann::json names = nlohmann::json::array(), colours = nlohmann::json::array();
+  for (const auto& s : terrain.surfaces().all()) {
+    names.push_back(s.name);
+    colours.push_back(s.map_colour);
+  }
   return {{"columns", out_cols},
           {"rows", out_rows},
           {"origin_x", h.def().origin_x_m},
@@ -36,7 +39,8 @@ nlohmann::json terrain_map_json(const terrain::Terrain& terrain, int max_side) {
           {"max_height", h.max_height_m()},
           {"heights", std::move(heights_cm)},
           {"surfaces", std::move(surfaces)},
-          {"surface_names", std::move(names)}};
+          {"surface_names", std::move(names)},
+          {"surface_colours", std::move(colours)}};
 }
 
 }  // namespace cabsim::console

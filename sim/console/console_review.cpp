@@ -59,7 +59,7 @@ struct IntervalMark {
 // Watches every external step of the replay: samples the key signals and marks the events.
 class ReviewProbe final : public Component {
 public:
-  ReviewProbe(const SignalTable& s, const std::vector<std::string>& surface_names, const ReviewOptions& o,
+  ReviewProbe(const SignalTable& s, const terrain::SurfaceTable& surfaces, const ReviewOptions& o,
               session::Session& session, const std::atomic<bool>* cancel, std::atomic<double>* progress,
               std::int64_t total_steps)
       : s_(s), o_(o), session_(session), cancel_(cancel), progress_(progress), total_steps_(total_steps) {
@@ -75,7 +75,7 @@ public:
       if (!id) break;
       wheel_surface_.push_back(*id);
     }
-    for (const auto& n : surface_names) road_.push_back(is_road_surface(n));
+    for (const auto& surface : surfaces.all()) road_.push_back(surface.paved);
   }
 
   void on_external_step(const StepContext& ctx) override {
@@ -203,12 +203,6 @@ void sort_events(json& events) {
 
 }  // namespace
 
-bool is_road_surface(std::string_view name) {
-  for (const char* w : {"asphalt", "concrete", "paved", "road", "tarmac", "cobble"})
-    if (name.find(w) != std::string_view::npos) return true;
-  return false;
-}
-
 json list_recordings(const fs::path& dir) {
   json out = json::array();
   std::error_code ec;
@@ -261,7 +255,7 @@ json review_recording(const fs::path& file, const ReviewOptions& o, const std::a
   std::vector<std::string> surfaces;
   for (int i = 0; i < s.terrain().surfaces().size(); ++i) surfaces.push_back(s.terrain().surfaces().at(i).name);
   const double dt = s.manager().clock().external_step_s();
-  auto& probe = s.manager().add_component<ReviewProbe>(s.signals(), surfaces, o, s, cancel, progress,
+  auto& probe = s.manager().add_component<ReviewProbe>(s.signals(), s.terrain().surfaces(), o, s, cancel, progress,
                                                        static_cast<std::int64_t>(rec.inputs.size()));
   json scoring = recorded_scoring(rec, dt);
   session::ExerciseComponent* exercise = nullptr;

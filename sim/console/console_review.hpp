@@ -6,8 +6,8 @@
 //
 // Events marked automatically, from every external step of the replay (not from the 10 Hz
 // samples, so that a 10 ms impact is not missed):
-//   off_road   at least half the wheels on a surface that is not a road (is_road_surface), for
-//              at least min_event_s
+//   off_road   at least half the wheels on a surface that is not paved (the surface table's
+//              `paved`), for at least min_event_s
 //   collision  vehicle/impact_impulse_ns above collision_impulse_ns (one event per contact)
 //   stall      engine/running falls to 0 while the ignition button is on
 //   estop      session/estop set, until released
@@ -42,9 +42,6 @@ struct ReviewOptions {
   std::uintmax_t max_file_bytes = 64ull * 1024 * 1024;  // about four hours of session
   double default_speed_limit_mps = 50.0 / 3.6;
 };
-
-// True for surfaces a road is made of (asphalt, concrete, paved, road in the name).
-bool is_road_surface(std::string_view name);
 
 // The recordings (*.cbrec files) directly in `dir`, newest first:
 // [{"name", "bytes", "modified_unix_s"}]. An empty or missing folder gives [].

@@ -1,5 +1,7 @@
 #include "sim/terrain/surfaces.hpp"
 
+#include <cmath>
+
 #include "sim/core/error.hpp"
 
 namespace cabsim::terrain {
@@ -30,6 +32,9 @@ SurfaceTable SurfaceTable::load(const TomlDocument& doc) {
     s.deformable = t.boolean("deformable", false);
     if (auto soil = t.table_if("soil")) s.soil = read_soil(*soil);
     if (s.deformable && !s.soil) t.fail("deformable", "a deformable surface needs a [surface.soil] table");
+    s.paved = t.boolean("paved", false);
+    const auto colour = t.vec3("map_colour", Range::between(0.0, 255.0), {128.0, 128.0, 128.0});
+    for (std::size_t k = 0; k < 3; ++k) s.map_colour[k] = static_cast<int>(std::lround(colour[k]));
     t.finish();
     table.surfaces_.push_back(std::move(s));
   }

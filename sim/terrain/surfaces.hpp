@@ -2,6 +2,7 @@
 // The surface table: what the ground is made of, by name. The tyre file describes the tyre on
 // its reference road; each surface scales its friction and adds rolling resistance. The order is
 // the index the signal `wheel/N/surface` carries and `cabsim list surfaces` prints.
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -29,12 +30,15 @@ struct Surface {
   double rolling_resistance = 0.012;     // coefficient, force / load
   bool deformable = false;
   std::optional<SoilParameters> soil;    // present on deformable surfaces
+  bool paved = false;                    // a made road: driving off it is off-road (review)
+  std::array<int, 3> map_colour{128, 128, 128};  // on the instructor console's map, sRGB 0..255
 };
 
 class SurfaceTable {
 public:
   // Reads content/surfaces.toml: [[surface]] tables with name, mu_scale, rolling_resistance,
-  // deformable and an optional [surface.soil].
+  // deformable, an optional [surface.soil], paved and map_colour. The one description of the
+  // surfaces: the vehicle, the sound, the console's map and its review all take them from here.
   static SurfaceTable load(const TomlDocument& doc);
   static SurfaceTable load_file(const std::filesystem::path& file);
 

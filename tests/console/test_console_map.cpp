@@ -1,6 +1,7 @@
 // The console's terrain map from the shipped training ground.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include "sim/console/console_map.hpp"
@@ -31,6 +32,13 @@ TEST(ConsoleMap, TrainingGroundIsDownsampledWithItsSurfaces) {
   EXPECT_EQ(surface_at(0.0, 80.0), t.surfaces().at(t.surface(0.0, 80.0)).name);
   EXPECT_EQ(surface_at(0.0, 80.0), "asphalt_dry");
   EXPECT_EQ(surface_at(0.0, -20.0), "mud");
+  // Each surface's map colour, from the surface table: the page draws with these.
+  ASSERT_EQ(m["surface_colours"].size(), m["surface_names"].size());
+  for (std::size_t i = 0; i < m["surface_names"].size(); ++i) {
+    const auto colour = m["surface_colours"][i].get<std::array<int, 3>>();
+    EXPECT_EQ(colour, t.surfaces().at(static_cast<int>(i)).map_colour) << i;
+  }
+  EXPECT_EQ(m["surface_colours"][*t.surfaces().find("mud")], (nlohmann::json{107, 74, 42}));
   // Heights in centimetres, within the map's range.
   for (const auto& h : m["heights"]) {
     EXPECT_GE(h.get<int>(), std::floor(t.heightmap().min_height_m() * 100) - 1);

@@ -108,10 +108,13 @@ TEST(ConsoleReview, RecordingNamesArePlainNamesOnly) {
   EXPECT_EQ(*recording_path(dir, "session-reset1.cbrec"), dir / "session-reset1.cbrec");
 }
 
-TEST(ConsoleReview, RoadSurfacesAreTheRoadsOnly) {
-  EXPECT_TRUE(is_road_surface("asphalt_dry"));
-  EXPECT_TRUE(is_road_surface("asphalt_wet"));
-  for (const char* off : {"gravel", "grass", "mud", "sand", "snow", "ice"}) EXPECT_FALSE(is_road_surface(off)) << off;
+TEST(ConsoleReview, RoadSurfacesAreThePavedOnes) {
+  // The review's off-road is the surface table's `paved`, not a guess from the names.
+  const auto table = terrain::SurfaceTable::load_file(std::string(CABSIM_SOURCE_TREE) + "/content/surfaces.toml");
+  std::vector<std::string> paved;
+  for (const auto& s : table.all())
+    if (s.paved) paved.push_back(s.name);
+  EXPECT_EQ(paved, (std::vector<std::string>{"asphalt_dry", "asphalt_wet"}));
 }
 
 TEST(ConsoleReview, ReplayGivesTheSessionsPathAndSignalsAtTenHertz) {
