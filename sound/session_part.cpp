@@ -48,12 +48,10 @@ public:
       std::cout << "cabsim: note: no sound device (no /dev/snd, no PulseAudio): the session is silent\n";
       return;
     }
-    std::vector<std::string> surfaces;
-    for (int i = 0; i < s.terrain().surfaces().size(); ++i) surfaces.push_back(s.terrain().surfaces().at(i).name);
     auto& sound = s.manager().add_component<SoundComponent>(
         s.signals(), load_sound_settings(resolve_content_path("calibration/sound.toml")),
         resolve_content_path("content/sounds"), audio_out_.empty() ? SoundOutput::live() : SoundOutput::wav_file(audio_out_),
-        sound_vehicle_from(s.vehicle().def(), s.vehicle().layout()), surfaces);
+        sound_vehicle_from(s.vehicle().def(), s.vehicle().layout()), s.terrain().surfaces().names());
     if (audio_out_.empty() && sound.active()) std::cout << "cabsim: sound: " << sound.note() << "\n";
   }
 

@@ -70,8 +70,8 @@ public:
   // Throws InputError for a bad bank or settings, RuntimeFailure when the WAV file or the loopback
   // device cannot be made. A missing live device is not an error (see active()).
   SoundComponent(const SignalTable& signals, const SoundSettings& settings, const std::filesystem::path& sounds_dir,
-                 const SoundOutput& output, const SoundVehicle& vehicle = {},
-                 const std::vector<std::string>& surface_names = default_surface_names());
+                 const SoundOutput& output, const SoundVehicle& vehicle,
+                 const std::vector<std::string>& surface_names);
   ~SoundComponent() override;
 
   void on_external_step(const StepContext& ctx) override;

@@ -132,8 +132,4 @@ SoundBankDef load_sound_bank(const std::filesystem::path& sounds_dir) {
   return parse_sound_bank(read_toml_file(sounds_dir / "sounds.toml"));
 }
 
-std::vector<std::string> default_surface_names() {
-  return {"asphalt_dry", "asphalt_wet", "gravel", "grass", "mud", "sand", "snow", "ice"};
-}
-
 }  // namespace cabsim::sound

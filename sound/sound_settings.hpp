@@ -92,7 +92,4 @@ struct SoundVehicle {
   double shaft_per_wheel = 5.91;       // propshaft rev per wheel rev: final drive x hub ratio
 };
 
-// The surface names in the order of the signal wheel/N/surface (CONTRACT's table).
-std::vector<std::string> default_surface_names();
-
 }  // namespace cabsim::sound

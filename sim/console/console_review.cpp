@@ -252,8 +252,7 @@ json review_recording(const fs::path& file, const ReviewOptions& o, const std::a
   so.fast = true;
   so.quiet = true;
   session::Session s(rec, so);
-  std::vector<std::string> surfaces;
-  for (int i = 0; i < s.terrain().surfaces().size(); ++i) surfaces.push_back(s.terrain().surfaces().at(i).name);
+  const std::vector<std::string> surfaces = s.terrain().surfaces().names();
   const double dt = s.manager().clock().external_step_s();
   auto& probe = s.manager().add_component<ReviewProbe>(s.signals(), s.terrain().surfaces(), o, s, cancel, progress,
                                                        static_cast<std::int64_t>(rec.inputs.size()));

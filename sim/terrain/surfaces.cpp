@@ -45,6 +45,12 @@ SurfaceTable SurfaceTable::load(const TomlDocument& doc) {
 
 SurfaceTable SurfaceTable::load_file(const std::filesystem::path& file) { return load(read_toml_file(file)); }
 
+std::vector<std::string> SurfaceTable::names() const {
+  std::vector<std::string> out;
+  for (const auto& s : surfaces_) out.push_back(s.name);
+  return out;
+}
+
 std::optional<int> SurfaceTable::find(const std::string& name) const {
   for (std::size_t i = 0; i < surfaces_.size(); ++i)
     if (surfaces_[i].name == name) return static_cast<int>(i);

@@ -45,6 +45,7 @@ public:
   const std::vector<Surface>& all() const { return surfaces_; }
   const Surface& at(int index) const { return surfaces_.at(static_cast<std::size_t>(index)); }
   int size() const { return static_cast<int>(surfaces_.size()); }
+  std::vector<std::string> names() const;  // in the table's order (wheel/N/surface's index)
   std::optional<int> find(const std::string& name) const;
   // Like find, but an unknown name is an InputError naming the nearest surface.
   int index_of(const std::string& name) const;

@@ -311,7 +311,7 @@ TEST(Sound, SettingsRefuseUnknownKeysByName) {
 TEST(Sound, ShippedBankAndSettingsLoad) {
   const SoundBankDef b = load_sound_bank(CABSIM_SOUNDS_DIR);
   EXPECT_GE(b.engine_loops.size(), 3u);
-  for (const auto& name : default_surface_names()) EXPECT_EQ(b.surfaces.count(name), 1u) << name;
+  for (const auto& name : shipped_surface_names()) EXPECT_EQ(b.surfaces.count(name), 1u) << name;
   for (const auto& l : b.engine_loops) {
     const WavData w = read_wav(l.file);
     EXPECT_EQ(w.channels, 1);
@@ -325,7 +325,7 @@ TEST(Sound, LiveOutputWithoutASoundCardIsSilentNotAnError) {
   rig.engine(1000.0);
   std::unique_ptr<SoundComponent> sound;
   ASSERT_NO_THROW(sound = std::make_unique<SoundComponent>(rig.table, test_settings(), CABSIM_SOUNDS_DIR,
-                                                           SoundOutput::live()));
+                                                           SoundOutput::live(), SoundVehicle{}, shipped_surface_names()));
   EXPECT_FALSE(sound->note().empty());
   if (!sound->active()) {
     EXPECT_NE(sound->note().find("silent"), std::string::npos) << sound->note();

@@ -12,6 +12,7 @@
 
 #include "sound/sound_component.hpp"
 #include "sim/core/signals.hpp"
+#include "sim/terrain/surfaces.hpp"
 
 using namespace cabsim;
 using namespace cabsim::sound;
@@ -36,7 +37,8 @@ int main(int argc, char** argv) {
                       t.add_real(w + "fz", "N"), t.add(w + "surface", {.kind = SignalKind::integer})});
   }
   const auto wav = std::filesystem::temp_directory_path() / "cabsim_bench_sound.wav";
-  SoundComponent sound(t, load_sound_settings(CABSIM_SOUND_SETTINGS), CABSIM_SOUNDS_DIR, SoundOutput::wav_file(wav));
+  SoundComponent sound(t, load_sound_settings(CABSIM_SOUND_SETTINGS), CABSIM_SOUNDS_DIR, SoundOutput::wav_file(wav), {},
+                       terrain::SurfaceTable::load_file(CABSIM_SOUNDS_DIR "/../surfaces.toml").names());
   std::vector<double> update_us, render_us;
   using clock = std::chrono::steady_clock;
   const double dt = 0.01;

@@ -36,7 +36,7 @@ TEST(SoundLive, QuadLayoutFromTheSettingsReachesTheLiveDevice) {
   v.engine = {v.head[0] - 2.0, v.head[1], v.head[2]};  // behind the driver
   v.exhaust = v.engine;
   {
-    SoundComponent sound(rig.table, s, CABSIM_SOUNDS_DIR, SoundOutput::live(), v);
+    SoundComponent sound(rig.table, s, CABSIM_SOUNDS_DIR, SoundOutput::live(), v, shipped_surface_names());
     ASSERT_TRUE(sound.active()) << sound.note();
     EXPECT_NE(sound.note().find("speaker layout quad"), std::string::npos) << sound.note();
     for (int k = 0; k < 50; ++k) {  // the wave backend plays in real time

@@ -18,6 +18,7 @@
 #include "sound/sound_component.hpp"
 #include "sound/sound_wav.hpp"
 #include "sim/core/signals.hpp"
+#include "sim/terrain/surfaces.hpp"
 
 namespace cabsim::sound::testing {
 
@@ -114,10 +115,16 @@ inline std::filesystem::path temp_wav(const std::string& name) {
   return path;
 }
 
+// The surface names of the shipped table (content/surfaces.toml), in wheel/N/surface's order.
+inline std::vector<std::string> shipped_surface_names() {
+  return terrain::SurfaceTable::load_file(CABSIM_SOUNDS_DIR "/../surfaces.toml").names();
+}
+
 inline std::unique_ptr<SoundComponent> make_sound(Rig& rig, const std::filesystem::path& wav,
                                                   const SoundSettings& settings = test_settings(),
                                                   const SoundVehicle& vehicle = {}) {
-  return std::make_unique<SoundComponent>(rig.table, settings, CABSIM_SOUNDS_DIR, SoundOutput::wav_file(wav), vehicle);
+  return std::make_unique<SoundComponent>(rig.table, settings, CABSIM_SOUNDS_DIR, SoundOutput::wav_file(wav), vehicle,
+                                          shipped_surface_names());
 }
 
 // Channel `ch` of frames [from_s, to_s) of a file; ch = -1: the sum of all channels.
