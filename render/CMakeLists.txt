@@ -8,7 +8,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET GLOBAL libavcodec libavformat libavutil libswscale)
 
 add_library(cabsim_render
-  egl_window.cpp offscreen_renderer.cpp roam_terrain.cpp rut_patches.cpp hud.cpp wheel_meshes.cpp views.cpp frame_export.cpp video_writer.cpp cli.cpp bench_figures.cpp
+  egl_window.cpp channel_renderer.cpp channel_context.cpp scene_geometry.cpp roam_terrain.cpp rut_patches.cpp hud.cpp wheel_meshes.cpp views.cpp frame_export.cpp video_writer.cpp cli.cpp bench_figures.cpp
   scene_state.cpp live_display.cpp window_targets.cpp)
 target_include_directories(cabsim_render SYSTEM PRIVATE ${OPENSCENEGRAPH_INCLUDE_DIRS})
 target_link_libraries(cabsim_render

@@ -4,7 +4,7 @@
 #include <exception>
 
 #include "calibration/cab.hpp"
-#include "render/offscreen_renderer.hpp"
+#include "render/channel_renderer.hpp"
 #include "sim/core/paths.hpp"
 #include "sim/terrain/terrain.hpp"
 
@@ -14,7 +14,7 @@ std::optional<double> render_frame_ms(const terrain::Terrain& terrain) {
   using Clock = std::chrono::steady_clock;
   try {
     const calibration::CabDef cab = calibration::load_cab(resolve_content_path("calibration/cab.toml"));
-    OffscreenRenderer renderer(cab, 640, 360);
+    ChannelRenderer renderer(cab, 640, 360);
     renderer.set_terrain(terrain.heightmap());
     double total = 0.0;
     constexpr int kFrames = 20;

@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "calibration/cab.hpp"
-#include "render/offscreen_renderer.hpp"
+#include "render/channel_renderer.hpp"
 #include "sim/core/cli_support.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/paths.hpp"
@@ -60,7 +60,7 @@ void run_pattern(const PatternOptions& o) {
   std::filesystem::create_directories(o.out, ec);
   if (ec) throw RuntimeFailure("cannot create " + o.out + ": " + ec.message());
 
-  render::OffscreenRenderer renderer(cab, o.width, o.height);
+  render::ChannelRenderer renderer(cab, o.width, o.height);
   renderer.set_pattern(true, 0.0);
   // The cab stands on the grid at the origin, facing east (+x), its floor on the ground.
   renderer.render(Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity());

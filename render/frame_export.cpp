@@ -46,13 +46,13 @@ FrameExportComponent::FrameExportComponent(const SignalTable& signals, const ter
     if (ec) throw RuntimeFailure("cannot create frame directory " + out_dir_.string() + ": " + ec.message());
   }
   if (view_ == ViewKind::driver) {
-    renderer_ = std::make_unique<OffscreenRenderer>(cab, width, height, options.scene);
+    renderer_ = std::make_unique<ChannelRenderer>(cab, width, height, options.scene);
   } else {
     CameraView v;
     v.name = options.view;
     v.width = 2 * width;
     v.height = 2 * height;
-    renderer_ = std::make_unique<OffscreenRenderer>(v, options.scene);
+    renderer_ = std::make_unique<ChannelRenderer>(v, options.scene);
   }
   renderer_->set_terrain(heightmap, options.material_colors);
   renderer_->set_deformation(options.deformation);

@@ -26,7 +26,7 @@
 #include <optional>
 
 #include "calibration/cab.hpp"
-#include "render/offscreen_renderer.hpp"
+#include "render/channel_renderer.hpp"
 #include "render/scene_state.hpp"
 #include "render/video_writer.hpp"
 #include "render/views.hpp"
@@ -79,7 +79,7 @@ public:
   std::int64_t video_frames_written() const { return video_ ? video_->frames_written() : 0; }
   // Flushes and closes the video (also done on destruction); throws what the encoder reports.
   void finish_video();
-  const OffscreenRenderer& renderer() const { return *renderer_; }
+  const ChannelRenderer& renderer() const { return *renderer_; }
   // The path of channel `screen` of frame `frame` (mosaic: screen is ignored).
   std::filesystem::path frame_path(std::int64_t frame, const std::string& screen) const;
 
@@ -96,7 +96,7 @@ private:
   int screen_ = -1;  // a single screen of the cab, or -1
   std::optional<SceneDrawer> drawer_;
   ChannelImage mosaic_image_;
-  std::unique_ptr<OffscreenRenderer> renderer_;
+  std::unique_ptr<ChannelRenderer> renderer_;
   std::unique_ptr<VideoWriter> video_;
   int video_every_ = 1;
   Seconds video_period_;

@@ -16,7 +16,7 @@
 #include <osg/Geometry>
 #include <osg/MatrixTransform>
 
-#include "render/offscreen_renderer.hpp"
+#include "render/channel_renderer.hpp"
 
 namespace cabsim::render {
 

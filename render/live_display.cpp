@@ -39,7 +39,7 @@ void lower_this_thread(int nice) {
 struct LiveDisplayComponent::Scene {
   WindowTargets windows;
   std::unique_ptr<terrain::DeformationLayer> ruts;  // the mirror of the simulation's rut layer
-  std::unique_ptr<OffscreenRenderer> renderer;
+  std::unique_ptr<ChannelRenderer> renderer;
   std::unique_ptr<SceneDrawer> drawer;
   ~Scene() {
     renderer = nullptr;  // its GL objects released while the windows' contexts exist
@@ -134,14 +134,14 @@ void LiveDisplayComponent::render_main(std::promise<void> ready) {
         scene.windows = open_view_window(o.x_display, "cabsim view", v.width, v.height, o.vsync);
         on_screen = &scene.windows;
       }
-      scene.renderer = std::make_unique<OffscreenRenderer>(v, o.scene, on_screen);
+      scene.renderer = std::make_unique<ChannelRenderer>(v, o.scene, on_screen);
     } else {
       if (o.target != DisplayTarget::offscreen) {
         const WindowLayout layout = o.target == DisplayTarget::window ? WindowLayout::one_window : WindowLayout::window_per_screen;
         scene.windows = open_windows(cab_, layout, o.x_display, o.channel_width, o.channel_height, o.vsync);
         on_screen = &scene.windows;
       }
-      scene.renderer = std::make_unique<OffscreenRenderer>(cab_, o.channel_width, o.channel_height, o.scene, on_screen);
+      scene.renderer = std::make_unique<ChannelRenderer>(cab_, o.channel_width, o.channel_height, o.scene, on_screen);
     }
     scene.renderer->set_terrain(*heightmap_, o.material_colors ? &*o.material_colors : nullptr);
     if (rut_settings_) {

@@ -44,7 +44,7 @@
 #include <thread>
 
 #include "calibration/cab.hpp"
-#include "render/offscreen_renderer.hpp"
+#include "render/channel_renderer.hpp"
 #include "render/scene_state.hpp"
 #include "sim/core/game_manager.hpp"
 #include "sim/core/mailbox.hpp"
@@ -63,7 +63,7 @@ struct LiveFrame {
   std::int64_t index = 0;             // frames drawn before this one
   double render_time_s = 0.0;         // simulation time drawn
   double newest_snapshot_s = 0.0;     // simulation time of the newest snapshot it had
-  const OffscreenRenderer* renderer = nullptr;  // images() filled for the offscreen target
+  const ChannelRenderer* renderer = nullptr;  // images() filled for the offscreen target
 };
 
 struct LiveDisplayOptions {

@@ -150,7 +150,7 @@ SceneState interpolate(const SceneState& a, const SceneState& b, double time_s) 
   return s;
 }
 
-void SceneDrawer::draw(OffscreenRenderer& renderer, const SceneState& s) {
+void SceneDrawer::draw(ChannelRenderer& renderer, const SceneState& s) {
   renderer.set_instruments(s.instruments);
   if (!s.objects.empty()) renderer.set_object_poses(s.objects);
   if (!s.wheels.empty()) renderer.set_wheel_poses(s.wheels);

@@ -18,7 +18,7 @@
 #include <optional>
 #include <vector>
 
-#include "render/offscreen_renderer.hpp"
+#include "render/channel_renderer.hpp"
 #include "render/views.hpp"
 #include "render/wheel_meshes.hpp"
 #include "sim/core/game_manager.hpp"
@@ -93,7 +93,7 @@ public:
   SceneDrawer(ViewKind view, const ViewRig& rig, const VehicleBody& body, const Eigen::Vector3d& eye_offset)
       : view_(view), rig_(rig), body_(body), eye_offset_(eye_offset) {}
   // Sets the instruments, object poses, fog and time of day, then renders the view.
-  void draw(OffscreenRenderer& renderer, const SceneState& state);
+  void draw(ChannelRenderer& renderer, const SceneState& state);
 
 private:
   ViewKind view_;

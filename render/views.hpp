@@ -6,7 +6,7 @@
 
 #include <Eigen/Geometry>
 
-#include "render/offscreen_renderer.hpp"
+#include "render/channel_renderer.hpp"
 
 namespace cabsim::render {
 

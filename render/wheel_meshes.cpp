@@ -9,7 +9,7 @@
 #include <osg/Geometry>
 #include <osg/MatrixTransform>
 
-#include "render/offscreen_renderer.hpp"
+#include "render/channel_renderer.hpp"
 #include "sim/core/error.hpp"
 
 namespace cabsim::render {

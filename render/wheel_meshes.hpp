@@ -9,7 +9,7 @@
 // vehicle's z axis, then moved up that axis by the suspension travel (the simulation's
 // suspension ray runs straight down the body's z axis, sim/vehicle/vehicle.cpp).
 //
-// No OSG in this header (the scene's node set is behind a pointer), so that offscreen_renderer.hpp
+// No OSG in this header (the scene's node set is behind a pointer), so that channel_renderer.hpp
 // can carry these plain values in its API.
 #include <memory>
 #include <vector>
@@ -22,7 +22,7 @@ class Group;
 
 namespace cabsim::render {
 
-struct VehicleBody;  // offscreen_renderer.hpp
+struct VehicleBody;  // channel_renderer.hpp
 
 struct WheelDef {
   // Wheel centre in the vehicle frame (from the CG) at static ride, where the suspension is

@@ -2,7 +2,7 @@
 // Internal to render/: the live display's on-screen windows (live_display.hpp) and the part of
 // which window each of the cab's channels is drawn into. Opened through osgViewer's own X11
 // GraphicsWindow (GLX) on the thread that will draw (the render thread: the GL contexts are its);
-// OffscreenRenderer then draws the channels there instead of into FBOs.
+// ChannelRenderer then draws the channels there instead of into FBOs.
 #include <string>
 #include <vector>
 

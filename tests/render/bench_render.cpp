@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "calibration/cab.hpp"
-#include "render/offscreen_renderer.hpp"
+#include "render/channel_renderer.hpp"
 #include "sim/core/error.hpp"
 #include "sim/terrain/deformation.hpp"
 
@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
     settings.use_roam = use_roam != 0;
     if (budget > 0) settings.roam_max_triangles = static_cast<std::size_t>(budget);
     if (error_px > 0) settings.terrain_error_px = error_px;
-    render::OffscreenRenderer renderer(cab, width, height, settings);
+    render::ChannelRenderer renderer(cab, width, height, settings);
     renderer.set_terrain(hm, mask.empty() ? nullptr : &colors);
     render::VehicleBody vb;
     vb.visible = body != 0;

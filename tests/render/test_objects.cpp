@@ -6,7 +6,7 @@
 
 #include "calibration/cab.hpp"
 #include "render/frame_export.hpp"
-#include "render/offscreen_renderer.hpp"
+#include "render/channel_renderer.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/signals.hpp"
 #include "tests/render/render_fixtures.hpp"
@@ -48,7 +48,7 @@ double mean_brightness(const ChannelImage& img) {
 TEST(SceneObjects, ConeAheadIsOrangeInItsChannelAndGoneWhenDisabled) {
   const calibration::CabDef cab = calibration::load_cab(calibration::default_cab_path());
   const int W = 320, H = 180;
-  OffscreenRenderer renderer(cab, W, H);
+  ChannelRenderer renderer(cab, W, H);
   renderer.set_terrain(flat_roam_ground());
   VehicleBody hidden;
   hidden.visible = false;
@@ -100,7 +100,7 @@ TEST(SceneObjects, ConeAheadIsOrangeInItsChannelAndGoneWhenDisabled) {
 
 TEST(TimeOfDay, NightIsMuchDarkerThanNoonAndDuskInBetween) {
   const calibration::CabDef cab = calibration::load_cab(calibration::default_cab_path());
-  OffscreenRenderer renderer(cab, 160, 90);
+  ChannelRenderer renderer(cab, 160, 90);
   renderer.set_terrain(flat_roam_ground());
   auto mean_of_frame = [&](double hours) {
     renderer.set_time_of_day(hours);

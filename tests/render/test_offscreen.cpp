@@ -7,7 +7,7 @@
 
 #include "calibration/cab.hpp"
 #include "render/frame_export.hpp"
-#include "render/offscreen_renderer.hpp"
+#include "render/channel_renderer.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/signals.hpp"
 #include "tests/render/render_fixtures.hpp"
@@ -110,7 +110,7 @@ TEST(Offscreen, SkyAboveGroundBelowObjectInItsChannelAndLinesContinueAcrossJoint
   const std::vector<Stripe> stripes = {{8.5, 0.0, 0.3 / std::hypot(0.3, 1.0), 1.0 / std::hypot(0.3, 1.0), 4.0, 0.75},
                                        {px, py, std::cos(a2), std::sin(a2), 4.0, 0.75}};
   const terrain::RgbImage paint = painted_ground(stripes);
-  OffscreenRenderer renderer(cab, W, H);
+  ChannelRenderer renderer(cab, W, H);
   renderer.set_terrain(flat_roam_ground(), &paint);
   EXPECT_TRUE(renderer.terrain_from_roam());
   renderer.set_vehicle_body(red_body());
@@ -190,7 +190,7 @@ TEST(Offscreen, SkyAboveGroundBelowObjectInItsChannelAndLinesContinueAcrossJoint
 TEST(Offscreen, PatternDrawsTheHorizonAtEyeHeightInEveryChannel) {
   const calibration::CabDef cab = calibration::load_cab(calibration::default_cab_path());
   const int W = 320, H = 180;
-  OffscreenRenderer renderer(cab, W, H);
+  ChannelRenderer renderer(cab, W, H);
   renderer.set_pattern(true, 0.0);
   renderer.render(Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity());
   for (std::size_t i = 0; i < 4; ++i) {
@@ -276,7 +276,7 @@ terrain::RgbImage one_colour(std::uint8_t r, std::uint8_t g, std::uint8_t b) {
 ChannelImage flat_material_view(const terrain::RgbImage& colour, int& horizon_row) {
   const calibration::CabDef cab = calibration::load_cab(calibration::default_cab_path());
   const int W = 320, H = 180;
-  OffscreenRenderer renderer(cab, W, H);
+  ChannelRenderer renderer(cab, W, H);
   renderer.set_terrain(flat_roam_ground(), &colour);
   VehicleBody none;
   none.visible = false;

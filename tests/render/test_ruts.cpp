@@ -5,7 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "render/offscreen_renderer.hpp"
+#include "render/channel_renderer.hpp"
 #include "render/views.hpp"
 #include "sim/terrain/deformation.hpp"
 #include "tests/render/render_fixtures.hpp"
@@ -56,7 +56,7 @@ void expect_rut_drawn_in_its_region_only(const terrain::Heightmap& ground, bool 
   view.vertical_fov_deg = 50.0;
   // Looking down at (10, 0) from 4 m up and 3 m to the south.
   const Eigen::Isometry3d camera = look_at(Vector3d(10.0, -3.0, 4.0), Vector3d(10.0, 0.0, 0.0));
-  OffscreenRenderer renderer(view);
+  ChannelRenderer renderer(view);
   renderer.set_terrain(ground);
   EXPECT_EQ(renderer.terrain_from_roam(), roam);
   terrain::DeformationLayer layer(terrain::DeformationSettings{}, [](double, double) { return true; });

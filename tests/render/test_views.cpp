@@ -8,7 +8,7 @@
 #include "calibration/cab.hpp"
 #include "render/frame_export.hpp"
 #include "render/hud.hpp"
-#include "render/offscreen_renderer.hpp"
+#include "render/channel_renderer.hpp"
 #include "render/views.hpp"
 #include "sim/core/signals.hpp"
 #include "tests/render/render_fixtures.hpp"
@@ -74,7 +74,7 @@ TEST(Hud, NeedleTurnsWithSpeedAndRpmAndTheGearGlyphAndLampsChange) {
   CameraView v;
   v.width = 640;
   v.height = 360;
-  OffscreenRenderer renderer(v);
+  ChannelRenderer renderer(v);
   renderer.set_terrain(flat_ground());
   renderer.set_vehicle_body(VehicleBody{.visible = false});
   const HudSettings hs;

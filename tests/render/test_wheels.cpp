@@ -8,7 +8,7 @@
 
 #include "render/frame_export.hpp"
 #include "render/hud.hpp"
-#include "render/offscreen_renderer.hpp"
+#include "render/channel_renderer.hpp"
 #include "render/views.hpp"
 #include "render/wheel_meshes.hpp"
 #include "tests/render/render_fixtures.hpp"
@@ -116,7 +116,7 @@ void save(const ChannelImage& img, const char* name) {
 
 // A renderer with the ground, the wheels and no body (unless given).
 struct Scene {
-  OffscreenRenderer renderer{camera_view()};
+  ChannelRenderer renderer{camera_view()};
   std::vector<WheelDef> wheels = utility_wheels();
   std::vector<WheelPose> poses;
   explicit Scene(bool body = false) {

@@ -1,6 +1,9 @@
 #pragma once
-// The offscreen image generator: one scene drawn through every screen's frustum of the cab
-// (Kooima, calibration/cab.hpp) into one RGB image per screen, headless on EGL.
+// The channel renderer, the image generator: one scene drawn through every screen's frustum of
+// the cab (Kooima, calibration/cab.hpp), a channel per screen, into one RGB image each (headless
+// on EGL) or into the live display's windows; or through one ordinary camera (CameraView).
+// Its parts: channel_context.cpp (GL context, cameras, a frame), scene_geometry.* (the geometry
+// builders), hud.* (the instruments), this class (what the scene shows).
 //
 // The scene: a terrain mesh from a Heightmap (textured by a material colour image when given,
 // else coloured by height), sun light, fog set by visibility, a sky dome, a vehicle body box and its
@@ -111,21 +114,21 @@ struct ChannelImage {
 
 struct WindowTargets;  // render/window_targets.hpp (OSG types): on-screen windows
 
-class OffscreenRenderer {
+class ChannelRenderer {
 public:
   // Creates the EGL context and one offscreen channel per screen; throws RuntimeFailure when no
   // GL context can be had. With `windows` (the live display's, made on this thread; they outlive
   // the renderer) channel i is drawn into viewport i of those windows instead, at that viewport's
   // size, and is not read back: images() stay black.
-  OffscreenRenderer(const calibration::CabDef& cab, int width, int height, const SceneSettings& settings = {},
+  ChannelRenderer(const calibration::CabDef& cab, int width, int height, const SceneSettings& settings = {},
                     const WindowTargets* windows = nullptr);
   // One camera (CameraView); render with render_camera().
   // With `windows` (one viewport, made on this thread) it draws there instead of an FBO.
-  explicit OffscreenRenderer(const CameraView& view, const SceneSettings& settings = {},
+  explicit ChannelRenderer(const CameraView& view, const SceneSettings& settings = {},
                              const WindowTargets* windows = nullptr);
-  ~OffscreenRenderer();
-  OffscreenRenderer(const OffscreenRenderer&) = delete;
-  OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
+  ~ChannelRenderer();
+  ChannelRenderer(const ChannelRenderer&) = delete;
+  ChannelRenderer& operator=(const ChannelRenderer&) = delete;
 
   // The terrain mesh; `colors` (top row north, stretched over the heightmap's extent) or null.
   void set_terrain(const terrain::Heightmap& heightmap, const terrain::RgbImage* colors = nullptr);
