@@ -94,13 +94,13 @@ osg::ref_ptr<osg::Geometry> make_sky_dome(float radius) {
 }
 
 namespace {
-// Triangles with per-vertex normals in one colour, drawn from a vertex buffer.
+// Triangles in one colour, drawn from a vertex buffer: a normal per vertex, or one for all.
 osg::ref_ptr<osg::Geometry> one_colour_triangles(osg::Vec3Array* v, osg::Vec3Array* n, const std::array<float, 3>& color) {
   osg::ref_ptr<osg::Vec4Array> c = new osg::Vec4Array;
   c->push_back(osg::Vec4(color[0], color[1], color[2], 1.0f));
   osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
   g->setVertexArray(v);
-  g->setNormalArray(n, osg::Array::BIND_PER_VERTEX);
+  g->setNormalArray(n, n->size() == 1 ? osg::Array::BIND_OVERALL : osg::Array::BIND_PER_VERTEX);
   g->setColorArray(c, osg::Array::BIND_OVERALL);
   g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLES, 0, static_cast<int>(v->size())));
   g->setUseVertexBufferObjects(true);
@@ -283,16 +283,7 @@ osg::ref_ptr<osg::Geometry> pattern_ground(double ground_z) {
     }
   osg::ref_ptr<osg::Vec3Array> n = new osg::Vec3Array;
   n->push_back({0, 0, 1});
-  osg::ref_ptr<osg::Vec4Array> c = new osg::Vec4Array;
-  c->push_back({0.2f, 0.2f, 0.2f, 1});
-  osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
-  g->setVertexArray(v);
-  g->setNormalArray(n, osg::Array::BIND_OVERALL);
-  g->setColorArray(c, osg::Array::BIND_OVERALL);
-  g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLES, 0, static_cast<int>(v->size())));
-  g->setUseDisplayList(false);
-  g->setUseVertexBufferObjects(true);
-  return g;
+  return one_colour_triangles(v, n, {0.2f, 0.2f, 0.2f});
 }
 
 }  // namespace cabsim::render
