@@ -12,6 +12,11 @@ endif()
 # Physics must give the same bits run after run and in replay: no -ffast-math, no FMA
 # contraction that could differ between translation units.
 add_compile_options(-Wall -Wextra -ffp-contract=off)
+# Source file names compiled into the program (the signal table's declaring places, from
+# __builtin_FILE) are relative to the source tree: an installed cabsim holds no path of the
+# machine it was built on (scripts/check-install.sh checks), and its messages read the same
+# wherever it was built.
+add_compile_options(-ffile-prefix-map=${PROJECT_SOURCE_DIR}/=)
 # GCC 12 warns falsely about memcpy overlap inside libstdc++ string concatenation (GCC bug
 # 105329); the warning is off for that compiler only.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
