@@ -96,7 +96,9 @@ TEST(Session, ReplayLogIsByteIdentical) {
 TEST(Session, TruncatedRecordingReplaysUpToTheBreak) {
   run_default(6.0, temp("trunc_full.csv"), temp("trunc.cbrec"));
   std::string bytes = slurp(temp("trunc.cbrec"));
-  bytes.resize(bytes.size() * 6 / 10);  // cut in the middle of a chunk, as a killed process leaves it
+  // Cut in the middle of a chunk, as a killed process leaves it: seven tenths of the file is past
+  // the header and the first input chunks (the inputs go in chunks of 50 steps), short of the end.
+  bytes.resize(bytes.size() * 7 / 10);
   { std::ofstream(temp("trunc_cut.cbrec"), std::ios::binary) << bytes; }
   const Recording rec = read_recording(temp("trunc_cut.cbrec"));
   EXPECT_FALSE(rec.complete);

@@ -25,5 +25,5 @@ printf 's_m,z_m,cross_slope_pct,width_m\n0,10,2.5,7\n50,x,2.5,7\n' >"$dir/bad.cs
 rc=$?
 [ $rc -eq 2 ] || fail "bad axis exited $rc, expected 2"
 [ "$(wc -l <"$dir/err")" -eq 1 ] || fail "more than one error line: $(cat "$dir/err")"
-grep -q "bad.csv:3: z_m: bad number" "$dir/err" || fail "error lacks file:line: $(cat "$dir/err")"
+grep -q "bad.csv:3:4: z_m .x. is not a finite number" "$dir/err" || fail "error lacks file:line: $(cat "$dir/err")"
 echo "road cli: all passed"
