@@ -59,9 +59,11 @@ template <class Channel, std::size_t N>
 void add_axes(std::vector<WashoutField>& fields, std::array<Channel, 3> WashoutParams::*axes,
               const std::array<const char*, 3>& names, const std::pair<Member, double Channel::*> (&members)[N]) {
   for (std::size_t i = 0; i < 3; ++i)
-    for (const auto& [m, field] : members)
+    for (const auto& [m, member] : members) {
+      const auto field = member;  // a copy to capture: clang 14 (the fuzz build) cannot capture a structured binding
       fields.push_back({names[i], m.key, m.range, 1.0,
                         [axes, i, field](WashoutParams& p) -> double& { return (p.*axes)[i].*field; }});
+    }
 }
 
 std::vector<WashoutField> make_washout_fields() {
@@ -85,8 +87,10 @@ std::vector<WashoutField> make_washout_fields() {
       {{"scale", Range::between(0.0, 2.0)}, 1.0, &TiltDef::scale},
       {{"rate_limit_deg_s", Range::between(0.01, 30.0)}, kDeg, &TiltDef::rate_limit},
       {{"angle_limit_deg", Range::between(0.0, 30.0)}, kDeg, &TiltDef::angle_limit}};
-  for (const auto& [m, unit, field] : tilt_members)
+  for (const auto& [m, unit, member] : tilt_members) {
+    const auto field = member;  // as above
     fields.push_back({"tilt", m.key, m.range, unit, [field](WashoutParams& p) -> double& { return p.tilt.*field; }});
+  }
   return fields;
 }
 
