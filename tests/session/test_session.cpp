@@ -238,8 +238,12 @@ TEST(Session, LiveSourcePacesTickByTick) {
   EXPECT_LE(p["lateness_median_ms"].get<double>(), p["lateness_p99_ms"].get<double>());
   EXPECT_LE(p["lateness_p99_ms"].get<double>(), p["lateness_max_ms"].get<double>());
   EXPECT_LE(p["late_over_10ms"].get<int>(), p["late_over_1ms"].get<int>());
-  EXPECT_GT(p["lateness_max_at_s"].get<double>(), 0.0) << "the worst wake-up was for one of the ticks";
-  EXPECT_LE(p["lateness_max_at_s"].get<double>(), summary["sim_time_s"].get<double>());
+  // The worst wake-up was for one of the ticks: a multiple of the tick, from the first (t = 0,
+  // often the latest, as the loop starts) to the last.
+  const double worst_at_s = p["lateness_max_at_s"].get<double>();
+  EXPECT_GE(worst_at_s, 0.0);
+  EXPECT_LE(worst_at_s, summary["sim_time_s"].get<double>());
+  EXPECT_NEAR(worst_at_s * 1000.0, std::round(worst_at_s * 1000.0), 1e-6) << worst_at_s << " s is not a tick's time";
 }
 
 // A log that cannot be written (/dev/full fails every write with ENOSPC) is named at once and,
