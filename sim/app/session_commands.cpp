@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/app/rooms.hpp"
+#include "sim/core/cli_support.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/error_text.hpp"
 #include "sim/core/paths.hpp"
@@ -46,12 +47,23 @@ struct RunOptions {
   std::string inputs, log, record, summary;
   int realtime_priority = 20;
   std::string on_write_error = "stop";  // stop | continue
+  std::vector<std::string> log_signals;  // --log-signals, checked
 };
 
 struct ReplayOptions {
   std::string file, log, summary;
   bool realtime = false;
+  std::vector<std::string> log_signals;
 };
+
+// --log-signals PATTERN[,PATTERN...]: checked as it is read, so a bad pattern is refused before
+// any session starts.
+void add_log_signals_option(CLI::App& command, std::vector<std::string>& patterns) {
+  command.add_option_function<std::string>(
+      "--log-signals", [&patterns](const std::string& text) { patterns = parse_pattern_list(text, "--log-signals"); },
+      "Also log the signals matching these shell-style globs (PATTERN[,PATTERN...], e.g. 'peer/*,traffic/*'), "
+      "after the standard columns");
+}
 
 using Parts = std::vector<std::unique_ptr<session::SessionPart>>;
 
@@ -156,6 +168,7 @@ void run_command(const RunOptions& r, Parts& parts) {
   base.realtime_priority = r.realtime_priority;
   base.inputs_csv = r.inputs;
   base.log_csv = r.log;
+  base.log_signal_patterns = r.log_signals;
   base.record_file = r.record;
   base.summary_json = r.summary;
   base.on_write_error = r.on_write_error == "continue" ? session::OnWriteError::continue_ : session::OnWriteError::stop;
@@ -197,6 +210,7 @@ void replay_command(const ReplayOptions& r, Parts& parts) {
   session::SessionOptions o;
   o.fast = !r.realtime;
   o.log_csv = r.log;
+  o.log_signal_patterns = r.log_signals;
   o.summary_json = r.summary;
   session::SessionRequest request;
   request.replaying = &rec;
@@ -287,6 +301,7 @@ void register_session_commands(CLI::App& app) {
       ->capture_default_str()->check(CLI::Range(0, 99));
   run->add_option("--inputs", r->inputs, "Scripted driver inputs CSV (t,steer,throttle,brake,clutch,gear,handbrake)");
   run->add_option("--log", r->log, "CSV log of the signals (default cabsim-out/<scenario>-<time>/log.csv)");
+  add_log_signals_option(*run, r->log_signals);
   run->add_option("--record", r->record, "Recording file (default beside the log)");
   run->add_option("--summary", r->summary, "Summary JSON (default beside the log)");
   run->add_option("--on-write-error", r->on_write_error,
@@ -298,6 +313,7 @@ void register_session_commands(CLI::App& app) {
   CLI::App* replay = app.add_subcommand("replay", "Re-simulate a recording");
   replay->add_option("FILE", p->file, "Recording")->required();
   replay->add_option("--log", p->log, "CSV log of the replay (byte-identical to the recorded session's)");
+  add_log_signals_option(*replay, p->log_signals);
   replay->add_option("--summary", p->summary, "Summary JSON");
   replay->add_flag("--realtime", p->realtime, "Pace the replay in real time (default: as fast as possible)");
 

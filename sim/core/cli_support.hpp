@@ -12,4 +12,12 @@ namespace cabsim {
 // or the count differs from `count` (when count > 0).
 std::vector<double> parse_number_list(const std::string& text, std::size_t count, const std::string& what);
 
+// "peer/*,traffic/*" -> {"peer/*", "traffic/*"}: shell-style globs, one per comma. An empty
+// pattern or one with a control byte is an InputError naming `what` (the option).
+std::vector<std::string> parse_pattern_list(const std::string& text, const std::string& what);
+
+// A person's name as the trainee's reports and stations show it: 1 to 64 characters of valid
+// UTF-8 without control characters; anything else is an InputError naming `what` and the rule.
+std::string checked_person_name(const std::string& text, const std::string& what);
+
 }  // namespace cabsim

@@ -41,7 +41,7 @@ Signal SignalTable::add(std::string_view name, const SignalSpec& spec, SourcePla
   if (!valid_name(name))
     throw std::invalid_argument("signal name '" + std::string(name) + "' is not lower snake case joined by '/'");
   SignalInfo declared{std::string(name), std::string(spec.unit), spec.kind, spec.access, spec.min, spec.max,
-                      std::string(spec.description), place(where), false};
+                      std::string(spec.description), place(where), false, spec.logged};
   if (auto existing = find(name)) {
     SignalInfo& info = infos_[*existing];
     if (!info.released)

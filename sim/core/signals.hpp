@@ -46,6 +46,7 @@ struct SignalInfo {
   std::string description;
   std::string declared_at;  // the owner's declaration, "path/file.cpp:line"
   bool released = false;    // the owner gave it up (it is being rebuilt)
+  bool logged = true;       // in the log's standard columns (else only when --log-signals asks)
 };
 
 using SignalId = std::uint32_t;
@@ -73,6 +74,9 @@ struct SignalSpec {
   double max = std::numeric_limits<double>::infinity();
   double initial = 0.0;
   std::string_view description = "";
+  // In the log's standard columns. False for signals that come in numbers and are logged only
+  // when asked (--log-signals): a classroom's peer/ID/* for every remote cab, traffic.
+  bool logged = true;
 };
 
 // Where a signal is declared, filled in at the caller. std::source_location would do, but clang 14

@@ -1,6 +1,9 @@
 #include "sim/session/csv_logger.hpp"
 
+#include <fnmatch.h>
+
 #include <charconv>
+#include <unordered_set>
 
 #include "sim/core/error.hpp"
 
@@ -18,8 +21,26 @@ std::vector<std::string> CsvLogger::default_columns(SignalTable& signals) {
   const SignalId enabled = declare_switch(signals);
   std::vector<std::string> names;
   for (SignalId id = 0; id < signals.size(); ++id)
-    if (id != enabled) names.push_back(signals.info(id).name);
+    if (id != enabled && signals.info(id).logged) names.push_back(signals.info(id).name);
   return names;
+}
+
+std::vector<std::string> CsvLogger::add_matching_columns(const SignalTable& signals, const std::vector<std::string>& patterns,
+                                                         std::vector<std::string>& columns) {
+  std::unordered_set<std::string> present(columns.begin(), columns.end());
+  present.insert("log/enabled");
+  std::vector<bool> matched(patterns.size(), false);
+  for (SignalId id = 0; id < signals.size(); ++id) {
+    const std::string& name = signals.info(id).name;
+    bool wanted = false;
+    for (std::size_t k = 0; k < patterns.size(); ++k)
+      if (fnmatch(patterns[k].c_str(), name.c_str(), 0) == 0) matched[k] = wanted = true;
+    if (wanted && present.insert(name).second) columns.push_back(name);
+  }
+  std::vector<std::string> unmatched;
+  for (std::size_t k = 0; k < patterns.size(); ++k)
+    if (!matched[k]) unmatched.push_back(patterns[k]);
+  return unmatched;
 }
 
 SignalId CsvLogger::declare_switch(SignalTable& signals) {

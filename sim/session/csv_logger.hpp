@@ -21,8 +21,14 @@ public:
   // have been declared (default_columns()).
   CsvLogger(const SignalTable& signals, const std::filesystem::path& file, const std::vector<std::string>& columns);
   // Declares the logger's switch, once per session, and gives the columns a logger made now would
-  // have: every signal declared so far, in declaration order, but the switch.
+  // have: every signal declared so far with SignalSpec::logged, in declaration order, but the switch.
   static std::vector<std::string> default_columns(SignalTable& signals);
+  // Appends to `columns` the signals declared so far that match one of `patterns` and are not
+  // columns yet, in declaration order (the switch never: a row is only written while it is on).
+  // Patterns are fnmatch(3) globs without FNM_PATHNAME, so `peer/*` matches `peer/cab2/x`.
+  // Returns the patterns that match no signal declared so far.
+  static std::vector<std::string> add_matching_columns(const SignalTable& signals, const std::vector<std::string>& patterns,
+                                                       std::vector<std::string>& columns);
   ~CsvLogger() override;
   void on_external_step(const StepContext& ctx) override;
   void flush();

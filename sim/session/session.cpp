@@ -15,6 +15,7 @@
 
 #include "sim/core/crc32.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/error_text.hpp"
 #include "sim/core/input_file.hpp"
 #include "sim/core/paths.hpp"
 #include "sim/core/text_file.hpp"
@@ -492,6 +493,9 @@ void Session::start_run() {
   std::vector<std::string> columns = CsvLogger::default_columns(signals);
   if (replaying_ && replaying_->header.contains("log_columns"))
     columns = replaying_->header["log_columns"].get<std::vector<std::string>>();
+  // A pattern's signals may come later (a cab that joins the classroom): not an error, a note.
+  for (const std::string& p : CsvLogger::add_matching_columns(signals, options_.log_signal_patterns, columns))
+    if (!options_.quiet) std::cerr << "cabsim: note: --log-signals '" << printable(p) << "' matches no signal at the start; nothing logged for it\n";
   header_["log_columns"] = columns;
   if (!options_.log_csv.empty()) logger_ = &manager_->add_component<CsvLogger>(signals, options_.log_csv, columns);
   header_["cab_link"] = cab_link_;

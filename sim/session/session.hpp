@@ -56,6 +56,9 @@ struct SessionOptions {
   std::filesystem::path inputs_csv;  // scripted driver
   std::filesystem::path vehicle_file;  // instead of the scenario's vehicle
   std::filesystem::path log_csv;
+  // Signals logged after the standard columns (or a replay's recorded ones): fnmatch(3) globs
+  // over the names declared when the run starts (CsvLogger::add_matching_columns).
+  std::vector<std::string> log_signal_patterns;
   std::filesystem::path record_file;
   std::filesystem::path summary_json;
   OnWriteError on_write_error = OnWriteError::stop;

@@ -1,5 +1,5 @@
 add_executable(session_tests test_session.cpp test_soil_wheels.cpp test_scenario_errors.cpp test_scripted_inputs.cpp test_recording.cpp test_exercise.cpp test_training.cpp
-  test_road_surface.cpp)
+  test_road_surface.cpp test_log_signals.cpp)
 target_link_libraries(session_tests PRIVATE cabsim_session GTest::gtest_main)
 target_compile_definitions(session_tests PRIVATE CABSIM_SAMPLE_DATA="${CABSIM_SAMPLE_DATA}")
 gtest_discover_tests(session_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
@@ -24,6 +24,8 @@ if(TARGET cabsim_cab_io)
            ${PROJECT_SOURCE_DIR}/tests/cab_io/data/short_drive.csv)
   set_tests_properties(cli.cab_session_replays PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 endif()
+add_test(NAME cli.log_signals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_log_signals.sh $<TARGET_FILE:cabsim>)
+set_tests_properties(cli.log_signals PROPERTIES TIMEOUT 120)
 add_test(NAME cli.exercise_and_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_exercise.sh $<TARGET_FILE:cabsim>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.exercise_and_report PROPERTIES TIMEOUT 120)
