@@ -76,7 +76,7 @@ TEST(LogSignals, MatchesAreAppendedInDeclarationOrderOnce) {
   const Names again = CsvLogger::add_matching_columns(t, {"peer/cab?/x", "*/speed"}, columns);
   EXPECT_EQ(columns.size(), 5u);
   EXPECT_TRUE(again.empty());
-  Names bracket = CsvLogger::default_columns(t);
+  Names bracket{"vehicle/speed", "engine/rpm"};  // default_columns declares the switch: once a table
   CsvLogger::add_matching_columns(t, {"peer/cab[0-9]/x"}, bracket);
   EXPECT_EQ(bracket.back(), "peer/cab2/x");
   EXPECT_EQ(bracket.size(), 3u);
