@@ -451,6 +451,8 @@ function render() {
 function loadSession() {
   api('/api/session').then((info) => {
     state.session = info;
+    $('trainee').textContent = info.trainee ? 'trainee: ' + info.trainee : '';
+    $('trainee').hidden = !info.trainee;
     $('scenario-current').textContent = 'running: ' + info.title + ' (' + info.scenario + ', ' + info.vehicle + ')';
     if (info.scenario && [...$('scenario-select').options].some((o) => o.value === info.scenario)) $('scenario-select').value = info.scenario;
   }).catch(() => { $('scenario-current').textContent = ''; });

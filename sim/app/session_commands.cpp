@@ -48,6 +48,7 @@ struct RunOptions {
   int realtime_priority = 20;
   std::string on_write_error = "stop";  // stop | continue
   std::vector<std::string> log_signals;  // --log-signals, checked
+  std::string trainee;                   // --trainee, checked
 };
 
 struct ReplayOptions {
@@ -171,6 +172,7 @@ void run_command(const RunOptions& r, Parts& parts) {
   base.log_signal_patterns = r.log_signals;
   base.record_file = r.record;
   base.summary_json = r.summary;
+  base.trainee = r.trainee;
   base.on_write_error = r.on_write_error == "continue" ? session::OnWriteError::continue_ : session::OnWriteError::stop;
   session::SessionRequest request;
   request.realtime = !r.fast;
@@ -302,6 +304,9 @@ void register_session_commands(CLI::App& app) {
   run->add_option("--inputs", r->inputs, "Scripted driver inputs CSV (t,steer,throttle,brake,clutch,gear,handbrake)");
   run->add_option("--log", r->log, "CSV log of the signals (default cabsim-out/<scenario>-<time>/log.csv)");
   add_log_signals_option(*run, r->log_signals);
+  run->add_option_function<std::string>(
+      "--trainee", [r](const std::string& name) { r->trainee = checked_person_name(name, "--trainee"); },
+      "The trainee's name (1 to 64 characters): kept in the recording, shown by the summary, the report and the console");
   run->add_option("--record", r->record, "Recording file (default beside the log)");
   run->add_option("--summary", r->summary, "Summary JSON (default beside the log)");
   run->add_option("--on-write-error", r->on_write_error,

@@ -120,6 +120,7 @@ struct ConsoleServer::Hub {
   mutable std::mutex map_mutex;  // the map changes with the scenario (set_map_json)
   std::shared_ptr<const std::string> map_json;
   std::shared_ptr<const std::string> session_info;  // also under map_mutex
+  json trainee;  // the session info's "trainee" (null: none), also under map_mutex; in every state
   std::shared_ptr<const std::string> map() const {
     std::lock_guard<std::mutex> lock(map_mutex);
     return map_json;
@@ -200,7 +201,13 @@ struct ConsoleServer::Hub {
     refresh();
     json j = state_json(latest);
     j["age_s"] = age_s();
+    j["trainee"] = current_trainee();
     return j;
+  }
+
+  json current_trainee() const {
+    std::lock_guard<std::mutex> lock(map_mutex);
+    return trainee;
   }
 
   // A request without any token is not a guess; one with a wrong token is (the rate limit counts it).
@@ -737,6 +744,7 @@ void ConsoleServer::Hub::broadcast_telemetry() {
   j["age_s"] = age_s();
   j["catalog"] = latest.catalog ? latest.catalog->generation : 0;
   j["clients"] = clients.load();
+  j["trainee"] = current_trainee();
   auto msg = std::make_shared<const std::string>(j.dump(-1, ' ', false, json::error_handler_t::replace));
   for (const auto& w : sessions)
     if (auto s = w.lock()) s->send(msg, true);
@@ -900,9 +908,11 @@ std::string ConsoleServer::url_without_token() const {
 void ConsoleServer::publish(const Snapshot& snapshot) { hub_->mailbox.publish(snapshot); }
 
 void ConsoleServer::set_session_info(json info) {
+  json trainee = info.is_object() ? info.value("trainee", json(nullptr)) : json(nullptr);
   auto text = std::make_shared<const std::string>(info.dump(-1, ' ', false, json::error_handler_t::replace));
   std::lock_guard<std::mutex> lock(hub_->map_mutex);
   hub_->session_info = std::move(text);
+  hub_->trainee = std::move(trainee);
 }
 
 void ConsoleServer::set_map_json(std::string map_json) {

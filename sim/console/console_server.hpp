@@ -98,7 +98,8 @@ public:
 
   // The terrain map served from now on (a new scenario's), thread-safe.
   void set_map_json(std::string map_json);
-  // What GET /api/session answers (the running scenario's name and title), thread-safe.
+  // What GET /api/session answers (the running scenario's name and title), thread-safe. Its
+  // "trainee" (a name, or null) is also given in every state (GET /api/state, telemetry).
   void set_session_info(nlohmann::json info);
 
   struct Hub;

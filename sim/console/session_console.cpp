@@ -55,7 +55,8 @@ void SessionConsole::attach(session::Session& s) {
   const std::string file = s.recording_header()["scenario"].value("file", std::string());
   server_->set_session_info({{"scenario", std::filesystem::path(file).stem().string()},
                              {"title", s.scenario().title},
-                             {"vehicle", s.vehicle().def().name}});
+                             {"vehicle", s.vehicle().def().name},
+                             {"trainee", s.options().trainee.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.options().trainee)}});
   s.manager().add_component<ConsoleComponent>(s.signals(), *server_);
   current_.store(&s);
 }

@@ -17,6 +17,7 @@ std::string esc(const std::string& s) {
       case '<': out += "&lt;"; break;
       case '>': out += "&gt;"; break;
       case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;  // the page's attributes are in single quotes
       default: out += c;
     }
   }
@@ -184,7 +185,7 @@ void TrackRecorder::on_external_step(const StepContext& ctx) {
 }
 
 std::string exercise_report_html(const nlohmann::json& ex, const std::vector<TrackSample>& track,
-                                 const std::string& title, const nlohmann::json& objects) {
+                                 const std::string& title, const nlohmann::json& objects, const std::string& trainee) {
   const nlohmann::json events = ex.value("events", nlohmann::json::array());
   const bool passed = ex.value("passed", false);
   std::ostringstream o;
@@ -192,7 +193,9 @@ std::string exercise_report_html(const nlohmann::json& ex, const std::vector<Tra
     << "<style>body{font-family:sans-serif;margin:2em;max-width:700px}.pass{color:#080}.fail{color:#c00}"
        "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;text-align:left}</style>\n"
     << "</head><body>\n";
-  o << "<h1>" << esc(ex.value("title", title)) << "</h1>\n<p>Scenario: " << esc(title) << "</p>\n";
+  o << "<h1>" << esc(ex.value("title", title)) << "</h1>\n";
+  if (!trainee.empty()) o << "<p class='trainee'>Trainee: <b>" << esc(trainee) << "</b></p>\n";
+  o << "<p>Scenario: " << esc(title) << "</p>\n";
   o << "<h2 class='" << (passed ? "pass" : "fail") << "'>Score " << num(ex.value("score", 0.0), 0) << " of "
     << num(ex.value("start_score", 100.0), 0) << " (pass mark " << num(ex.value("pass_mark", 0.0), 0) << "): "
     << (passed ? "passed" : "not passed") << "</h2>\n";

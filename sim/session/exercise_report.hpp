@@ -38,8 +38,10 @@ private:
 nlohmann::json report_objects(const std::vector<ObjectDef>& objects, const SignalTable& signals);
 
 // `exercise`: ExerciseComponent::result_json(); `title`: the scenario's title; `objects`:
-// report_objects() (drawn where they ended, outlined where they stood if they were moved).
+// report_objects() (drawn where they ended, outlined where they stood if they were moved);
+// `trainee`: the recording's trainee, at the top ("": no line for it).
 std::string exercise_report_html(const nlohmann::json& exercise, const std::vector<TrackSample>& track,
-                                 const std::string& title, const nlohmann::json& objects = nlohmann::json::array());
+                                 const std::string& title, const nlohmann::json& objects = nlohmann::json::array(),
+                                 const std::string& trainee = "");
 
 }  // namespace cabsim::session

@@ -143,7 +143,7 @@ ReportFiles write_exercise_report(const fs::path& recording, const fs::path& out
     std::ofstream html(files.html);
     if (!html) throw RuntimeFailure("cannot write " + files.html.string());
     html << exercise_report_html(result, track.samples(), s.scenario().title,
-                                 report_objects(s.scenario().objects, s.signals()));
+                                 report_objects(s.scenario().objects, s.signals()), s.options().trainee);
     if (!html) throw RuntimeFailure("cannot write " + files.html.string());
   }
   if (!want_pdf) return files;

@@ -117,6 +117,7 @@ Session::Session(const SessionOptions& options) : options_(options) {
   if (!options.vehicle_file.empty()) scenario_.vehicle_file = resolve_content_path(options.vehicle_file);
   build(scenario_doc, read_toml_file(scenario_.vehicle_file), read_toml_file(scenario_.terrain_file),
         read_toml_file(scenario_.surfaces_file));
+  if (!options.trainee.empty()) header_["trainee"] = options.trainee;
   if (!options.inputs_csv.empty()) {
     set_input_source(std::make_unique<ScriptedInputs>(load_scripted_inputs(options.inputs_csv)));
     header_["driver"] = "scripted";
@@ -130,6 +131,7 @@ Session::Session(const Recording& recording, const SessionOptions& options) : op
     scenario_ = load_scenario_def(scenario_doc);
     build(scenario_doc, document_from(h.at("vehicle")), document_from(h.at("terrain")), document_from(h.at("surfaces")));
     cab_link_ = h.value("cab_link", false);
+    options_.trainee = h.value("trainee", std::string());
   } catch (const nlohmann::json::exception& e) {
     throw InputError(std::string("recording header is malformed: ") + e.what());
   }
@@ -442,6 +444,7 @@ nlohmann::json Session::make_summary(double wall_s) const {
        {{"x", v("vehicle/x")}, {"y", v("vehicle/y")}, {"z", v("vehicle/z")}, {"roll", v("vehicle/roll")},
         {"pitch", v("vehicle/pitch")}, {"yaw", v("vehicle/yaw")}}},
       {"physics_ok", !vehicle_->failed()},
+      {"trainee", options_.trainee.empty() ? nlohmann::json(nullptr) : nlohmann::json(options_.trainee)},
   };
   if (vehicle_->failed()) j["failure"] = vehicle_->failure();
   if (!stopped_because_.empty()) j["stopped"] = stopped_because_;

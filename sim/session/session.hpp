@@ -63,6 +63,9 @@ struct SessionOptions {
   std::filesystem::path summary_json;
   OnWriteError on_write_error = OnWriteError::stop;
   bool quiet = false;
+  // Who drives ("": nobody named), checked by the caller (checked_person_name): the recording's
+  // and the summary's "trainee". A replay takes the recording's.
+  std::string trainee;
 };
 
 class Session {

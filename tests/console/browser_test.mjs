@@ -131,6 +131,12 @@ try {
   check(true, 'page loaded and live in ' + figures.connect_ms + ' ms');
   const legend = await waitFor(() => page.textContent('#map-legend').then((t) => t.trim() || null), 10000, 'the map');
   check(legend.includes('asphalt_dry') && legend.includes('mud'), 'the map shows the terrain surfaces: ' + legend);
+  // The trainee the session names, near the top, as text (its '<i>' is no element).
+  const trainee = await waitFor(() => page.textContent('#trainee').then((t) => (t.includes('Novák') ? t : null)), 10000, 'the trainee');
+  check(trainee === 'trainee: Pte. Jan Novák <i>&' && await page.isVisible('#trainee') && !(await page.$('#trainee i')),
+    'the trainee is shown: ' + trainee);
+  const stateTrainee = await page.evaluate(() => api('/api/state').then((j) => j.trainee));
+  check(stateTrainee === 'Pte. Jan Novák <i>&', 'the state names the trainee: ' + stateTrainee);
 
   // The speed readout follows the session: the virtual driver drives off.
   const speeds = [];

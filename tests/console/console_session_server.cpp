@@ -1,7 +1,7 @@
 // A real session (a scenario, its virtual driver, paced in real time) with the instructor console
 // on an ephemeral 127.0.0.1 port: the server of the browser test, wired the way the application
 // wires it (console::SessionConsole): a reset or a scenario chosen in the console ends the
-// session and the next one starts under the same server. Each session is recorded to
+// session and the next one starts under the same server, for the same trainee. Each session is recorded to
 // RECORD_DIR/session-N.cbrec, the folder the console's review lists.
 // Usage: console_session_server [DURATION_S [RECORD_DIR [TLS_CERT TLS_KEY]]] (with a certificate
 // and key: HTTPS). Prints "CONSOLE_URL <url>" once listening; ends when stdin closes or the last
@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
     session::SessionOptions base;
     base.duration_s = argc > 1 ? std::stod(argv[1]) : 300.0;
     base.quiet = true;
+    base.trainee = "Pte. Jan Novák <i>&";  // the page shows it as text, never as markup
     const fs::path record_dir = argc > 2 ? fs::path(argv[2]) : fs::path();
     if (!record_dir.empty()) fs::create_directories(record_dir);
 

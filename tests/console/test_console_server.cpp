@@ -263,6 +263,18 @@ TEST_F(ConsoleServerTest, StateAndSignalsAreJson) {
   EXPECT_GT(json::parse(get("/api/track", tok()).body)["points"].size(), 0u);
 }
 
+TEST_F(ConsoleServerTest, TheTraineeIsInTheStateAndTheSessionInfo) {
+  std::this_thread::sleep_for(150ms);
+  const json before = json::parse(get("/api/state", tok()).body);
+  ASSERT_TRUE(before.contains("trainee"));
+  EXPECT_TRUE(before["trainee"].is_null()) << "no session named a trainee";
+  server_->set_session_info({{"scenario", "default"}, {"title", "t"}, {"vehicle", "v"}, {"trainee", "Pte. Jan Novák"}});
+  EXPECT_EQ(json::parse(get("/api/state", tok()).body)["trainee"], "Pte. Jan Novák");
+  EXPECT_EQ(json::parse(get("/api/session", tok()).body)["trainee"], "Pte. Jan Novák");
+  server_->set_session_info({{"scenario", "default"}, {"title", "t"}, {"vehicle", "v"}, {"trainee", nullptr}});
+  EXPECT_TRUE(json::parse(get("/api/state", tok()).body)["trainee"].is_null()) << "the next session names none";
+}
+
 TEST_F(ConsoleServerTest, PathTraversalIsRefused) {
   for (const char* t : {"/../../../../etc/passwd", "/%2e%2e/%2e%2e/%2e%2e/etc/passwd", "/..%2f..%2f..%2fetc%2fpasswd",
                         "/.hidden", "/a/../../index.html", "/%5c..%5c..%5cetc%5cpasswd"}) {

@@ -26,6 +26,9 @@ if(TARGET cabsim_cab_io)
 endif()
 add_test(NAME cli.log_signals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_log_signals.sh $<TARGET_FILE:cabsim>)
 set_tests_properties(cli.log_signals PROPERTIES TIMEOUT 120)
+add_test(NAME cli.trainee COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_trainee.sh $<TARGET_FILE:cabsim>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.trainee PROPERTIES TIMEOUT 120)
 add_test(NAME cli.exercise_and_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_exercise.sh $<TARGET_FILE:cabsim>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.exercise_and_report PROPERTIES TIMEOUT 120)

@@ -608,3 +608,14 @@ TEST(ExerciseReport, MapShowsTheObjectsWhereTheyEndedAndWhereHitOnesStood) {
             std::string::npos);
   EXPECT_NE(html.find("stroke-dasharray"), std::string::npos) << "the moved cone's old place is outlined";
 }
+
+TEST(ExerciseReport, TheTraineeIsNamedAtTheTopEscaped) {
+  const std::string html =
+      exercise_report_html({{"title", "Slalom"}}, {}, "t", nlohmann::json::array(), "Pte. Jan Novák <b>&'\"");
+  const std::size_t at = html.find("<p class='trainee'>Trainee: <b>Pte. Jan Novák &lt;b&gt;&amp;&#39;&quot;</b></p>");
+  ASSERT_NE(at, std::string::npos) << html.substr(0, 800);
+  EXPECT_LT(at, html.find("Scenario:")) << "at the top, under the title";
+  EXPECT_GT(at, html.find("<h1>Slalom</h1>"));
+  EXPECT_EQ(exercise_report_html({{"title", "Slalom"}}, {}, "t").find("Trainee"), std::string::npos)
+      << "no trainee named: no line for one";
+}
