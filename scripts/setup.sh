@@ -14,6 +14,7 @@ packages=(cmake g++ make pkg-config
   libx11-dev xvfb  # the live display's windows (X11); its tests run them on an Xvfb of their own
   clang libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes (scripts/fuzz.sh)
   libssl-dev openssl  # the console over HTTPS (Boost.Beast over OpenSSL); openssl makes the tests' certificates
+  cyclonedds-dev cyclonedds-tools  # the classroom (classroom/): Cyclone DDS, idlc for its IDL types
   dpkg-dev)  # cpack -G DEB finds the package's library dependencies with dpkg-shlibdeps
 if [ "${CABSIM_WITH_BROWSER:-1}" = 1 ]; then
   packages+=(chromium)

@@ -23,6 +23,9 @@
 #ifdef CABSIM_WITH_SOUND
 #include "sound/session_part.hpp"
 #endif
+#ifdef CABSIM_WITH_CLASSROOM
+#include "classroom/session_part.hpp"
+#endif
 #ifdef CABSIM_WITH_CONSOLE
 #include "sim/console/session_part.hpp"
 #endif
@@ -72,6 +75,9 @@ const Room kRooms[] = {
 #endif
     {register_vehicle_commands, nullptr},
     {nullptr, session::make_exercise_part},
+#ifdef CABSIM_WITH_CLASSROOM
+    {nullptr, classroom::make_session_part},  // the other cabs of the classroom; this cab's state out
+#endif
 #ifdef CABSIM_WITH_CONSOLE
     {nullptr, console::make_session_part},  // last: it shows what the others wrote
 #endif

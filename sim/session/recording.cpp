@@ -197,7 +197,8 @@ Recording read_recording(const std::filesystem::path& file) {
           break;
         }
         case ChunkType::reload:
-        case ChunkType::set: {
+        case ChunkType::set:
+        case ChunkType::arrivals: {
           RecordedEvent e;
           e.type = type;
           e.body = nlohmann::json::parse(payload, payload + length);

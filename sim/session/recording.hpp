@@ -10,7 +10,9 @@
 // at each external step, binary), reload (JSON: a configuration file re-read during the run and
 // the step it was applied at), set (JSON: a signal written from outside, e.g. by the console),
 // score (JSON: an exercise's scoring event as it happened: step, t, x, y, criterion, what,
-// penalty) and end (JSON: the step count and, for an exercise, its result). An input record is the step's input (40 bytes) followed by one
+// penalty), arrivals (JSON: what came from other machines before a step and was applied at it, e.g.
+// the classroom's samples of other cabs: step, name, body) and end (JSON: the step count and, for
+// an exercise, its result). An input record is the step's input (40 bytes) followed by one
 // double per name in the header's "externals" list.
 #include <cstdint>
 #include <filesystem>
@@ -31,7 +33,7 @@ namespace cabsim::session {
 nlohmann::json document_json(const TomlDocument& doc);
 TomlDocument document_from(const nlohmann::json& j);
 
-enum class ChunkType : std::uint32_t { header = 1, inputs = 2, reload = 3, set = 4, end = 5, score = 6 };
+enum class ChunkType : std::uint32_t { header = 1, inputs = 2, reload = 3, set = 4, end = 5, score = 6, arrivals = 7 };
 
 // An input that took over at a later tick of its step (a live source is sampled every tick).
 struct TickInput {
@@ -52,7 +54,7 @@ struct InputRecord {
   std::vector<TickInput> changes;
 };
 
-struct RecordedEvent {  // reload or set, applied before the step it names; or score
+struct RecordedEvent {  // reload, set or arrivals, applied before the step it names; or score
   std::int64_t step = 0;
   ChunkType type = ChunkType::set;
   nlohmann::json body;
@@ -81,7 +83,7 @@ private:
 struct Recording {
   nlohmann::json header;
   std::vector<InputRecord> inputs;
-  std::vector<RecordedEvent> events;   // reload, set (what a replay applies) and score, in file order
+  std::vector<RecordedEvent> events;   // reload, set, arrivals (what a replay applies) and score, in file order
   std::vector<nlohmann::json> scoring;  // the score chunks' bodies alone, in order
   nlohmann::json end;                   // the end chunk's body, null when incomplete
   bool complete = false;        // an end chunk was read

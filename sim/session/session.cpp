@@ -281,6 +281,30 @@ void Session::add_reloadable(const std::string& name, std::function<nlohmann::js
   reloadables_.push_back({name, std::move(reload), std::move(apply)});
 }
 
+void Session::add_arrivals(const std::string& name, std::function<nlohmann::json()> poll,
+                           std::function<void(const nlohmann::json&)> apply) {
+  arrivals_.push_back({name, std::move(poll), std::move(apply)});
+}
+
+void Session::add_summary(const std::string& key, std::function<nlohmann::json()> make) {
+  summary_parts_.emplace_back(key, std::move(make));
+}
+
+std::string Session::vehicle_kind() const {
+  return std::filesystem::path(header_.at("vehicle").value("file", std::string())).stem().string();
+}
+
+// In a run: what each arrivals stream polls is recorded, then applied. (A replay applies the
+// recorded bodies in apply_recorded_events, at the same point of the step.)
+void Session::apply_arrivals(std::int64_t step) {
+  for (const Arrivals& a : arrivals_) {
+    nlohmann::json body = a.poll();
+    if (body.is_null()) continue;
+    if (recorder_) recorder_->add_event(ChunkType::arrivals, {{"step", step}, {"name", a.name}, {"body", body}});
+    a.apply(body);
+  }
+}
+
 void Session::record_external(const std::string& signal) {
   externals_.push_back(manager_->signals().resolve(signal));
   header_["externals"].push_back(signal);
@@ -358,6 +382,9 @@ void Session::apply_recorded_events(std::int64_t step) {
         if (r.name == e.body["name"].get<std::string>()) r.apply(e.body.at("body"));
     } else if (e.type == ChunkType::reload) {
       vehicle_->apply_def(vehicle::load_vehicle_def(document_from(e.body.at("vehicle"))));
+    } else if (e.type == ChunkType::arrivals) {
+      for (const Arrivals& a : arrivals_)
+        if (a.name == e.body.at("name").get<std::string>()) a.apply(e.body.at("body"));
     }
   }
 }
@@ -533,6 +560,7 @@ void Session::run_loop() {
       was_paused = true;
       continue;
     }
+    if (!replaying_) apply_arrivals(step);
     if (was_paused) pacer_.resume(std::chrono::steady_clock::now(), manager_->clock().time_s());
     was_paused = false;
     InputRecord record{step, {}, true, {}, {}};
@@ -596,6 +624,7 @@ nlohmann::json Session::finish_run() {
   check_outputs();
   nlohmann::json summary = make_summary(wall_s);
   if (exercise_) summary["exercise"] = exercise_->result_json();
+  for (const auto& [key, make] : summary_parts_) summary[key] = make();
   if (!options_.summary_json.empty()) write_text_file_checked(options_.summary_json, summary.dump(2) + "\n");
   return summary;
 }

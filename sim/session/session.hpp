@@ -1,7 +1,8 @@
 #pragma once
 // A training session: the scenario's world built in one place, in its run order, and the loop
 // that steps it. The run order of one external step, the only place it is decided:
-//   1. signal writes and reloads queued from outside are applied (and recorded);
+//   1. signal writes and reloads queued from outside are applied (and recorded), then what
+//      arrived from other machines (add_arrivals: the classroom's other cabs, recorded too);
 //   2. the input source is sampled once; the safe state is applied to it; it is recorded;
 //   3. the game manager runs its ticks: physics (Bullet step, which calls the vehicle's tyre and
 //      driveline forces), then the vehicle publishes its state;
@@ -114,6 +115,19 @@ public:
   // Call before run(); the signal must exist.
   void record_external(const std::string& signal);
 
+  // What comes from other machines during the session (the classroom's samples of other cabs):
+  // before each step's ticks (after the step's set requests), `poll` says what arrived (null:
+  // nothing); what it returns is recorded with the step and given to `apply`. A replay polls
+  // nothing and gives `apply` the recorded bodies at the same steps, so the session replays
+  // exactly without the network. `poll` is not called in a replay (pass an empty one there).
+  void add_arrivals(const std::string& name, std::function<nlohmann::json()> poll,
+                    std::function<void(const nlohmann::json&)> apply);
+  // A key of the summary that a part fills in when the session ends (the classroom's figures).
+  void add_summary(const std::string& key, std::function<nlohmann::json()> make);
+  vehicle::PhysicsWorld& physics() { return *physics_; }
+  // The vehicle file's name without .toml (the recorded one in a replay): what kind it is.
+  std::string vehicle_kind() const;
+
   // Runs to the duration (or until stopped); returns the summary, also written if asked (a
   // failed write throws OutputLost naming the file and the cause).
   nlohmann::json run();
@@ -126,6 +140,7 @@ private:
   void pack_far_ruts(std::int64_t step);
   void apply_requests(std::int64_t step);
   void apply_recorded_events(std::int64_t step);
+  void apply_arrivals(std::int64_t step);
   DriverInput apply_safe_state(DriverInput in, bool link_ok, double dt);
   StepContext run_step(std::int64_t step, bool every_tick, InputRecord& record);
   static void note_input(InputRecord& record, std::int64_t tick_in_step, const DriverInput& in, bool link_ok);
@@ -156,6 +171,13 @@ private:
     std::function<void(const nlohmann::json&)> apply;
   };
   std::vector<Reloadable> reloadables_;
+  struct Arrivals {
+    std::string name;
+    std::function<nlohmann::json()> poll;
+    std::function<void(const nlohmann::json&)> apply;
+  };
+  std::vector<Arrivals> arrivals_;
+  std::vector<std::pair<std::string, std::function<nlohmann::json()>>> summary_parts_;
   std::size_t replay_event_ = 0;
 
   Signal safe_state_, time_signal_;

@@ -1,0 +1,219 @@
+#include "classroom/peers.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <BulletCollision/CollisionShapes/btBoxShape.h>
+#include <BulletCollision/CollisionShapes/btCompoundShape.h>
+#include <BulletDynamics/Dynamics/btDiscreteDynamicsWorld.h>
+#include <BulletDynamics/Dynamics/btRigidBody.h>
+#include <LinearMath/btDefaultMotionState.h>
+
+#include "sim/vehicle/physics_world.hpp"
+
+namespace cabsim::classroom {
+
+namespace {
+btScalar f(double v) { return static_cast<btScalar>(v); }
+// Within this gap Bullet's contact point counts as touching (as the scenario objects count it).
+constexpr double kTouchDistanceM = 0.01;
+
+btTransform transform_of(const Pose& p) {
+  btMatrix3x3 attitude;  // Bullet's setEulerZYX takes (x, y, z) angles and builds Rz Ry Rx
+  attitude.setEulerZYX(f(p.attitude_rad.x), f(p.attitude_rad.y), f(p.attitude_rad.z));
+  return btTransform(attitude, btVector3(f(p.position_m.x), f(p.position_m.y), f(p.position_m.z)));
+}
+
+std::array<double, 3> triple(const nlohmann::json& j) {
+  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
+}
+}  // namespace
+
+struct PeerTable::Peer {
+  std::string id, vehicle_kind;
+  PeerBody body_def;
+  DeadReckoning reckoning;
+  std::unique_ptr<btBoxShape> box;
+  std::unique_ptr<btCompoundShape> shape;
+  std::unique_ptr<btDefaultMotionState> motion;
+  std::unique_ptr<btRigidBody> body;
+  bool in_world = false;
+  bool stale = true;      // no sample yet, or none for stale_after_s
+  bool touching = false;
+  Signal x, y, z, yaw, pitch, roll, speed, age, stale_signal, contact;
+  struct Wheel {
+    Signal steer, spin, travel;
+  };
+  std::vector<Wheel> wheels;
+};
+
+PeerTable::PeerTable(const PeerTableDef& def, vehicle::PhysicsWorld& physics, btRigidBody& own_body, SignalTable& signals)
+    : GameActor("classroom_peers"), def_(def), physics_(physics), own_body_(own_body), signals_(signals) {
+  live_ = signals.add("classroom/peers", {.unit = "", .kind = SignalKind::integer,
+                                          .description = "other cabs of the classroom live now (a sample within 1 s)"});
+  collision_ = signals.add("classroom/collision", {.unit = "bool", .kind = SignalKind::boolean,
+                                                   .description = "this cab's body touches another cab's now"});
+  collisions_signal_ = signals.add("classroom/collisions", {.unit = "", .kind = SignalKind::integer,
+                                                            .description = "contacts begun with other cabs so far"});
+}
+
+PeerTable::~PeerTable() {
+  for (auto& p : peers_) set_in_world(*p, false);
+}
+
+std::vector<std::string> PeerTable::ids() const {
+  std::vector<std::string> out;
+  for (const auto& p : peers_) out.push_back(p->id);
+  return out;
+}
+
+bool PeerTable::in_world(const std::string& id) const {
+  const auto at = index_.find(id);
+  return at != index_.end() && peers_[at->second]->in_world;
+}
+
+void PeerTable::add_peer(const std::string& id, const std::string& vehicle_kind, const PeerBody& body) {
+  if (knows(id)) return;
+  auto p = std::make_unique<Peer>();
+  p->id = id;
+  p->vehicle_kind = vehicle_kind;
+  p->body_def = body;
+  p->reckoning = DeadReckoning(def_.dead_reckoning);
+  p->box = std::make_unique<btBoxShape>(btVector3(f(0.5 * body.size_m[0]), f(0.5 * body.size_m[1]), f(0.5 * body.size_m[2])));
+  p->shape = std::make_unique<btCompoundShape>();
+  btTransform local;
+  local.setIdentity();
+  local.setOrigin(btVector3(f(body.offset_m[0]), f(body.offset_m[1]), f(body.offset_m[2])));
+  p->shape->addChildShape(local, p->box.get());
+  btTransform start;
+  start.setIdentity();
+  p->motion = std::make_unique<btDefaultMotionState>(start);
+  // Mass 0 and the kinematic flag: Bullet moves it where the motion state says each step and
+  // derives its velocity from the motion, so this cab feels the impact of a moving cab.
+  btRigidBody::btRigidBodyConstructionInfo info(0.0f, p->motion.get(), p->shape.get(), btVector3(0, 0, 0));
+  info.m_friction = 0.5f;     // steel body on steel body
+  info.m_restitution = 0.1f;
+  p->body = std::make_unique<btRigidBody>(info);
+  p->body->setCollisionFlags(p->body->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+  p->body->setActivationState(DISABLE_DEACTIVATION);
+
+  const std::string n = "peer/" + id + "/";
+  const SignalSpec metres{.unit = "m"};
+  p->x = signals_.add(n + "x", metres);
+  p->y = signals_.add(n + "y", metres);
+  p->z = signals_.add(n + "z", metres);
+  p->yaw = signals_.add(n + "yaw", {.unit = "rad"});
+  p->pitch = signals_.add(n + "pitch", {.unit = "rad"});
+  p->roll = signals_.add(n + "roll", {.unit = "rad"});
+  p->speed = signals_.add(n + "speed", {.unit = "m/s", .description = "speed over ground"});
+  p->age = signals_.add(n + "age_s", {.unit = "s", .description = "age of the latest sample's pose"});
+  p->stale_signal = signals_.add(n + "stale", {.unit = "bool", .kind = SignalKind::boolean, .initial = 1.0,
+                                               .description = "no sample for 1 s"});
+  p->contact = signals_.add(n + "contact", {.unit = "bool", .kind = SignalKind::boolean,
+                                            .description = "this cab's body touches it now"});
+  for (std::size_t w = 0; w < body.wheels; ++w) {
+    const std::string wn = n + "wheel/" + std::to_string(w) + "/";
+    p->wheels.push_back({signals_.add(wn + "steer", {.unit = "rad"}), signals_.add(wn + "spin", {.unit = "rad/s"}),
+                         signals_.add(wn + "travel", {.unit = "m"})});
+  }
+  index_[id] = peers_.size();
+  peers_.push_back(std::move(p));
+}
+
+void PeerTable::set_in_world(Peer& p, bool in) {
+  if (p.in_world == in) return;
+  if (in)
+    physics_.world().addRigidBody(p.body.get());
+  else
+    physics_.world().removeRigidBody(p.body.get());
+  p.in_world = in;
+}
+
+void PeerTable::apply(const nlohmann::json& body, double now_s) {
+  for (const auto& n : body.value("new", nlohmann::json::array())) {
+    PeerBody b;
+    b.size_m = triple(n.at("size"));
+    b.offset_m = triple(n.at("offset"));
+    b.wheels = std::min<std::size_t>(16, n.at("wheels").get<std::size_t>());
+    add_peer(n.at("id").get<std::string>(), n.at("vehicle").get<std::string>(), b);
+  }
+  for (const auto& j : body.value("states", nlohmann::json::array())) {
+    const EntityState s = entity_state_from_json(j);
+    const auto at = index_.find(s.cab_id);
+    if (at == index_.end()) continue;  // announced in "new" first, always
+    Peer& p = *peers_[at->second];
+    const double age_s = j.at("age_s").get<double>();
+    p.reckoning.correct(s, age_s, now_s);
+    ages_s_.push_back(age_s);
+    ++samples_applied_;
+    for (std::size_t w = 0; w < p.wheels.size() && w < s.wheels.size(); ++w) {
+      p.wheels[w].steer.set(s.wheels[w].steer_rad);
+      p.wheels[w].spin.set(s.wheels[w].spin_rad_s);
+      p.wheels[w].travel.set(s.wheels[w].travel_m);
+    }
+    p.speed.set(std::hypot(s.velocity_mps.x, s.velocity_mps.y));
+  }
+  samples_dropped_ += body.value("dropped", std::uint64_t{0});
+}
+
+// Before the physics step: each live cab where dead reckoning has it at this tick.
+void PeerTable::synchronize(const TickContext& ctx) {
+  int live = 0;
+  for (auto& pp : peers_) {
+    Peer& p = *pp;
+    if (!p.reckoning.has_sample()) continue;
+    const double age = p.reckoning.age_at(ctx.time_s);
+    p.stale = age > def_.stale_after_s;
+    set_in_world(p, age <= def_.remove_after_s);
+    live += p.stale ? 0 : 1;
+    if (!p.in_world) continue;
+    const btTransform t = transform_of(p.reckoning.pose_at(ctx.time_s));
+    p.motion->setWorldTransform(t);
+    p.body->setWorldTransform(t);
+  }
+  live_.set(live);
+}
+
+// After it: who touches whom (Bullet's contact manifolds of this cab's body), and the signals.
+void PeerTable::advance(const TickContext& ctx) {
+  for (auto& p : peers_) p->touching = false;
+  btCollisionDispatcher& dispatcher = *static_cast<btCollisionDispatcher*>(physics_.world().getDispatcher());
+  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(m);
+    const btCollisionObject* a = manifold->getBody0();
+    const btCollisionObject* c = manifold->getBody1();
+    const btCollisionObject* other = a == &own_body_ ? c : c == &own_body_ ? a : nullptr;
+    if (!other) continue;
+    bool touching = false;
+    for (int k = 0; k < manifold->getNumContacts(); ++k)
+      touching = touching || manifold->getContactPoint(k).getDistance() <= kTouchDistanceM;
+    if (!touching) continue;
+    for (auto& p : peers_)
+      if (p->body.get() == other) p->touching = true;
+  }
+  bool any = false;
+  for (auto& p : peers_) {
+    any = any || p->touching;
+    publish(*p, ctx.time_s + ctx.dt_s);
+  }
+  if (any && !touching_any_) ++collisions_;
+  touching_any_ = any;
+  collision_.set(any ? 1.0 : 0.0);
+  collisions_signal_.set(static_cast<double>(collisions_));
+}
+
+void PeerTable::publish(Peer& p, double now_s) {
+  p.stale_signal.set(p.stale ? 1.0 : 0.0);
+  p.contact.set(p.touching ? 1.0 : 0.0);
+  if (!p.reckoning.has_sample()) return;
+  p.age.set(p.reckoning.age_at(now_s));
+  const Pose pose = p.reckoning.pose_at(now_s);
+  p.x.set(pose.position_m.x);
+  p.y.set(pose.position_m.y);
+  p.z.set(pose.position_m.z);
+  p.roll.set(pose.attitude_rad.x);
+  p.pitch.set(pose.attitude_rad.y);
+  p.yaw.set(pose.attitude_rad.z);
+}
+
+}  // namespace cabsim::classroom

@@ -1,0 +1,93 @@
+#pragma once
+// The other cabs of the classroom inside one cab's session: each is a kinematic Bullet body (its
+// own vehicle's collision box) that the cab's body can hit, posed every tick by dead reckoning
+// from its latest sample, and a set of signals (CONTRACT "Classroom"):
+//   classroom/peers        remote cabs live now (a sample within the last stale_after_s)
+//   classroom/collision    bool: this cab's body touches another cab's now
+//   classroom/collisions   contacts begun with other cabs so far
+//   peer/ID/x, y, z, yaw, pitch, roll, speed, age_s, stale, contact
+//   peer/ID/wheel/N/steer, spin, travel   (the render poses the remote cab's wheels)
+// declared when a cab is first seen (not in the log's standard columns: --log-signals peer/*).
+// A cab with no sample for stale_after_s is stale (held where it was), after remove_after_s it
+// leaves the world (its signals stay, stale); a new sample brings it back.
+//
+// It is fed only through apply() with the JSON bodies the classroom part polls (and the session
+// records), so a replay, fed the recorded bodies at the same steps, moves the bodies and the
+// signals identically without a network.
+#include <array>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "classroom/dead_reckoning.hpp"
+#include "sim/core/game_manager.hpp"
+#include "sim/core/signals.hpp"
+
+class btRigidBody;
+
+namespace cabsim::vehicle {
+class PhysicsWorld;
+}
+
+namespace cabsim::classroom {
+
+struct PeerTableDef {
+  double stale_after_s = 1.0;
+  double remove_after_s = 5.0;
+  DeadReckoningDef dead_reckoning;
+};
+
+// The size of a remote cab's body, from its vehicle file (recorded with its first sample).
+struct PeerBody {
+  std::array<double, 3> size_m = {4.6, 2.1, 1.2};
+  std::array<double, 3> offset_m = {0.0, 0.0, 0.4};  // box centre from the CG
+  std::size_t wheels = 4;
+};
+
+class PeerTable final : public GameActor {
+public:
+  PeerTable(const PeerTableDef& def, vehicle::PhysicsWorld& physics, btRigidBody& own_body, SignalTable& signals);
+  ~PeerTable() override;
+
+  // One step's arrivals: {"new": [{"id", "vehicle", "size", "offset", "wheels"}], "states":
+  // [EntityState as JSON, with "age_s"], "dropped": N}. Throws nlohmann::json::exception on a
+  // malformed body (a damaged recording).
+  void apply(const nlohmann::json& body, double now_s);
+  // Declares a cab's signals and body before any sample of it (a replay's first step, or the cabs
+  // found before the session began).
+  void add_peer(const std::string& id, const std::string& vehicle_kind, const PeerBody& body);
+
+  void synchronize(const TickContext& ctx) override;
+  void advance(const TickContext& ctx) override;
+
+  bool knows(const std::string& id) const { return index_.count(id) != 0; }
+  std::vector<std::string> ids() const;
+  bool in_world(const std::string& id) const;  // its body is in the physics world now
+  std::uint64_t samples_applied() const { return samples_applied_; }
+  std::uint64_t samples_dropped() const { return samples_dropped_; }
+  std::uint64_t collisions() const { return collisions_; }
+  // The samples' age at arrival, publish to applied (s), of every sample applied so far.
+  const std::vector<double>& arrival_ages_s() const { return ages_s_; }
+
+private:
+  struct Peer;
+  void set_in_world(Peer& p, bool in);
+  void publish(Peer& p, double now_s);
+
+  PeerTableDef def_;
+  vehicle::PhysicsWorld& physics_;
+  btRigidBody& own_body_;
+  SignalTable& signals_;
+  std::vector<std::unique_ptr<Peer>> peers_;
+  std::map<std::string, std::size_t> index_;
+  Signal live_, collision_, collisions_signal_;
+  std::uint64_t samples_applied_ = 0, samples_dropped_ = 0, collisions_ = 0;
+  bool touching_any_ = false;
+  std::vector<double> ages_s_;
+};
+
+}  // namespace cabsim::classroom

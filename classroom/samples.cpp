@@ -1,0 +1,114 @@
+#include "classroom/samples.hpp"
+
+#include <cmath>
+#include <initializer_list>
+
+#include "sim/core/error_text.hpp"
+
+namespace cabsim::classroom {
+
+namespace {
+bool finite_all(std::initializer_list<double> values) {
+  for (double v : values)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+bool finite(const Vec3& v) { return finite_all({v.x, v.y, v.z}); }
+
+std::string check_version(std::uint32_t version) {
+  if (version == kTypeVersion) return "";
+  return "type version " + std::to_string(version) + " (this build reads version " + std::to_string(kTypeVersion) + ")";
+}
+
+nlohmann::json vec_json(const Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+Vec3 vec_from(const nlohmann::json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+}  // namespace
+
+std::string check_cab_id(const std::string& id) {
+  if (id.empty() || id.size() > kMaxCabIdLength) return "a cab id is 1 to 32 characters";
+  for (char c : id) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+    if (!ok) return "a cab id is letters, digits, '_' and '-' (it names signals peer/ID/...), not " + quoted_text(id);
+  }
+  return "";
+}
+
+std::string check(const EntityState& s) {
+  if (std::string v = check_version(s.type_version); !v.empty()) return v;
+  if (std::string id = check_cab_id(s.cab_id); !id.empty()) return id;
+  if (!finite(s.position_m) || !finite(s.attitude_rad) || !finite(s.velocity_mps) || !finite(s.angular_velocity_rad_s) ||
+      !finite(s.acceleration_mps2) || !std::isfinite(s.time_s))
+    return "a non-finite number in the pose or its rates";
+  for (const WheelPose& w : s.wheels)
+    if (!finite_all({w.steer_rad, w.spin_rad_s, w.travel_m})) return "a non-finite wheel pose";
+  const Vec3& p = s.position_m;
+  if (std::abs(p.x) > kMaxWorldExtent_m || std::abs(p.y) > kMaxWorldExtent_m || std::abs(p.z) > kMaxWorldExtent_m)
+    return "a pose out of the world (|x|, |y|, |z| up to 1e6 m)";
+  // Faster than any wheeled vehicle by far: a garbled sample, which extrapolated would fling the
+  // body across the map.
+  const Vec3& v = s.velocity_mps;
+  if (std::abs(v.x) > 200.0 || std::abs(v.y) > 200.0 || std::abs(v.z) > 200.0) return "a velocity over 200 m/s";
+  const Vec3& a = s.acceleration_mps2;
+  if (std::abs(a.x) > 500.0 || std::abs(a.y) > 500.0 || std::abs(a.z) > 500.0) return "an acceleration over 500 m/s^2";
+  if (s.time_s < 0.0) return "a negative simulation time";
+  return "";
+}
+
+std::string check(const SessionRecord& r) {
+  if (std::string v = check_version(r.type_version); !v.empty()) return v;
+  if (std::string id = check_cab_id(r.cab_id); !id.empty()) return id;
+  if (!finite_all({r.time_s, r.x_m, r.y_m, r.yaw_rad, r.speed_mps, r.score})) return "a non-finite number";
+  return "";
+}
+
+std::string check(const Command& c) {
+  if (std::string v = check_version(c.type_version); !v.empty()) return v;
+  if (c.target != "*")
+    if (std::string id = check_cab_id(c.target); !id.empty()) return id;
+  if (c.action != "pause" && c.action != "resume" && c.action != "estop")
+    return "an unknown action " + quoted_text(c.action) + " (pause, resume, estop)";
+  return "";
+}
+
+nlohmann::json to_json(const EntityState& s) {
+  nlohmann::json wheels = nlohmann::json::array();
+  for (const WheelPose& w : s.wheels) wheels.push_back({w.steer_rad, w.spin_rad_s, w.travel_m});
+  return {{"cab_id", s.cab_id},
+          {"n", s.sample_number},
+          {"vehicle", s.vehicle_kind},
+          {"t", s.time_s},
+          {"sent_ns", s.sent_unix_ns},
+          {"p", vec_json(s.position_m)},
+          {"att", vec_json(s.attitude_rad)},
+          {"v", vec_json(s.velocity_mps)},
+          {"w", vec_json(s.angular_velocity_rad_s)},
+          {"a", vec_json(s.acceleration_mps2)},
+          {"wheels", wheels},
+          {"lamps", s.lamps}};
+}
+
+EntityState entity_state_from_json(const nlohmann::json& j) {
+  EntityState s;
+  s.cab_id = j.at("cab_id").get<std::string>();
+  s.sample_number = j.at("n").get<std::uint64_t>();
+  s.vehicle_kind = j.at("vehicle").get<std::string>();
+  s.time_s = j.at("t").get<double>();
+  s.sent_unix_ns = j.at("sent_ns").get<std::int64_t>();
+  s.position_m = vec_from(j.at("p"));
+  s.attitude_rad = vec_from(j.at("att"));
+  s.velocity_mps = vec_from(j.at("v"));
+  s.angular_velocity_rad_s = vec_from(j.at("w"));
+  s.acceleration_mps2 = vec_from(j.at("a"));
+  for (const auto& w : j.at("wheels")) s.wheels.push_back({w.at(0).get<double>(), w.at(1).get<double>(), w.at(2).get<double>()});
+  s.lamps = j.at("lamps").get<std::uint32_t>();
+  return s;
+}
+
+nlohmann::json to_json(const SessionRecord& r) {
+  return {{"id", r.cab_id},       {"trainee", r.trainee}, {"vehicle", r.vehicle_kind}, {"exercise", r.exercise},
+          {"state", r.state},     {"time_s", r.time_s},   {"x", r.x_m},                {"y", r.y_m},
+          {"yaw", r.yaw_rad},     {"speed", r.speed_mps}, {"score", r.score},          {"alarms", r.alarms},
+          {"console_url", r.console_url}};
+}
+
+}  // namespace cabsim::classroom
