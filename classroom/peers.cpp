@@ -7,6 +7,7 @@
 #include <BulletCollision/CollisionShapes/btCompoundShape.h>
 #include <BulletDynamics/Dynamics/btDiscreteDynamicsWorld.h>
 #include <BulletDynamics/Dynamics/btRigidBody.h>
+#include <LinearMath/btAabbUtil2.h>
 #include <LinearMath/btDefaultMotionState.h>
 
 #include "sim/vehicle/physics_world.hpp"
@@ -40,6 +41,7 @@ struct PeerTable::Peer {
   bool in_world = false;
   bool stale = true;      // no sample yet, or none for stale_after_s
   bool touching = false;
+  bool ghost = false;     // appeared overlapping this cab: no contact until the two are apart
   Signal x, y, z, yaw, pitch, roll, speed, age, stale_signal, contact;
   struct Wheel {
     Signal steer, spin, travel;
@@ -164,14 +166,33 @@ void PeerTable::synchronize(const TickContext& ctx) {
     if (!p.reckoning.has_sample()) continue;
     const double age = p.reckoning.age_at(ctx.time_s);
     p.stale = age > def_.stale_after_s;
+    const bool entering = !p.in_world && age <= def_.remove_after_s;
     set_in_world(p, age <= def_.remove_after_s);
     live += p.stale ? 0 : 1;
     if (!p.in_world) continue;
     const btTransform t = transform_of(p.reckoning.pose_at(ctx.time_s));
     p.motion->setWorldTransform(t);
     p.body->setWorldTransform(t);
+    update_ghost(p, entering);
   }
   live_.set(live);
+}
+
+// Two cabs started on one spot (the same scenario's start, no slot) or one that reappears where
+// this one now is would meet inside each other, and Bullet's push apart would fling this cab's
+// body (its physics diverges). A cab that enters the world overlapping this one is a ghost:
+// nothing touches it until their boxes are apart, then it is solid.
+void PeerTable::update_ghost(Peer& p, bool entering) {
+  btVector3 own_min, own_max, min, max;
+  own_body_.getCollisionShape()->getAabb(own_body_.getWorldTransform(), own_min, own_max);
+  p.shape->getAabb(p.body->getWorldTransform(), min, max);
+  const bool overlap = TestAabbAgainstAabb2(own_min, own_max, min, max);
+  const bool ghost = overlap && (entering || p.ghost);
+  if (ghost == p.ghost) return;
+  p.ghost = ghost;
+  const int flags = p.body->getCollisionFlags();
+  p.body->setCollisionFlags(ghost ? flags | btCollisionObject::CF_NO_CONTACT_RESPONSE
+                                  : flags & ~btCollisionObject::CF_NO_CONTACT_RESPONSE);
 }
 
 // After it: who touches whom (Bullet's contact manifolds of this cab's body), and the signals.
@@ -189,7 +210,7 @@ void PeerTable::advance(const TickContext& ctx) {
       touching = touching || manifold->getContactPoint(k).getDistance() <= kTouchDistanceM;
     if (!touching) continue;
     for (auto& p : peers_)
-      if (p->body.get() == other) p->touching = true;
+      if (p->body.get() == other && !p->ghost) p->touching = true;
   }
   bool any = false;
   for (auto& p : peers_) {

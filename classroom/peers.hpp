@@ -9,7 +9,8 @@
 //   peer/ID/wheel/N/steer, spin, travel   (the render poses the remote cab's wheels)
 // declared when a cab is first seen (not in the log's standard columns: --log-signals peer/*).
 // A cab with no sample for stale_after_s is stale (held where it was), after remove_after_s it
-// leaves the world (its signals stay, stale); a new sample brings it back.
+// leaves the world (its signals stay, stale); a new sample brings it back. A cab that enters the
+// world inside this one (two cabs on one start) is a ghost until they are apart.
 //
 // It is fed only through apply() with the JSON bodies the classroom part polls (and the session
 // records), so a replay, fed the recorded bodies at the same steps, moves the bodies and the
@@ -77,6 +78,7 @@ private:
   struct Peer;
   void set_in_world(Peer& p, bool in);
   void publish(Peer& p, double now_s);
+  void update_ghost(Peer& p, bool entering);
 
   PeerTableDef def_;
   vehicle::PhysicsWorld& physics_;

@@ -34,6 +34,8 @@ constexpr double kStuckBelowMps = 0.3;
 // An impact this hard on the body (objects, another cab) raises the collision alarm for a while.
 constexpr double kCollisionImpulseNs = 500.0;
 constexpr double kCollisionAlarmHoldS = 5.0;
+// Between the starts of two cabs' slots: a long truck (10 m) and a gap.
+constexpr double kSlotSpacingM = 15.0;
 
 std::string default_cab_id() {
   char name[256] = {};
@@ -340,8 +342,16 @@ public:
     run.add_option("--classroom-cabs", options_.wait_for_cabs,
                    "Before the first step, wait (up to --classroom-wait seconds) until this many cabs are in the classroom")
         ->check(CLI::Range(1, 64));
+    run.add_option("--classroom-slot", slot_,
+                   "This cab's place in the column: its start is SLOT x 15 m back along the scenario's course")
+        ->check(CLI::Range(0, 63));
     run.add_option("--classroom-wait", options_.wait_limit_s, "The longest wait for --classroom-cabs (s)")
         ->check(CLI::Range(0.0, 600.0));
+  }
+
+  // Several cabs on one scenario start one behind the other, not inside each other.
+  void prepare(session::SessionOptions& options, const session::SessionRequest& request) override {
+    if (!request.replay() && !options_.classroom.empty()) options.start_behind_m = kSlotSpacingM * slot_;
   }
 
   void attach(session::Session& s, const session::SessionRequest& request, session::SessionOffers&) override {
@@ -425,6 +435,7 @@ private:
   }
 
   CabOptions options_;
+  int slot_ = 0;
   std::unique_ptr<ClassroomLink> link_;  // one for the command: a console's reset keeps the cab in the classroom
   std::unique_ptr<Arrivals> arrivals_;
   PeerTable* peers_ = nullptr;

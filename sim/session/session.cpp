@@ -111,9 +111,47 @@ std::filesystem::path default_output_dir(const std::filesystem::path& scenario_f
   return std::filesystem::absolute(std::filesystem::path("cabsim-out") / (scenario_file.stem().string() + "-" + stamp));
 }
 
+vehicle::StartPose start_behind(const ScenarioDef& scenario, double behind_m) {
+  vehicle::StartPose start = scenario.start;
+  if (behind_m <= 0.0) return start;
+  const auto& c = scenario.course;
+  if (c.size() < 2) {
+    start.x_m -= behind_m * std::cos(start.yaw_rad);
+    start.y_m -= behind_m * std::sin(start.yaw_rad);
+    return start;
+  }
+  // From the course point nearest the start, walk back along the polyline.
+  std::size_t at = 0;
+  for (std::size_t i = 1; i < c.size(); ++i)
+    if (std::hypot(c[i][0] - start.x_m, c[i][1] - start.y_m) < std::hypot(c[at][0] - start.x_m, c[at][1] - start.y_m)) at = i;
+  double x = c[at][0], y = c[at][1], left = behind_m;
+  std::size_t i = at;
+  for (std::size_t n = 0; n < 100000 && left > 0.0; ++n) {
+    if (i == 0 && !scenario.course_closed) break;
+    const std::size_t prev = i == 0 ? c.size() - 1 : i - 1;
+    const double dx = c[i][0] - c[prev][0], dy = c[i][1] - c[prev][1], len = std::hypot(dx, dy);
+    start.yaw_rad = std::atan2(dy, dx);
+    if (len >= left) {
+      x = c[i][0] - dx / len * left;
+      y = c[i][1] - dy / len * left;
+      left = 0.0;
+    } else {
+      left -= len;
+      x = c[prev][0];
+      y = c[prev][1];
+      i = prev;
+    }
+  }
+  start.x_m = x;
+  start.y_m = y;
+  start.pitch_rad = start.roll_rad = 0.0;  // the start's slope is the start's, not the slot's
+  return start;
+}
+
 Session::Session(const SessionOptions& options) : options_(options) {
   const TomlDocument scenario_doc = read_toml_file(resolve_content_path(options.scenario_file));
   scenario_ = load_scenario_def(scenario_doc);
+  scenario_.start = start_behind(scenario_, options.start_behind_m);
   if (!options.vehicle_file.empty()) scenario_.vehicle_file = resolve_content_path(options.vehicle_file);
   build(scenario_doc, read_toml_file(scenario_.vehicle_file), read_toml_file(scenario_.terrain_file),
         read_toml_file(scenario_.surfaces_file));
@@ -129,6 +167,7 @@ Session::Session(const Recording& recording, const SessionOptions& options) : op
   try {
     const TomlDocument scenario_doc = document_from(h.at("scenario"));
     scenario_ = load_scenario_def(scenario_doc);
+    scenario_.start = start_behind(scenario_, h.value("start_behind_m", 0.0));
     build(scenario_doc, document_from(h.at("vehicle")), document_from(h.at("terrain")), document_from(h.at("surfaces")));
     cab_link_ = h.value("cab_link", false);
     options_.trainee = h.value("trainee", std::string());
@@ -188,6 +227,8 @@ void Session::build(const TomlDocument& scenario_doc, const TomlDocument& vehicl
              {"terrain_data", {{"heightmap_crc", height_crc}, {"mask_crc", mask_crc}, {"road_surface_crcs", road_crcs}}},
              {"duration_s", options_.duration_s.value_or(scenario_.duration_s)},
              {"driver", "virtual"}};
+  const double behind_m = replaying_ ? replaying_->header.value("start_behind_m", 0.0) : options_.start_behind_m;
+  if (behind_m > 0.0) header_["start_behind_m"] = behind_m;
 
   vehicle::VirtualDriverDef driver;
   driver.path = scenario_.course;

@@ -63,6 +63,9 @@ struct SessionOptions {
   std::filesystem::path record_file;
   std::filesystem::path summary_json;
   OnWriteError on_write_error = OnWriteError::stop;
+  // The start moved this far back along the scenario's course (along the start heading when it
+  // has none): a classroom cab's slot, so that several cabs on one scenario start apart.
+  double start_behind_m = 0.0;
   bool quiet = false;
   // Who drives ("": nobody named), checked by the caller (checked_person_name): the recording's
   // and the summary's "trainee". A replay takes the recording's.
@@ -202,6 +205,10 @@ private:
   std::int64_t steps_ = 0;
   std::string stopped_because_;
 };
+
+// The scenario's start `behind_m` back along its course, heading along the course there (a
+// closed course wraps); without a course, back along the start heading.
+vehicle::StartPose start_behind(const ScenarioDef& scenario, double behind_m);
 
 // The files a session writes when the user names none: cabsim-out/<scenario>-<time>/.
 std::filesystem::path default_output_dir(const std::filesystem::path& scenario_file);
