@@ -49,8 +49,9 @@ struct PeerTable::Peer {
   std::vector<Wheel> wheels;
 };
 
-PeerTable::PeerTable(const PeerTableDef& def, vehicle::PhysicsWorld& physics, btRigidBody& own_body, SignalTable& signals)
-    : GameActor("classroom_peers"), def_(def), physics_(physics), own_body_(own_body), signals_(signals) {
+PeerTable::PeerTable(const PeerTableDef& def, vehicle::PhysicsWorld& physics, btRigidBody& own_body, SignalTable& signals,
+                     RemoteVehicles& remote)
+    : GameActor("classroom_peers"), def_(def), physics_(physics), own_body_(own_body), signals_(signals), remote_(remote) {
   live_ = signals.add("classroom/peers", {.unit = "", .kind = SignalKind::integer,
                                           .description = "other cabs of the classroom live now (a sample within 1 s)"});
   collision_ = signals.add("classroom/collision", {.unit = "bool", .kind = SignalKind::boolean,
@@ -101,6 +102,7 @@ void PeerTable::add_peer(const std::string& id, const std::string& vehicle_kind,
 
   const std::string n = "peer/" + id + "/";
   const SignalSpec metres{.unit = "m"};
+  signals_.add(n + "length_m", {.unit = "m", .initial = body.size_m[0], .description = "its body's length"});
   p->x = signals_.add(n + "x", metres);
   p->y = signals_.add(n + "y", metres);
   p->z = signals_.add(n + "z", metres);
@@ -120,6 +122,7 @@ void PeerTable::add_peer(const std::string& id, const std::string& vehicle_kind,
   }
   index_[id] = peers_.size();
   peers_.push_back(std::move(p));
+  remote_.add({"peer/" + id, vehicle_kind, body.wheels, body.known_kind});
 }
 
 void PeerTable::set_in_world(Peer& p, bool in) {
@@ -137,6 +140,7 @@ void PeerTable::apply(const nlohmann::json& body, double now_s) {
     b.size_m = triple(n.at("size"));
     b.offset_m = triple(n.at("offset"));
     b.wheels = std::min<std::size_t>(16, n.at("wheels").get<std::size_t>());
+    b.known_kind = n.value("known", false);
     add_peer(n.at("id").get<std::string>(), n.at("vehicle").get<std::string>(), b);
   }
   for (const auto& j : body.value("states", nlohmann::json::array())) {

@@ -26,6 +26,7 @@
 
 #include "classroom/dead_reckoning.hpp"
 #include "sim/core/game_manager.hpp"
+#include "sim/core/remote_vehicles.hpp"
 #include "sim/core/signals.hpp"
 
 class btRigidBody;
@@ -47,11 +48,14 @@ struct PeerBody {
   std::array<double, 3> size_m = {4.6, 2.1, 1.2};
   std::array<double, 3> offset_m = {0.0, 0.0, 0.4};  // box centre from the CG
   std::size_t wheels = 4;
+  bool known_kind = false;  // sized from this installation's file of that vehicle (else the default box)
 };
 
 class PeerTable final : public GameActor {
 public:
-  PeerTable(const PeerTableDef& def, vehicle::PhysicsWorld& physics, btRigidBody& own_body, SignalTable& signals);
+  // Each cab seen is also entered in `remote` (the render draws it from there).
+  PeerTable(const PeerTableDef& def, vehicle::PhysicsWorld& physics, btRigidBody& own_body, SignalTable& signals,
+            RemoteVehicles& remote);
   ~PeerTable() override;
 
   // One step's arrivals: {"new": [{"id", "vehicle", "size", "offset", "wheels"}], "states":
@@ -84,6 +88,7 @@ private:
   vehicle::PhysicsWorld& physics_;
   btRigidBody& own_body_;
   SignalTable& signals_;
+  RemoteVehicles& remote_;
   std::vector<std::unique_ptr<Peer>> peers_;
   std::map<std::string, std::size_t> index_;
   Signal live_, collision_, collisions_signal_;

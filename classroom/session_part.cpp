@@ -61,6 +61,7 @@ nlohmann::json peer_announcement(const std::string& id, const std::string& kind)
         body.size_m = def.chassis.body_size_m;
         body.offset_m = def.chassis.body_offset_m;
         body.wheels = static_cast<std::size_t>(def.wheel_count());
+        body.known_kind = true;
       } else {
         std::cerr << "cabsim: classroom: cab '" << id << "' drives a vehicle this installation does not have ('" << kind
                   << "'); it is shown as the default body\n";
@@ -73,7 +74,8 @@ nlohmann::json peer_announcement(const std::string& id, const std::string& kind)
           {"vehicle", kind},
           {"size", body.size_m},
           {"offset", body.offset_m},
-          {"wheels", body.wheels}};
+          {"wheels", body.wheels},
+          {"known", body.known_kind}};
 }
 
 struct CabOptions {
@@ -406,7 +408,8 @@ private:
   }
 
   void add_peer_table(session::Session& s) {
-    peers_ = &s.manager().add_game_actor<PeerTable>(PeerTableDef{}, s.physics(), s.vehicle().chassis(), s.signals());
+    peers_ = &s.manager().add_game_actor<PeerTable>(PeerTableDef{}, s.physics(), s.vehicle().chassis(), s.signals(),
+                                                s.manager().remote_vehicles());
   }
 
   std::function<void(const nlohmann::json&)> apply_fn(session::Session& s) {

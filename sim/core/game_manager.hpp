@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "sim/core/clock.hpp"
+#include "sim/core/remote_vehicles.hpp"
 #include "sim/core/signals.hpp"
 
 namespace cabsim {
@@ -97,12 +98,16 @@ public:
   SignalTable& signals() { return signals_; }
   const SignalTable& signals() const { return signals_; }
   const Clock& clock() const { return clock_; }
+  // The vehicles in the world this session does not simulate (remote_vehicles.hpp).
+  RemoteVehicles& remote_vehicles() { return remote_vehicles_; }
+  const RemoteVehicles& remote_vehicles() const { return remote_vehicles_; }
   std::int64_t external_steps() const { return steps_; }
   std::size_t game_actor_count() const { return game_actors_.size(); }
 
 private:
   Clock clock_;
   SignalTable signals_;
+  RemoteVehicles remote_vehicles_;
   std::vector<std::unique_ptr<GameActor>> game_actors_;
   std::vector<std::unique_ptr<Component>> components_;
   std::int64_t steps_ = 0;

@@ -18,7 +18,7 @@ session::SessionOptions fast(double duration_s) {
 }
 
 nlohmann::json announce(const std::string& id) {
-  return {{"id", id}, {"vehicle", "truck_6x6"}, {"size", {6.0, 2.4, 1.5}}, {"offset", {0.0, 0.0, 0.5}}, {"wheels", 6}};
+  return {{"id", id}, {"vehicle", "truck_6x6"}, {"size", {6.0, 2.4, 1.5}}, {"offset", {0.0, 0.0, 0.5}}, {"wheels", 6}, {"known", true}};
 }
 
 nlohmann::json state_at(const std::string& id, double x, double y, double z, double yaw) {
@@ -39,7 +39,8 @@ nlohmann::json state_at(const std::string& id, double x, double y, double z, dou
 // turns stale after 1 s and leaves the world after 5 s.
 TEST(PeerTable, ACabInThePathIsHitThenGoesStaleAndLeaves) {
   session::Session s(fast(12.0));
-  auto& peers = s.manager().add_game_actor<PeerTable>(PeerTableDef{}, s.physics(), s.vehicle().chassis(), s.signals());
+  auto& peers = s.manager().add_game_actor<PeerTable>(PeerTableDef{}, s.physics(), s.vehicle().chassis(), s.signals(),
+                                                             s.manager().remote_vehicles());
   const btVector3 at = s.vehicle().chassis().getWorldTransform().getOrigin();
   const double yaw = s.signals().value(s.signals().resolve("vehicle/yaw"));
   const double ahead = 6.0;
@@ -47,6 +48,10 @@ TEST(PeerTable, ACabInThePathIsHitThenGoesStaleAndLeaves) {
                {"states", {state_at("t1", at.x() + ahead * std::cos(yaw), at.y() + ahead * std::sin(yaw), at.z(), yaw + M_PI / 2)}}},
               0.0);
   SignalTable& t = s.signals();
+  ASSERT_EQ(s.manager().remote_vehicles().size(), 1u) << "the render finds it there";
+  EXPECT_EQ(s.manager().remote_vehicles()[0].signal_prefix, "peer/t1");
+  EXPECT_EQ(s.manager().remote_vehicles()[0].wheels, 6u);
+  EXPECT_EQ(t.value(t.resolve("peer/t1/length_m")), 6.0);
   const SignalId collision = t.resolve("classroom/collision"), live = t.resolve("classroom/peers"),
                  stale = t.resolve("peer/t1/stale"), impact = t.resolve("vehicle/impact_impulse_ns");
   bool hit = false;
@@ -71,7 +76,8 @@ TEST(PeerTable, ACabInThePathIsHitThenGoesStaleAndLeaves) {
 
 TEST(PeerTable, MalformedBodiesThrowJsonErrorsAndChangeNothing) {
   session::Session s(fast(1.0));
-  auto& peers = s.manager().add_game_actor<PeerTable>(PeerTableDef{}, s.physics(), s.vehicle().chassis(), s.signals());
+  auto& peers = s.manager().add_game_actor<PeerTable>(PeerTableDef{}, s.physics(), s.vehicle().chassis(), s.signals(),
+                                                             s.manager().remote_vehicles());
   EXPECT_THROW(peers.apply({{"new", {{{"id", "x"}}}}}, 0.0), nlohmann::json::exception);
   EXPECT_FALSE(peers.knows("x"));
   EXPECT_NO_THROW(peers.apply({{"states", {state_at("unknown", 0, 0, 0, 0)}}}, 0.0)) << "never announced: ignored";
