@@ -18,6 +18,8 @@ namespace {
 btScalar f(double v) { return static_cast<btScalar>(v); }
 // Within this gap Bullet's contact point counts as touching (as the scenario objects count it).
 constexpr double kTouchDistanceM = 0.01;
+// Contacts closer together than this are one collision (classroom/collision stays 1 meanwhile).
+constexpr double kIncidentGapS = 1.0;
 
 btTransform transform_of(const Pose& p) {
   btMatrix3x3 attitude;  // Bullet's setEulerZYX takes (x, y, z) angles and builds Rz Ry Rx
@@ -42,7 +44,9 @@ struct PeerTable::Peer {
   bool stale = true;      // no sample yet, or none for stale_after_s
   bool touching = false;
   bool ghost = false;     // appeared overlapping this cab: no contact until the two are apart
-  Signal x, y, z, yaw, pitch, roll, speed, age, stale_signal, contact;
+  double last_own_contact_s = -1e9;  // when this cab's physics last touched it
+  Vec3 impulse_ns;        // on this cab's body from it, this step so far
+  Signal x, y, z, yaw, pitch, roll, speed, age, stale_signal, contact, in_world_signal;
   struct Wheel {
     Signal steer, spin, travel;
   };
@@ -55,9 +59,15 @@ PeerTable::PeerTable(const PeerTableDef& def, vehicle::PhysicsWorld& physics, bt
   live_ = signals.add("classroom/peers", {.unit = "", .kind = SignalKind::integer,
                                           .description = "other cabs of the classroom live now (a sample within 1 s)"});
   collision_ = signals.add("classroom/collision", {.unit = "bool", .kind = SignalKind::boolean,
-                                                   .description = "this cab's body touches another cab's now"});
+                                                   .description = "this cab's body touches another cab's (or did within 1 s)"});
   collisions_signal_ = signals.add("classroom/collisions", {.unit = "", .kind = SignalKind::integer,
-                                                            .description = "contacts begun with other cabs so far"});
+                                                            .description = "collisions with other cabs so far (contacts 1 s apart are one)"});
+  signals.add("classroom/slot", {.unit = "index", .kind = SignalKind::integer, .initial = static_cast<double>(def.slot),
+                                 .description = "this cab's place in the column (0: the lead)"});
+  btVector3 min, max;
+  own_body.getCollisionShape()->getAabb(btTransform::getIdentity(), min, max);
+  signals.add("classroom/own_length_m", {.unit = "m", .initial = static_cast<double>(max.x() - min.x()),
+                                         .description = "this cab's body length"});
 }
 
 PeerTable::~PeerTable() {
@@ -115,6 +125,8 @@ void PeerTable::add_peer(const std::string& id, const std::string& vehicle_kind,
                                                .description = "no sample for 1 s"});
   p->contact = signals_.add(n + "contact", {.unit = "bool", .kind = SignalKind::boolean,
                                             .description = "this cab's body touches it now"});
+  p->in_world_signal = signals_.add(n + "in_world", {.unit = "bool", .kind = SignalKind::boolean,
+                                                     .description = "its body is in this cab's world (seen within 5 s)"});
   for (std::size_t w = 0; w < body.wheels; ++w) {
     const std::string wn = n + "wheel/" + std::to_string(w) + "/";
     p->wheels.push_back({signals_.add(wn + "steer", {.unit = "rad"}), signals_.add(wn + "spin", {.unit = "rad/s"}),
@@ -158,12 +170,25 @@ void PeerTable::apply(const nlohmann::json& body, double now_s) {
       p.wheels[w].travel.set(s.wheels[w].travel_m);
     }
     p.speed.set(std::hypot(s.velocity_mps.x, s.velocity_mps.y));
+    // It touched this cab in its physics; if this cab's did not, this cab takes the opposite
+    // impulse itself (at the next tick) and counts the contact.
+    if (s.contact_with == def_.own_id && now_s - p.last_own_contact_s > def_.own_contact_memory_s) {
+      pending_impulse_ns_.x -= s.contact_impulse_ns.x;
+      pending_impulse_ns_.y -= s.contact_impulse_ns.y;
+      pending_impulse_ns_.z -= s.contact_impulse_ns.z;
+      reported_at_s_ = now_s;
+    }
   }
   samples_dropped_ += body.value("dropped", std::uint64_t{0});
 }
 
 // Before the physics step: each live cab where dead reckoning has it at this tick.
 void PeerTable::synchronize(const TickContext& ctx) {
+  if (pending_impulse_ns_.x != 0.0 || pending_impulse_ns_.y != 0.0 || pending_impulse_ns_.z != 0.0) {
+    own_body_.activate(true);
+    own_body_.applyCentralImpulse(btVector3(f(pending_impulse_ns_.x), f(pending_impulse_ns_.y), f(pending_impulse_ns_.z)));
+    pending_impulse_ns_ = {};
+  }
   int live = 0;
   for (auto& pp : peers_) {
     Peer& p = *pp;
@@ -201,6 +226,7 @@ void PeerTable::update_ghost(Peer& p, bool entering) {
 
 // After it: who touches whom (Bullet's contact manifolds of this cab's body), and the signals.
 void PeerTable::advance(const TickContext& ctx) {
+  const double now_s = ctx.time_s + ctx.dt_s;
   for (auto& p : peers_) p->touching = false;
   btCollisionDispatcher& dispatcher = *static_cast<btCollisionDispatcher*>(physics_.world().getDispatcher());
   for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
@@ -209,27 +235,55 @@ void PeerTable::advance(const TickContext& ctx) {
     const btCollisionObject* c = manifold->getBody1();
     const btCollisionObject* other = a == &own_body_ ? c : c == &own_body_ ? a : nullptr;
     if (!other) continue;
-    bool touching = false;
-    for (int k = 0; k < manifold->getNumContacts(); ++k)
-      touching = touching || manifold->getContactPoint(k).getDistance() <= kTouchDistanceM;
-    if (!touching) continue;
+    Peer* peer = nullptr;
     for (auto& p : peers_)
-      if (p->body.get() == other && !p->ghost) p->touching = true;
+      if (p->body.get() == other && !p->ghost) peer = p.get();
+    if (!peer) continue;
+    // The impulse on this cab's body: Bullet's normal points from body 1 to body 0.
+    const double sign = a == &own_body_ ? 1.0 : -1.0;
+    for (int k = 0; k < manifold->getNumContacts(); ++k) {
+      const btManifoldPoint& pt = manifold->getContactPoint(k);
+      if (pt.getDistance() > kTouchDistanceM) continue;
+      peer->touching = true;
+      const btVector3 j = pt.m_normalWorldOnB * pt.getAppliedImpulse();
+      peer->impulse_ns.x += sign * j.x();
+      peer->impulse_ns.y += sign * j.y();
+      peer->impulse_ns.z += sign * j.z();
+    }
+    if (peer->touching) peer->last_own_contact_s = now_s;
   }
-  bool any = false;
+  // A reported contact counts as touching for a moment, as a contact of this cab's own would.
+  bool any = now_s - reported_at_s_ <= def_.own_contact_memory_s;
   for (auto& p : peers_) {
     any = any || p->touching;
-    publish(*p, ctx.time_s + ctx.dt_s);
+    publish(*p, now_s);
   }
-  if (any && !touching_any_) ++collisions_;
-  touching_any_ = any;
-  collision_.set(any ? 1.0 : 0.0);
+  // One collision is the contacts of one incident: a push that flickers on and off (a follower
+  // pushing a braked cab) is one, until the cabs have been apart for kIncidentGapS.
+  if (any && now_s - last_contact_s_ > kIncidentGapS) ++collisions_;
+  if (any) last_contact_s_ = now_s;
+  collision_.set(now_s - last_contact_s_ <= kIncidentGapS ? 1.0 : 0.0);
   collisions_signal_.set(static_cast<double>(collisions_));
+}
+
+std::pair<std::string, Vec3> PeerTable::take_contact() {
+  std::pair<std::string, Vec3> out;
+  double hardest = 0.0;
+  for (auto& p : peers_) {
+    const double size = std::hypot(p->impulse_ns.x, p->impulse_ns.y, p->impulse_ns.z);
+    if (size > hardest) {
+      hardest = size;
+      out = {p->id, p->impulse_ns};
+    }
+    p->impulse_ns = {};
+  }
+  return out;
 }
 
 void PeerTable::publish(Peer& p, double now_s) {
   p.stale_signal.set(p.stale ? 1.0 : 0.0);
   p.contact.set(p.touching ? 1.0 : 0.0);
+  p.in_world_signal.set(p.in_world ? 1.0 : 0.0);
   if (!p.reckoning.has_sample()) return;
   p.age.set(p.reckoning.age_at(now_s));
   const Pose pose = p.reckoning.pose_at(now_s);

@@ -3,9 +3,11 @@
 // own vehicle's collision box) that the cab's body can hit, posed every tick by dead reckoning
 // from its latest sample, and a set of signals (CONTRACT "Classroom"):
 //   classroom/peers        remote cabs live now (a sample within the last stale_after_s)
-//   classroom/collision    bool: this cab's body touches another cab's now
-//   classroom/collisions   contacts begun with other cabs so far
-//   peer/ID/x, y, z, yaw, pitch, roll, speed, age_s, stale, contact
+//   classroom/collision    bool: this cab's body touches another cab's (or did within 1 s)
+//   classroom/collisions   collisions with other cabs so far (contacts 1 s apart are one)
+//   classroom/slot         this cab's place in the column (0: the lead)
+//   classroom/own_length_m this cab's body length (the exercises' gap_to)
+//   peer/ID/x, y, z, yaw, pitch, roll, speed, age_s, stale, contact, in_world, length_m
 //   peer/ID/wheel/N/steer, spin, travel   (the render poses the remote cab's wheels)
 // declared when a cab is first seen (not in the log's standard columns: --log-signals peer/*).
 // A cab with no sample for stale_after_s is stale (held where it was), after remove_after_s it
@@ -38,6 +40,11 @@ class PhysicsWorld;
 namespace cabsim::classroom {
 
 struct PeerTableDef {
+  std::string own_id;          // this cab's id (another cab's contact report names it)
+  int slot = 0;                // this cab's place in the column (--classroom-slot)
+  // A contact another cab reports is applied here only if this cab's own physics has not touched
+  // that cab for this long (else both physics would push: twice the impulse).
+  double own_contact_memory_s = 0.2;
   double stale_after_s = 1.0;
   double remove_after_s = 5.0;
   DeadReckoningDef dead_reckoning;
@@ -75,6 +82,9 @@ public:
   std::uint64_t samples_applied() const { return samples_applied_; }
   std::uint64_t samples_dropped() const { return samples_dropped_; }
   std::uint64_t collisions() const { return collisions_; }
+  // The contact of the step just done, for this cab's entity state: the cab its body touched
+  // hardest ("" none) and the impulse its body got from it (N s, world); then starts anew.
+  std::pair<std::string, Vec3> take_contact();
   // The samples' age at arrival, publish to applied (s), of every sample applied so far.
   const std::vector<double>& arrival_ages_s() const { return ages_s_; }
 
@@ -93,7 +103,9 @@ private:
   std::map<std::string, std::size_t> index_;
   Signal live_, collision_, collisions_signal_;
   std::uint64_t samples_applied_ = 0, samples_dropped_ = 0, collisions_ = 0;
-  bool touching_any_ = false;
+  double last_contact_s_ = -1e9;  // this cab's body last touched another cab (or was told so)
+  Vec3 pending_impulse_ns_;   // reported by other cabs, applied to this cab's body at the next tick
+  double reported_at_s_ = -1e9;  // when another cab last reported a contact with this one
   std::vector<double> ages_s_;
 };
 

@@ -37,7 +37,7 @@ std::string check(const EntityState& s) {
   if (std::string v = check_version(s.type_version); !v.empty()) return v;
   if (std::string id = check_cab_id(s.cab_id); !id.empty()) return id;
   if (!finite(s.position_m) || !finite(s.attitude_rad) || !finite(s.velocity_mps) || !finite(s.angular_velocity_rad_s) ||
-      !finite(s.acceleration_mps2) || !std::isfinite(s.time_s))
+      !finite(s.acceleration_mps2) || !finite(s.contact_impulse_ns) || !std::isfinite(s.time_s))
     return "a non-finite number in the pose or its rates";
   for (const WheelPose& w : s.wheels)
     if (!finite_all({w.steer_rad, w.spin_rad_s, w.travel_m})) return "a non-finite wheel pose";
@@ -51,6 +51,10 @@ std::string check(const EntityState& s) {
   const Vec3& a = s.acceleration_mps2;
   if (std::abs(a.x) > 500.0 || std::abs(a.y) > 500.0 || std::abs(a.z) > 500.0) return "an acceleration over 500 m/s^2";
   if (s.time_s < 0.0) return "a negative simulation time";
+  if (!s.contact_with.empty())
+    if (std::string id = check_cab_id(s.contact_with); !id.empty()) return "contact_with: " + id;
+  const Vec3& j = s.contact_impulse_ns;
+  if (std::abs(j.x) > 1e6 || std::abs(j.y) > 1e6 || std::abs(j.z) > 1e6) return "a contact impulse over 1e6 N s";
   return "";
 }
 
@@ -84,7 +88,9 @@ nlohmann::json to_json(const EntityState& s) {
           {"w", vec_json(s.angular_velocity_rad_s)},
           {"a", vec_json(s.acceleration_mps2)},
           {"wheels", wheels},
-          {"lamps", s.lamps}};
+          {"lamps", s.lamps},
+          {"contact_with", s.contact_with},
+          {"impulse", vec_json(s.contact_impulse_ns)}};
 }
 
 EntityState entity_state_from_json(const nlohmann::json& j) {
@@ -101,6 +107,8 @@ EntityState entity_state_from_json(const nlohmann::json& j) {
   s.acceleration_mps2 = vec_from(j.at("a"));
   for (const auto& w : j.at("wheels")) s.wheels.push_back({w.at(0).get<double>(), w.at(1).get<double>(), w.at(2).get<double>()});
   s.lamps = j.at("lamps").get<std::uint32_t>();
+  s.contact_with = j.at("contact_with").get<std::string>();
+  s.contact_impulse_ns = vec_from(j.at("impulse"));
   return s;
 }
 

@@ -42,6 +42,11 @@ struct EntityState {
   Vec3 position_m, attitude_rad, velocity_mps, angular_velocity_rad_s, acceleration_mps2;
   std::vector<WheelPose> wheels;
   std::uint32_t lamps = 0;
+  // A contact with another cab during the step (that cab's id, "" none) and the impulse this
+  // cab's body got from it (N s, world): the other cab applies the opposite one if its own
+  // physics did not see the contact (DIS's Collision PDU, in the state).
+  std::string contact_with;
+  Vec3 contact_impulse_ns;
 };
 
 // One cab's session, as the instructor station lists it.

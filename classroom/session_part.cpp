@@ -8,6 +8,7 @@
 #include <iostream>
 #include <set>
 #include <thread>
+#include <tuple>
 
 #include <CLI/CLI.hpp>
 
@@ -171,8 +172,8 @@ private:
 // becomes a request on the session (recorded, so a replay pauses or stops where the run did).
 class CabPublisher final : public Component {
 public:
-  CabPublisher(session::Session& s, ClassroomLink& link, std::string cab_id)
-      : session_(s), link_(link), id_(std::move(cab_id)), kind_(s.vehicle_kind()) {
+  CabPublisher(session::Session& s, ClassroomLink& link, std::string cab_id, PeerTable& peers)
+      : session_(s), link_(link), id_(std::move(cab_id)), kind_(s.vehicle_kind()), peers_(peers) {
     const SignalTable& t = s.signals();
     for (const char* n : {"vehicle/x", "vehicle/y", "vehicle/z", "vehicle/roll", "vehicle/pitch", "vehicle/yaw", "vehicle/vx",
                           "vehicle/vy", "vehicle/vz", "vehicle/p", "vehicle/q", "vehicle/r", "vehicle/speed", "input/brake",
@@ -245,6 +246,7 @@ private:
     for (const WheelIds& w : wheels_) s.wheels.push_back({t.value(w.steer), t.value(w.omega), t.value(w.travel)});
     s.lamps = (v(BRAKE) > 0.05 ? kLampBrake : 0u) | (v(IND_L) != 0.0 ? kLampIndicatorLeft : 0u) |
               (v(IND_R) != 0.0 ? kLampIndicatorRight : 0u);
+    std::tie(s.contact_with, s.contact_impulse_ns) = peers_.take_contact();
     s.sent_unix_ns = unix_now_ns();
     if (check(s).empty()) link_.publish(s);  // a diverged vehicle's NaN never leaves the cab
   }
@@ -288,6 +290,7 @@ private:
   session::Session& session_;
   ClassroomLink& link_;
   std::string id_, kind_;
+  PeerTable& peers_;
   std::vector<SignalId> ids_;
   std::vector<WheelIds> wheels_;
   std::uint64_t sample_number_ = 0, paused_calls_ = 0;
@@ -375,14 +378,15 @@ public:
       throw RuntimeFailure(e.what());
     }
     arrivals_ = std::make_unique<Arrivals>(*link_, options_.cab_id, s.options().quiet);
-    add_peer_table(s);
-    publisher_ = &s.manager().add_component<CabPublisher>(s, *link_, options_.cab_id);
+    add_peer_table(s, options_.cab_id, slot_);
+    publisher_ = &s.manager().add_component<CabPublisher>(s, *link_, options_.cab_id, *peers_);
     publisher_->publish_record({0, 0.0, 0.0}, true);  // the others (and the station) know this cab is here
     const nlohmann::json early = arrivals_->wait_for(options_.wait_for_cabs, options_.wait_limit_s);
     peers_->apply({{"new", early}}, 0.0);
     s.annotate_recording("classroom", {{"name", options_.classroom},
                                        {"cab_id", options_.cab_id},
                                        {"domain", options_.domain},
+                                       {"slot", slot_},
                                        {"peers_at_start", early}});
     s.add_arrivals("classroom", [this] { return arrivals_->poll(); }, apply_fn(s));
     add_summary(s, options_.classroom, options_.cab_id);
@@ -398,7 +402,7 @@ public:
 private:
   void attach_replay(session::Session& s, const nlohmann::json& c) {
     try {
-      add_peer_table(s);
+      add_peer_table(s, c.at("cab_id").get<std::string>(), c.value("slot", 0));
       peers_->apply({{"new", c.at("peers_at_start")}}, 0.0);
       s.add_arrivals("classroom", {}, apply_fn(s));
       add_summary(s, c.at("name").get<std::string>(), c.at("cab_id").get<std::string>());
@@ -407,8 +411,11 @@ private:
     }
   }
 
-  void add_peer_table(session::Session& s) {
-    peers_ = &s.manager().add_game_actor<PeerTable>(PeerTableDef{}, s.physics(), s.vehicle().chassis(), s.signals(),
+  void add_peer_table(session::Session& s, const std::string& own_id, int slot) {
+    PeerTableDef def;
+    def.own_id = own_id;
+    def.slot = slot;
+    peers_ = &s.manager().add_game_actor<PeerTable>(def, s.physics(), s.vehicle().chassis(), s.signals(),
                                                 s.manager().remote_vehicles());
   }
 

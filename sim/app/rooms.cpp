@@ -74,10 +74,12 @@ const Room kRooms[] = {
     {nullptr, sound::make_session_part},
 #endif
     {register_vehicle_commands, nullptr},
-    {nullptr, session::make_exercise_part},
 #ifdef CABSIM_WITH_CLASSROOM
+    // Before the exercise, whose conditions read its signals (gap_to, classroom/collision); it
+    // declares nothing without --classroom, so the logs of other sessions keep their columns.
     {nullptr, classroom::make_session_part},  // the other cabs of the classroom; this cab's state out
 #endif
+    {nullptr, session::make_exercise_part},
 #ifdef CABSIM_WITH_CONSOLE
     {nullptr, console::make_session_part},  // last: it shows what the others wrote
 #endif

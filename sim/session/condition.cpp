@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <optional>
 
 #include "sim/core/error.hpp"
 #include "sim/core/error_text.hpp"
@@ -165,6 +166,9 @@ private:
       if (word == "on_route") return parse_call(at, Kind::on_route, word, &routes_, "route");
       if (word == "route_offset") return parse_call(at, Kind::route_offset, word, &routes_, "route");
       if (word == "hit") return parse_call(at, Kind::hit, word, nullptr, "object");
+      if (word == "distance_to") return parse_cab_call(at, Kind::distance_to, word);
+      if (word == "gap_to") return parse_cab_call(at, Kind::gap_to, word);
+      if (word == "ahead_of") return parse_cab_call(at, Kind::ahead_of, word);
       if (!SignalTable::valid_name(word) || !name_start(word[0]))
         fail(at, "malformed signal name '" + printable(word) + "' (lower snake case with '/')");
       for (char w : word)
@@ -209,6 +213,18 @@ private:
     return add(std::move(n), at);
   }
 
+  // fn("cab id"): another cab of the classroom, found by its signals when evaluated (it may join
+  // the classroom after the exercise starts).
+  int parse_cab_call(std::size_t at, Kind kind, const std::string& fn) {
+    const std::size_t name_at = i_;
+    const int node = parse_call(at, kind, fn, nullptr, "cab");
+    const std::string& id = c_.nodes[static_cast<std::size_t>(node)].name;
+    bool plain = !id.empty() && id.size() <= 32;
+    for (char ch : id) plain = plain && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-');
+    if (!plain) fail(name_at, fn + "(\"id\"): a cab id is 1 to 32 letters, digits, '_' and '-'");
+    return node;
+  }
+
   // The parser recurses once per '(', 'not' and '-': "((((..." a few KB long overflowed the stack.
   static constexpr int kMaxNesting = 64;
   struct Nested {
@@ -227,6 +243,52 @@ private:
   const std::vector<std::string>& routes_;
 };
 
+// Where a cab is, from its signals: this cab (vehicle/*) or another (PREFIX/*, the classroom's
+// peer/ID/*); nullopt when that cab is not in this session's world now.
+struct CabPlace {
+  double x = 0.0, y = 0.0, yaw = 0.0, length_m = 0.0;
+};
+std::optional<CabPlace> own_place(const SignalTable& s) {
+  const auto x = s.find("vehicle/x"), y = s.find("vehicle/y"), yaw = s.find("vehicle/yaw");
+  if (!x || !y || !yaw) return std::nullopt;
+  const auto length = s.find("classroom/own_length_m");
+  return CabPlace{s.value(*x), s.value(*y), s.value(*yaw), length ? s.value(*length) : 0.0};
+}
+std::optional<CabPlace> cab_place(const SignalTable& s, const std::string& prefix) {
+  const auto x = s.find(prefix + "/x"), y = s.find(prefix + "/y"), yaw = s.find(prefix + "/yaw"),
+             length = s.find(prefix + "/length_m"), in_world = s.find(prefix + "/in_world");
+  if (!x || !y || !yaw || !length || !in_world || s.value(*in_world) == 0.0) return std::nullopt;
+  return CabPlace{s.value(*x), s.value(*y), s.value(*yaw), s.value(*length)};
+}
+double gap_between(const CabPlace& a, const CabPlace& b) {
+  return std::max(0.0, std::hypot(b.x - a.x, b.y - a.y) - 0.5 * (a.length_m + b.length_m));
+}
+
+double eval_cab(const ConditionNode& n, const EvalEnv& env) {
+  constexpr double kFar = std::numeric_limits<double>::infinity();
+  const std::optional<CabPlace> me = own_place(*env.signals);
+  if (!me) return n.kind == Kind::ahead_of ? 0.0 : kFar;
+  if (n.kind == Kind::gap_to && n.name == "ahead") {
+    double nearest = kFar;
+    for (const RemoteVehicle& r : env.remotes ? env.remotes->all() : std::vector<RemoteVehicle>{}) {
+      const std::optional<CabPlace> other = cab_place(*env.signals, r.signal_prefix);
+      if (!other) continue;
+      const double bearing = std::atan2(other->y - me->y, other->x - me->x) - me->yaw;
+      if (std::cos(bearing) < std::cos(M_PI / 4)) continue;  // not within 45 degrees of the heading
+      nearest = std::min(nearest, gap_between(*me, *other));
+    }
+    return nearest;
+  }
+  const std::optional<CabPlace> other = cab_place(*env.signals, "peer/" + n.name);
+  if (!other) return n.kind == Kind::ahead_of ? 0.0 : kFar;
+  switch (n.kind) {
+    case Kind::distance_to: return std::hypot(other->x - me->x, other->y - me->y);
+    case Kind::gap_to: return gap_between(*me, *other);
+    default:  // ahead_of
+      return (me->x - other->x) * std::cos(other->yaw) + (me->y - other->y) * std::sin(other->yaw) > 0.0 ? 1.0 : 0.0;
+  }
+}
+
 double eval_node(const Condition& c, int i, const EvalEnv& env) {
   const ConditionNode& n = c.nodes[static_cast<std::size_t>(i)];
   switch (n.kind) {
@@ -237,6 +299,9 @@ double eval_node(const Condition& c, int i, const EvalEnv& env) {
     case Kind::on_route: return (*env.on_route)[static_cast<std::size_t>(n.zone)] ? 1.0 : 0.0;
     case Kind::route_offset: return (*env.route_offset)[static_cast<std::size_t>(n.zone)];
     case Kind::hit: return env.signals->value(n.id) != 0.0 ? 1.0 : 0.0;
+    case Kind::distance_to:
+    case Kind::gap_to:
+    case Kind::ahead_of: return eval_cab(n, env);
     case Kind::neg: return -eval_node(c, n.a, env);
     case Kind::not_: return eval_node(c, n.a, env) != 0.0 ? 0.0 : 1.0;
     case Kind::and_: return eval_node(c, n.a, env) != 0.0 && eval_node(c, n.b, env) != 0.0 ? 1.0 : 0.0;

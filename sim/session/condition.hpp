@@ -7,7 +7,13 @@
 //   on_route("name") (1 while the vehicle's reference point is within half the route's width of
 //   its line), route_offset("name") (signed distance from the route's line, m, + to the left of
 //   its direction), hit("name") (1 once the vehicle's body has touched the scenario's object of
-//   that name; see scenario_objects.hpp), hit() (1 once it has touched any), unary '-',
+//   that name; see scenario_objects.hpp), hit() (1 once it has touched any),
+//   the classroom's other cabs (classroom/peers.hpp), by cab id: distance_to("id") (m, centre to
+//   centre over the ground), gap_to("id") (m, bumper to bumper: the distance less half of each
+//   body's length, 0 when they overlap), gap_to("ahead") (to the nearest cab ahead: its centre
+//   within 45 degrees of this cab's heading), ahead_of("id") (1 while this cab's centre is in front
+//   of that cab's, along that cab's heading: it has been overtaken); a cab not in this session's
+//   world (never seen, or gone) is infinitely far, and nothing is ahead of it; unary '-',
 //   < <= > >= == != (not chained), not, and, or (loosest), parentheses.
 // Precedence, tightest first: unary '-', comparison, not, and, or.
 // Syntax errors, unknown zones and routes are refused when the file loads; signal and object
@@ -19,6 +25,7 @@
 #include <string_view>
 #include <vector>
 
+#include "sim/core/remote_vehicles.hpp"
 #include "sim/core/signals.hpp"
 
 namespace cabsim::session {
@@ -30,11 +37,11 @@ struct SourcePos {
 
 struct ConditionNode {
   enum class Kind : std::uint8_t {
-    number, signal, time, in_zone, on_route, route_offset, hit, neg, not_, and_, or_, lt, le, gt, ge, eq, ne
+    number, signal, time, in_zone, on_route, route_offset, hit, distance_to, gap_to, ahead_of, neg, not_, and_, or_, lt, le, gt, ge, eq, ne
   };
   Kind kind = Kind::number;
   double number = 0.0;
-  std::string name;  // signal name (resolved to `id` by bind_condition)
+  std::string name;  // signal name (resolved to `id` by bind_condition); a cab id for the cab functions
   SignalId id = 0;
   int zone = -1;     // index into the exercise's zones or routes
   int a = -1, b = -1;
@@ -65,6 +72,7 @@ struct EvalEnv {
   const std::vector<char>* in_zone = nullptr;  // per zone, this step
   const std::vector<char>* on_route = nullptr;       // per route, this step
   const std::vector<double>* route_offset = nullptr;  // per route, this step
+  const RemoteVehicles* remotes = nullptr;  // the other cabs (gap_to("ahead")); null: none
 };
 // A bound condition's value (comparisons and logic give 1 or 0; truth is != 0).
 double eval_condition(const Condition& c, const EvalEnv& env);

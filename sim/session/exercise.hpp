@@ -47,6 +47,8 @@ public:
                     std::ostream* out = nullptr, std::vector<std::string> object_names = {});
   // Called with each scoring event as it happens (the session writes it into the recording).
   void on_scoring(std::function<void(const ScoringEvent&)> listener) { listener_ = std::move(listener); }
+  // The other cabs of a classroom, for gap_to("ahead") (the session's GameManager::remote_vehicles()).
+  void set_remote_vehicles(const RemoteVehicles* remotes) { env_.remotes = remotes; }
 
   void on_external_step(const StepContext& ctx) override;
 

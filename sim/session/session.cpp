@@ -291,6 +291,7 @@ ExerciseComponent& Session::add_exercise(const nlohmann::json& exercise_document
   exercise_ = &manager_->add_component<ExerciseComponent>(
       std::move(def), manager_->signals(), [this](const std::string& n, double v) { request_set(n, v); }, stop, out,
       objects_->names());
+  exercise_->set_remote_vehicles(&manager_->remote_vehicles());
   exercise_->on_scoring([this](const ScoringEvent& e) {
     if (recorder_) recorder_->add_event(ChunkType::score, scoring_event_json(e));
   });
