@@ -216,7 +216,7 @@ private:
   // fn("cab id"): another cab of the classroom, found by its signals when evaluated (it may join
   // the classroom after the exercise starts).
   int parse_cab_call(std::size_t at, Kind kind, const std::string& fn) {
-    const std::size_t name_at = i_;
+    const std::size_t name_at = std::min(s_.size(), s_.find_first_of("\"'", i_));  // the quoted id
     const int node = parse_call(at, kind, fn, nullptr, "cab");
     const std::string& id = c_.nodes[static_cast<std::size_t>(node)].name;
     bool plain = !id.empty() && id.size() <= 32;

@@ -619,3 +619,54 @@ TEST(ExerciseReport, TheTraineeIsNamedAtTheTopEscaped) {
   EXPECT_EQ(exercise_report_html({{"title", "Slalom"}}, {}, "t").find("Trainee"), std::string::npos)
       << "no trainee named: no line for one";
 }
+
+// The cab functions read the classroom's other cabs from their signals (peer/ID/*): this cab
+// at the origin heading east, 4 m long; "lead" 20 m ahead, 6 m long; "tail" 10 m behind. A cab
+// not in the world (never seen, or gone) is infinitely far and nothing is ahead of it.
+TEST(ExerciseCondition, CabFunctionsMeasureTheOtherCabs) {
+  SignalTable t;
+  t.add_real("vehicle/x", "m");
+  t.add_real("vehicle/y", "m");
+  t.add_real("vehicle/yaw", "rad");
+  t.add("classroom/own_length_m", {.unit = "m", .initial = 4.0});
+  RemoteVehicles remotes;
+  auto cab = [&](const std::string& id, double x, double y, double yaw, double length, bool in_world) {
+    const std::string p = "peer/" + id + "/";
+    t.add(p + "x", {.unit = "m", .initial = x});
+    t.add(p + "y", {.unit = "m", .initial = y});
+    t.add(p + "yaw", {.unit = "rad", .initial = yaw});
+    t.add(p + "length_m", {.unit = "m", .initial = length});
+    t.add(p + "in_world", {.unit = "bool", .kind = SignalKind::boolean, .initial = in_world ? 1.0 : 0.0});
+    remotes.add({"peer/" + id, "truck_6x6", 6, true});
+  };
+  cab("lead", 20.0, 0.0, 0.0, 6.0, true);
+  cab("tail", -10.0, 0.0, 0.0, 4.0, true);
+  cab("gone", 5.0, 0.0, 0.0, 4.0, false);
+  auto value = [&](const std::string& text) {
+    Condition c = parse_condition(text, "c.toml", {1, 1}, {});
+    bind_condition(c, t);
+    return eval_condition(c, EvalEnv{&t, 0.0, nullptr, nullptr, nullptr, &remotes});
+  };
+  EXPECT_DOUBLE_EQ(value("distance_to(\"lead\")"), 20.0);
+  EXPECT_DOUBLE_EQ(value("gap_to(\"lead\")"), 15.0) << "20 m less half of 4 m and of 6 m";
+  EXPECT_DOUBLE_EQ(value("gap_to(\"ahead\")"), 15.0) << "the gone cab at 5 m is not in the world";
+  EXPECT_DOUBLE_EQ(value("gap_to(\"tail\")"), 6.0);
+  EXPECT_EQ(value("ahead_of(\"tail\")"), 1.0);
+  EXPECT_EQ(value("ahead_of(\"lead\")"), 0.0);
+  EXPECT_EQ(value("distance_to(\"gone\") > 1000000"), 1.0);
+  EXPECT_EQ(value("distance_to(\"nobody\") > 1000000"), 1.0) << "a cab that never joined";
+  EXPECT_EQ(value("ahead_of(\"nobody\")"), 0.0);
+  try {
+    parse_condition("gap_to(\"a b\") < 3", "c.toml", {4, 8}, {});
+    FAIL() << "a cab id with a space was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("c.toml:4:15: gap_to(\"id\"): a cab id is 1 to 32 letters"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(ExerciseScoring, TheConvoyExerciseLoads) {
+  const ExerciseDef def = load_exercise_file(fs::path(CABSIM_SOURCE_DIR) / "content/exercises/convoy.toml");
+  EXPECT_EQ(def.title, "Convoy on the road loop");
+  EXPECT_EQ(def.criteria.size(), 5u);
+}
