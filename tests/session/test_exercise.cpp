@@ -660,7 +660,7 @@ TEST(ExerciseCondition, CabFunctionsMeasureTheOtherCabs) {
     parse_condition("gap_to(\"a b\") < 3", "c.toml", {4, 8}, {});
     FAIL() << "a cab id with a space was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("c.toml:4:15: gap_to(\"id\"): a cab id is 1 to 32 letters"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("c.toml:4:15: condition \"gap_to(\"a b\") < 3\": gap_to(\"id\"): a cab id is 1 to 32 letters"), std::string::npos)
         << e.what();
   }
 }
