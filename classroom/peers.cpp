@@ -10,6 +10,7 @@
 #include <LinearMath/btAabbUtil2.h>
 #include <LinearMath/btDefaultMotionState.h>
 
+#include "sim/core/json_number.hpp"
 #include "sim/vehicle/physics_world.hpp"
 
 namespace cabsim::classroom {
@@ -151,7 +152,7 @@ void PeerTable::apply(const nlohmann::json& body, double now_s) {
     PeerBody b;
     b.size_m = triple(n.at("size"));
     b.offset_m = triple(n.at("offset"));
-    b.wheels = std::min<std::size_t>(16, n.at("wheels").get<std::size_t>());
+    b.wheels = std::min<std::size_t>(16, json_integer<std::size_t>(n.at("wheels")));
     b.known_kind = n.value("known", false);
     add_peer(n.at("id").get<std::string>(), n.at("vehicle").get<std::string>(), b);
   }
@@ -179,7 +180,7 @@ void PeerTable::apply(const nlohmann::json& body, double now_s) {
       reported_at_s_ = now_s;
     }
   }
-  samples_dropped_ += body.value("dropped", std::uint64_t{0});
+  if (body.contains("dropped")) samples_dropped_ += json_integer<std::uint64_t>(body["dropped"]);
 }
 
 // Before the physics step: each live cab where dead reckoning has it at this tick.

@@ -4,6 +4,7 @@
 #include <initializer_list>
 
 #include "sim/core/error_text.hpp"
+#include "sim/core/json_number.hpp"
 
 namespace cabsim::classroom {
 
@@ -96,17 +97,17 @@ nlohmann::json to_json(const EntityState& s) {
 EntityState entity_state_from_json(const nlohmann::json& j) {
   EntityState s;
   s.cab_id = j.at("cab_id").get<std::string>();
-  s.sample_number = j.at("n").get<std::uint64_t>();
+  s.sample_number = json_integer<std::uint64_t>(j.at("n"));
   s.vehicle_kind = j.at("vehicle").get<std::string>();
   s.time_s = j.at("t").get<double>();
-  s.sent_unix_ns = j.at("sent_ns").get<std::int64_t>();
+  s.sent_unix_ns = json_integer<std::int64_t>(j.at("sent_ns"));
   s.position_m = vec_from(j.at("p"));
   s.attitude_rad = vec_from(j.at("att"));
   s.velocity_mps = vec_from(j.at("v"));
   s.angular_velocity_rad_s = vec_from(j.at("w"));
   s.acceleration_mps2 = vec_from(j.at("a"));
   for (const auto& w : j.at("wheels")) s.wheels.push_back({w.at(0).get<double>(), w.at(1).get<double>(), w.at(2).get<double>()});
-  s.lamps = j.at("lamps").get<std::uint32_t>();
+  s.lamps = json_integer<std::uint32_t>(j.at("lamps"));
   s.contact_with = j.at("contact_with").get<std::string>();
   s.contact_impulse_ns = vec_from(j.at("impulse"));
   return s;

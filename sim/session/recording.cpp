@@ -6,6 +6,7 @@
 #include <iterator>
 
 #include "sim/core/crc32.hpp"
+#include "sim/core/json_number.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/error_text.hpp"
 #include "sim/core/input_file.hpp"
@@ -202,7 +203,7 @@ Recording read_recording(const std::filesystem::path& file) {
           RecordedEvent e;
           e.type = type;
           e.body = nlohmann::json::parse(payload, payload + length);
-          e.step = e.body.at("step").get<std::int64_t>();
+          e.step = json_integer<std::int64_t>(e.body.at("step"));
           rec.events.push_back(std::move(e));
           break;
         }
@@ -210,7 +211,7 @@ Recording read_recording(const std::filesystem::path& file) {
           RecordedEvent e;
           e.type = type;
           e.body = nlohmann::json::parse(payload, payload + length);
-          e.step = e.body.at("step").get<std::int64_t>();
+          e.step = json_integer<std::int64_t>(e.body.at("step"));
           rec.scoring.push_back(e.body);
           rec.events.push_back(std::move(e));
           break;
