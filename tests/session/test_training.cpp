@@ -242,9 +242,16 @@ TEST(TrainingExercises, AllShippedExercisesLoadAndBind) {
     o.fast = true;
     o.quiet = true;
     Session s(o);
+    if (doc.text.find("classroom/") != std::string::npos) {
+      // A classroom exercise (the convoy) reads the classroom's signals: refused, naming them,
+      // in a session without the classroom; it binds where the classroom declared them.
+      Session alone(o);
+      EXPECT_THROW(alone.add_exercise(document_json(doc)), InputError) << entry.path();
+      for (const char* name : {"classroom/slot", "classroom/peers", "classroom/collision"}) s.signals().add(name);
+    }
     EXPECT_NO_THROW(s.add_exercise(document_json(doc))) << entry.path();
   }
-  EXPECT_GE(count, 7);
+  EXPECT_GE(count, 8);
 }
 
 TEST(TrainingExercises, SlalomConesAreKnockedOverByAStraightDriver) {
