@@ -112,26 +112,26 @@ void PeerTable::add_peer(const std::string& id, const std::string& vehicle_kind,
   p->body->setActivationState(DISABLE_DEACTIVATION);
 
   const std::string n = "peer/" + id + "/";
-  const SignalSpec metres{.unit = "m"};
-  signals_.add(n + "length_m", {.unit = "m", .initial = body.size_m[0], .description = "its body's length"});
+  const SignalSpec metres{.unit = "m", .logged = false};  // logged when asked: --log-signals peer/*
+  signals_.add(n + "length_m", {.unit = "m", .initial = body.size_m[0], .description = "its body's length", .logged = false});
   p->x = signals_.add(n + "x", metres);
   p->y = signals_.add(n + "y", metres);
   p->z = signals_.add(n + "z", metres);
-  p->yaw = signals_.add(n + "yaw", {.unit = "rad"});
-  p->pitch = signals_.add(n + "pitch", {.unit = "rad"});
-  p->roll = signals_.add(n + "roll", {.unit = "rad"});
-  p->speed = signals_.add(n + "speed", {.unit = "m/s", .description = "speed over ground"});
-  p->age = signals_.add(n + "age_s", {.unit = "s", .description = "age of the latest sample's pose"});
+  p->yaw = signals_.add(n + "yaw", {.unit = "rad", .logged = false});
+  p->pitch = signals_.add(n + "pitch", {.unit = "rad", .logged = false});
+  p->roll = signals_.add(n + "roll", {.unit = "rad", .logged = false});
+  p->speed = signals_.add(n + "speed", {.unit = "m/s", .description = "speed over ground", .logged = false});
+  p->age = signals_.add(n + "age_s", {.unit = "s", .description = "age of the latest sample's pose", .logged = false});
   p->stale_signal = signals_.add(n + "stale", {.unit = "bool", .kind = SignalKind::boolean, .initial = 1.0,
-                                               .description = "no sample for 1 s"});
+                                               .description = "no sample for 1 s", .logged = false});
   p->contact = signals_.add(n + "contact", {.unit = "bool", .kind = SignalKind::boolean,
-                                            .description = "this cab's body touches it now"});
+                                            .description = "this cab's body touches it now", .logged = false});
   p->in_world_signal = signals_.add(n + "in_world", {.unit = "bool", .kind = SignalKind::boolean,
-                                                     .description = "its body is in this cab's world (seen within 5 s)"});
+                                                     .description = "its body is in this cab's world (seen within 5 s)", .logged = false});
   for (std::size_t w = 0; w < body.wheels; ++w) {
     const std::string wn = n + "wheel/" + std::to_string(w) + "/";
-    p->wheels.push_back({signals_.add(wn + "steer", {.unit = "rad"}), signals_.add(wn + "spin", {.unit = "rad/s"}),
-                         signals_.add(wn + "travel", {.unit = "m"})});
+    p->wheels.push_back({signals_.add(wn + "steer", {.unit = "rad", .logged = false}), signals_.add(wn + "spin", {.unit = "rad/s", .logged = false}),
+                         signals_.add(wn + "travel", {.unit = "m", .logged = false})});
   }
   index_[id] = peers_.size();
   peers_.push_back(std::move(p));

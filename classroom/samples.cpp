@@ -75,32 +75,40 @@ std::string check(const Command& c) {
   return "";
 }
 
+namespace {
+// What a receiver needs of a velocity, a rate or a wheel to a float's precision (7 digits): kept
+// as floats, the recording's MessagePack stores each in 5 bytes instead of 9. Positions stay
+// doubles (a float at 10 km from the origin is 1 mm coarse).
+double single(double v) { return static_cast<double>(static_cast<float>(v)); }
+nlohmann::json single_json(const Vec3& v) { return nlohmann::json::array({single(v.x), single(v.y), single(v.z)}); }
+}  // namespace
+
 nlohmann::json to_json(const EntityState& s) {
   nlohmann::json wheels = nlohmann::json::array();
-  for (const WheelPose& w : s.wheels) wheels.push_back({w.steer_rad, w.spin_rad_s, w.travel_m});
-  return {{"cab_id", s.cab_id},
-          {"n", s.sample_number},
-          {"vehicle", s.vehicle_kind},
-          {"t", s.time_s},
-          {"sent_ns", s.sent_unix_ns},
-          {"p", vec_json(s.position_m)},
-          {"att", vec_json(s.attitude_rad)},
-          {"v", vec_json(s.velocity_mps)},
-          {"w", vec_json(s.angular_velocity_rad_s)},
-          {"a", vec_json(s.acceleration_mps2)},
-          {"wheels", wheels},
-          {"lamps", s.lamps},
-          {"contact_with", s.contact_with},
-          {"impulse", vec_json(s.contact_impulse_ns)}};
+  for (const WheelPose& w : s.wheels) wheels.push_back({single(w.steer_rad), single(w.spin_rad_s), single(w.travel_m)});
+  nlohmann::json j = {{"cab_id", s.cab_id},
+                      {"n", s.sample_number},
+                      {"t", s.time_s},
+                      {"p", vec_json(s.position_m)},
+                      {"att", single_json(s.attitude_rad)},
+                      {"v", single_json(s.velocity_mps)},
+                      {"w", single_json(s.angular_velocity_rad_s)},
+                      {"a", single_json(s.acceleration_mps2)},
+                      {"wheels", wheels},
+                      {"lamps", s.lamps}};
+  if (!s.contact_with.empty()) {  // rare: only then
+    j["contact_with"] = s.contact_with;
+    j["impulse"] = single_json(s.contact_impulse_ns);
+  }
+  return j;
 }
 
+// The recorded form (the vehicle kind is in the cab's announcement; the send time is in its age).
 EntityState entity_state_from_json(const nlohmann::json& j) {
   EntityState s;
   s.cab_id = j.at("cab_id").get<std::string>();
   s.sample_number = json_integer<std::uint64_t>(j.at("n"));
-  s.vehicle_kind = j.at("vehicle").get<std::string>();
   s.time_s = j.at("t").get<double>();
-  s.sent_unix_ns = json_integer<std::int64_t>(j.at("sent_ns"));
   s.position_m = vec_from(j.at("p"));
   s.attitude_rad = vec_from(j.at("att"));
   s.velocity_mps = vec_from(j.at("v"));
@@ -108,8 +116,10 @@ EntityState entity_state_from_json(const nlohmann::json& j) {
   s.acceleration_mps2 = vec_from(j.at("a"));
   for (const auto& w : j.at("wheels")) s.wheels.push_back({w.at(0).get<double>(), w.at(1).get<double>(), w.at(2).get<double>()});
   s.lamps = json_integer<std::uint32_t>(j.at("lamps"));
-  s.contact_with = j.at("contact_with").get<std::string>();
-  s.contact_impulse_ns = vec_from(j.at("impulse"));
+  if (j.contains("contact_with")) {
+    s.contact_with = j.at("contact_with").get<std::string>();
+    s.contact_impulse_ns = vec_from(j.at("impulse"));
+  }
   return s;
 }
 

@@ -96,6 +96,8 @@ std::string check(const Command& c);
 // peer/ID/x). Returns the reason it is not, "" when it is.
 std::string check_cab_id(const std::string& id);
 
+// The recording's form: what a receiver uses (the pose in doubles, the rest to a float's
+// precision; not the vehicle kind, which the cab's announcement carries, nor the send time).
 nlohmann::json to_json(const EntityState& s);
 // The recording's form back; throws nlohmann::json::exception on a malformed body.
 EntityState entity_state_from_json(const nlohmann::json& j);

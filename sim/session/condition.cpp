@@ -360,7 +360,8 @@ void bind_condition(Condition& c, const SignalTable& signals, const std::vector<
     }
     throw InputError(c.file, c.pos.line, c.pos.column + n.offset,
                      "condition \"" + printable(c.text, 200) + "\": unknown signal '" + printable(n.name) + "'" +
-                         did_you_mean(n.name, signals.names()));
+                         (n.name.rfind("classroom/", 0) == 0 ? std::string(" (a classroom's signal: run with --classroom NAME)")
+                                                             : did_you_mean(n.name, signals.names())));
   }
   c.bound = true;
 }

@@ -120,6 +120,13 @@ void RecordingWriter::add_input(const InputRecord& record) {
 
 void RecordingWriter::add_event(ChunkType type, const nlohmann::json& body) {
   flush_inputs();  // keep the file in step order
+  if (type == ChunkType::arrivals) {
+    // Every step of a classroom session has one: MessagePack (a number in 5 or 9 bytes, not 20
+    // characters), flushed with the inputs rather than each on its own.
+    const std::vector<std::uint8_t> packed = nlohmann::json::to_msgpack(body);
+    write_chunk(type, std::string(packed.begin(), packed.end()));
+    return;
+  }
   write_chunk(type, body.dump());
   file_.flush();
 }
@@ -202,7 +209,8 @@ Recording read_recording(const std::filesystem::path& file) {
         case ChunkType::arrivals: {
           RecordedEvent e;
           e.type = type;
-          e.body = nlohmann::json::parse(payload, payload + length);
+          e.body = type == ChunkType::arrivals ? nlohmann::json::from_msgpack(payload, payload + length)
+                                               : nlohmann::json::parse(payload, payload + length);
           e.step = json_integer<std::int64_t>(e.body.at("step"));
           rec.events.push_back(std::move(e));
           break;

@@ -10,8 +10,8 @@
 // at each external step, binary), reload (JSON: a configuration file re-read during the run and
 // the step it was applied at), set (JSON: a signal written from outside, e.g. by the console),
 // score (JSON: an exercise's scoring event as it happened: step, t, x, y, criterion, what,
-// penalty), arrivals (JSON: what came from other machines before a step and was applied at it, e.g.
-// the classroom's samples of other cabs: step, name, body) and end (JSON: the step count and, for
+// penalty), arrivals (MessagePack of the same JSON form: what came from other machines before a step and
+// was applied at it, e.g. the classroom's samples of other cabs: step, name, body) and end (JSON: the step count and, for
 // an exercise, its result). An input record is the step's input (40 bytes) followed by one
 // double per name in the header's "externals" list.
 #include <cstdint>

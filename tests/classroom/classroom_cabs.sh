@@ -17,7 +17,7 @@ exercise="$here/../../content/exercises/convoy.toml"
 cab() {  # cab ID SLOT [ARGS...]
   local id=$1 slot=$2; shift 2
   timeout 120 "$cabsim" run --classroom convoy-test --dds-domain $domain --cab-id "$id" --classroom-slot "$slot" \
-    --classroom-cabs 3 --duration 8 --display none --exercise "$exercise" \
+    --classroom-cabs 3 --duration 8 --display none --exercise "$exercise" --log-signals 'peer/*' \
     --log "$dir/$id.csv" --record "$dir/$id.cbrec" --summary "$dir/$id.json" "$@" >"$dir/$id.out" 2>&1
 }
 cab lead 0 --inputs "$here/data/lead_stops.csv" &
@@ -41,6 +41,8 @@ for me in cabs:
     assert c["samples_dropped"] == 0, (me, c)
     assert c["state_age_p99_ms"] < 1000, (me, c)
     rows = list(csv.DictReader(open(f"{d}/{me}.csv")))
+    header = list(rows[0].keys())
+    assert header.index("classroom/peers") < header.index(f"peer/{others[0]}/x"), "peer/* after the standard columns"
     for o in others:
         xs = [float(r[f"peer/{o}/x"]) for r in rows[100:]]
         assert max(xs) - min(xs) > 10, f"{me}'s log does not show {o} driving: {min(xs)}..{max(xs)}"

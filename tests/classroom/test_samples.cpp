@@ -26,8 +26,10 @@ TEST(ClassroomSamples, AGoodStatePassesAndRoundTripsThroughTheRecordingsJson) {
   const EntityState back = entity_state_from_json(nlohmann::json::parse(to_json(s).dump()));
   EXPECT_EQ(back.cab_id, s.cab_id);
   EXPECT_EQ(back.sample_number, 42u);
-  EXPECT_EQ(back.sent_unix_ns, s.sent_unix_ns);
-  EXPECT_EQ(back.velocity_mps.x, s.velocity_mps.x) << "doubles round-trip exactly";
+  EXPECT_EQ(back.position_m.x, s.position_m.x) << "positions round-trip exactly";
+  EXPECT_EQ(back.velocity_mps.x, static_cast<double>(static_cast<float>(s.velocity_mps.x))) << "rates to a float's precision";
+  const EntityState again = entity_state_from_json(nlohmann::json::from_msgpack(nlohmann::json::to_msgpack(to_json(back))));
+  EXPECT_EQ(again.velocity_mps.x, back.velocity_mps.x) << "and then exactly, through MessagePack too";
   ASSERT_EQ(back.wheels.size(), 1u);
   EXPECT_EQ(back.wheels[0].spin_rad_s, 5.0);
 }

@@ -62,7 +62,12 @@ check() {  # NAME, then the run's options
 
 mkdir -p "$golden"
 for f in content/scenarios/*.toml; do check "scenario-$(basename "$f" .toml)" --scenario "$f"; done
-for f in content/exercises/*.toml; do check "exercise-$(basename "$f" .toml)" --exercise "$f"; done
+# A classroom exercise (the convoy) runs only with other cabs: tests/classroom/classroom_cabs.sh
+# runs it, replays each cab's recording and compares the logs.
+for f in content/exercises/*.toml; do
+  if grep -q 'classroom/' "$f"; then echo "classroom exercise, tested with the classroom: $(basename "$f")"; continue; fi
+  check "exercise-$(basename "$f" .toml)" --exercise "$f"
+done
 # The motion room in the loop too (its signals are logged); nobody listens on the port.
 check "motion-default" --scenario content/scenarios/default.toml --duration 30 --motion udp:127.0.0.1:9
 [ "$update" = --update ] && exit "$failures"
