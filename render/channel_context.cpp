@@ -41,6 +41,9 @@ ChannelRenderer::Impl::~Impl() {
   vehicle_geode = nullptr;
   objects = nullptr;
   object_models.clear();
+  remote_nodes.clear();
+  remote_kinds.clear();
+  remotes = nullptr;
   lit = nullptr;
   lit_grid = nullptr;
   lit_terrain = nullptr;
@@ -140,6 +143,9 @@ void ChannelRenderer::Impl::build_scene(double near_m, double far_m) {
   objects->getOrCreateStateSet()->setAttributeAndModes(new osg::CullFace(osg::CullFace::BACK));
   root->addChild(objects);
   root->addChild(wheels.group());
+  remotes = new osg::Group;
+  remotes->getOrCreateStateSet()->setAttributeAndModes(new osg::CullFace(osg::CullFace::BACK));
+  root->addChild(remotes);
 }
 
 // A camera rendering into an FBO read back into an image.
@@ -267,6 +273,7 @@ void ChannelRenderer::Impl::draw(const std::vector<Eigen::Matrix4d>& views, cons
   vehicle->setNodeMask(body.visible && !pattern ? ~0u : 0u);
   wheels.place(world_from_body, !pattern);
   objects->setNodeMask(pattern ? 0u : ~0u);
+  remotes->setNodeMask(pattern ? 0u : ~0u);
 
   t0 = std::chrono::steady_clock::now();
   viewer->frame();

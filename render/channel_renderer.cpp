@@ -210,6 +210,88 @@ void ChannelRenderer::set_object_poses(const std::vector<ObjectPose>& poses) {
   }
 }
 
+VehicleModel unknown_vehicle_model() {
+  VehicleModel m;
+  m.body.center = Eigen::Vector3d(0.0, 0.0, 0.4);
+  m.body.size = Eigen::Vector3d(4.6, 2.1, 1.2);
+  return m;
+}
+
+// A remote vehicle's nodes: its body box and wheels as the own vehicle's are drawn, sharing its
+// kind's meshes (built here for the kind's first vehicle).
+ChannelRenderer::Impl::RemoteNode ChannelRenderer::Impl::make_remote_node(const std::vector<VehicleModel>& models,
+                                                                          std::size_t kind) {
+  if (remote_kinds.size() <= kind) remote_kinds.resize(kind + 1);
+  if (!remote_kinds[kind]) {
+    auto k = std::make_unique<RemoteKind>();
+    const VehicleModel& model = models[kind];
+    if (model.body.visible) {
+      k->body = new osg::Geode;
+      k->body->addDrawable(make_box(model.body.size, model.body.color));
+    }
+    k->wheel_meshes.set(model.wheels);
+    remote_kinds[kind] = std::move(k);
+  }
+  const RemoteKind& k = *remote_kinds[kind];
+  RemoteNode n;
+  n.kind = kind;
+  n.root = new osg::Group;
+  n.root->setNodeMask(0u);  // not drawn until posed
+  n.body = new osg::MatrixTransform;
+  n.body_model = new osg::Uniform("u_model", osg::Matrixf::identity());
+  n.body->getOrCreateStateSet()->addUniform(n.body_model);
+  if (k.body) n.body->addChild(k.body);
+  n.root->addChild(n.body);
+  n.wheels = std::make_unique<WheelSet>();
+  n.wheels->set(models[kind].wheels, k.wheel_meshes);
+  n.root->addChild(n.wheels->group());
+  return n;
+}
+
+void ChannelRenderer::set_remote_vehicles(const std::vector<VehicleModel>& models, const std::vector<RemotePose>& remotes) {
+  Impl& m = *impl_;
+  for (std::size_t i = 0; i < remotes.size(); ++i) {
+    const RemotePose& r = remotes[i];
+    if (r.kind >= models.size())
+      throw InputError("remote vehicle " + std::to_string(i) + ": kind " + std::to_string(r.kind) + " is out of range; allowed 0.." +
+                       std::to_string(models.size()) + " (exclusive)");
+    if (r.wheels.size() != models[r.kind].wheels.size())
+      throw InputError("remote vehicle " + std::to_string(i) + ": " + std::to_string(r.wheels.size()) + " wheel poses given for " +
+                       std::to_string(models[r.kind].wheels.size()) + " wheels");
+  }
+  for (std::size_t i = 0; i < remotes.size(); ++i) {
+    if (i < m.remote_nodes.size() && m.remote_nodes[i].kind == remotes[i].kind) continue;
+    Impl::RemoteNode node = m.make_remote_node(models, remotes[i].kind);
+    if (i < m.remote_nodes.size()) {
+      m.remotes->replaceChild(m.remote_nodes[i].root, node.root);
+      m.remote_nodes[i] = std::move(node);
+    } else {
+      m.remotes->addChild(node.root);
+      m.remote_nodes.push_back(std::move(node));
+    }
+  }
+  m.remotes_drawn = 0;
+  for (std::size_t i = 0; i < m.remote_nodes.size(); ++i) {
+    Impl::RemoteNode& node = m.remote_nodes[i];
+    const Pose& p = i < remotes.size() ? remotes[i].pose : Pose{};
+    const bool finite = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.roll) &&
+                        std::isfinite(p.pitch) && std::isfinite(p.yaw);
+    const bool drawn = i < remotes.size() && !remotes[i].gone && finite;
+    node.root->setNodeMask(drawn ? ~0u : 0u);
+    if (!drawn) continue;
+    ++m.remotes_drawn;
+    const Eigen::Isometry3d wv = world_from_vehicle(p);
+    Eigen::Isometry3d box = wv;
+    box.translate(models[node.kind].body.center);
+    node.body->setMatrix(to_osg(box.matrix()));
+    node.body_model->set(to_osgf(box.matrix()));
+    node.wheels->set_poses(remotes[i].wheels);
+    node.wheels->place(wv, true);
+  }
+}
+
+std::size_t ChannelRenderer::remote_vehicles_drawn() const { return impl_->remotes_drawn; }
+
 void ChannelRenderer::set_wheels(const std::vector<WheelDef>& wheels) { impl_->wheels.set(wheels); }
 void ChannelRenderer::set_wheel_poses(const std::vector<WheelPose>& poses) { impl_->wheels.set_poses(poses); }
 

@@ -7,13 +7,15 @@
 //
 // The scene: a terrain mesh from a Heightmap (textured by a material colour image when given,
 // else coloured by height), sun light, fog set by visibility, a sky dome, a vehicle body box and its
-// wheels (wheel_meshes.hpp: spun, steered and moved by the suspension).
+// wheels (wheel_meshes.hpp: spun, steered and moved by the suspension), and the vehicles the
+// session does not simulate (the classroom's other cabs), each with its own kind's body and wheels.
 // In pattern mode the ground is a flat, world-fixed grid (1 m lines, 10 m bold, x axis red, y
 // axis green) and the sky shows the horizon (yellow) and lines every 10 degrees of azimuth and
 // elevation, so an engineer sees at once whether lines continue across the joints.
 //
 // Reads state only (a pose it is handed); never writes simulation state. No OSG in this header.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -61,6 +63,24 @@ struct SceneObject {
 struct ObjectPose {
   Pose pose;
   bool visible = true;  // false: out of the world (object/N/enabled = 0)
+};
+
+// How a kind of vehicle looks: its body box and its wheels (as the own vehicle's are drawn).
+struct VehicleModel {
+  VehicleBody body;
+  std::vector<WheelDef> wheels;
+};
+// The model of a vehicle kind this installation does not have: a plain box (the classroom's
+// default collision box: 4.6 x 2.1 x 1.2 m, its centre 0.4 m above the CG), no wheels.
+VehicleModel unknown_vehicle_model();
+
+// A vehicle in the world that the session does not simulate (sim/core/remote_vehicles.hpp), as
+// drawn this frame: its kind's model, its pose (CG, as the own vehicle's) and its wheels' poses.
+struct RemotePose {
+  std::size_t kind = 0;  // index into the models handed with it
+  Pose pose;
+  bool gone = true;      // not drawn: out of the world (PREFIX/stale = 1), or a pose not finite
+  std::vector<WheelPose> wheels;  // one per wheel of its model, in the model's order
 };
 
 struct SceneSettings {
@@ -148,6 +168,12 @@ public:
   // (InputError on a count that differs or a bad definition).
   void set_wheels(const std::vector<WheelDef>& wheels);
   void set_wheel_poses(const std::vector<WheelPose>& poses);
+  // The remote vehicles for the next frames: `models` the kinds (only ever appended to: a kind
+  // is built into the scene once, when a vehicle of it is first drawn), `remotes` every remote
+  // vehicle in order of appearance (one is added to the scene when the list first holds it).
+  // A kind index out of range or a wheel count that differs from its model's: InputError.
+  void set_remote_vehicles(const std::vector<VehicleModel>& models, const std::vector<RemotePose>& remotes);
+  std::size_t remote_vehicles_drawn() const;  // of the last set_remote_vehicles(): not gone
 
   // Draws one frame for the cab placed in the world by world_from_cab (cab frame as in
   // cab.toml), the vehicle body posed by world_from_vehicle_body; fills images().

@@ -45,6 +45,25 @@ struct ChannelRenderer::Impl {
   osg::ref_ptr<osg::Group> objects;  // one MatrixTransform (with its u_model) per object
   std::vector<osg::ref_ptr<osg::Uniform>> object_models;
   WheelSet wheels;  // its group under root
+  // The remote vehicles (set_remote_vehicles()): per kind its body's mesh and its wheels'
+  // meshes, built when a vehicle of it is first drawn; per vehicle its own transforms sharing
+  // them, under `remotes`.
+  struct RemoteKind {
+    osg::ref_ptr<osg::Geode> body;  // null: the model has no visible body
+    WheelSet wheel_meshes;          // not in the scene: what the vehicles' wheels draw
+  };
+  struct RemoteNode {
+    std::size_t kind = 0;
+    osg::ref_ptr<osg::Group> root;
+    osg::ref_ptr<osg::MatrixTransform> body;
+    osg::ref_ptr<osg::Uniform> body_model;
+    std::unique_ptr<WheelSet> wheels;
+  };
+  osg::ref_ptr<osg::Group> remotes;
+  std::vector<std::unique_ptr<RemoteKind>> remote_kinds;  // by kind index; null until first drawn
+  std::vector<RemoteNode> remote_nodes;                   // by the remote vehicle's index
+  std::size_t remotes_drawn = 0;
+  RemoteNode make_remote_node(const std::vector<VehicleModel>& models, std::size_t kind);
   std::size_t terrain_tris = 0;
 
   // lit: bodies and objects; lit_grid: the pattern's ground; the terrain's three (plain, cut out

@@ -27,7 +27,8 @@ FrameExportComponent::FrameExportComponent(const SignalTable& signals, const ter
     : out_dir_(std::move(out_dir)),
       frame_every_(frame_every),
       mosaic_(options.mosaic),
-      reader_(signals, options.objects.size(), options.wheels, options.view == "free") {
+      reader_(signals, options.objects.size(), options.wheels, options.view == "free",
+              options.remote_vehicles ? *options.remote_vehicles : no_remote_vehicles(), options.vehicle_models) {
   if (frame_every < 1)
     throw InputError("--frame-every " + std::to_string(frame_every) + " is out of range; allowed >= 1");
   if (!parse_view_kind(options.view, view_)) {

@@ -48,6 +48,10 @@ struct FrameExportOptions {
   // wheel/N/{steer,compression} and spun by wheel/N/omega integrated over every external step.
   std::vector<WheelDef> wheels;
   VehicleBody body;
+  // The vehicles the session does not simulate (GameManager::remote_vehicles(), or none), each
+  // drawn with its kind's model from `vehicle_models` (scene_state.hpp), posed from PREFIX/*.
+  const RemoteVehicles* remote_vehicles = nullptr;
+  VehicleModelSource vehicle_models;
   SceneSettings scene;
   bool mosaic = false;  // true: one DIR/frame_NNNNNN.png with the channels side by side instead
   // Video: `file` empty for none; a frame every `every` external steps of external_step_s.

@@ -51,7 +51,8 @@ struct LiveDisplayComponent::Scene {
 LiveDisplayComponent::LiveDisplayComponent(const SignalTable& signals, const terrain::Heightmap& heightmap,
                                            const calibration::CabDef& cab, const Eigen::Vector3d& eye_offset,
                                            LiveDisplayOptions options)
-    : reader_(signals, options.objects.size(), options.wheels, options.view == ViewKind::free),
+    : reader_(signals, options.objects.size(), options.wheels, options.view == ViewKind::free,
+              options.remote_vehicles ? *options.remote_vehicles : no_remote_vehicles(), options.vehicle_models),
       options_(std::move(options)),
       cab_(cab),
       eye_offset_(eye_offset),

@@ -85,6 +85,9 @@ struct LiveDisplayOptions {
   VehicleBody body;
   std::vector<SceneObject> objects;  // posed from object/N/* as in the frame export
   std::vector<WheelDef> wheels;      // posed from wheel/N/* as in the frame export
+  // The vehicles the session does not simulate, as in the frame export (read on the simulation thread).
+  const RemoteVehicles* remote_vehicles = nullptr;
+  VehicleModelSource vehicle_models;
   SceneSettings scene;
   std::optional<terrain::RgbImage> material_colors;  // copied for the render thread
   // The rut layer (Terrain::deformation()), or none: read on the simulation thread only, at the

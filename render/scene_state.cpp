@@ -29,9 +29,20 @@ double lerp_hours(double a, double b, double f) {
 }
 }  // namespace
 
+const RemoteVehicles& no_remote_vehicles() {
+  static const RemoteVehicles none;
+  return none;
+}
+
 SceneStateReader::SceneStateReader(const SignalTable& signals, std::size_t object_count,
-                                   const std::vector<WheelDef>& wheels, bool free_view)
-    : signals_(signals), free_view_(free_view) {
+                                   const std::vector<WheelDef>& wheels, bool free_view, const RemoteVehicles& remote,
+                                   VehicleModelSource models)
+    : signals_(signals),
+      free_view_(free_view),
+      remote_list_(remote),
+      model_source_(std::move(models)),
+      models_(std::make_shared<const std::vector<VehicleModel>>(1, unknown_vehicle_model())),
+      model_kinds_(1) {
   const char* pose[6] = {"vehicle/x", "vehicle/y", "vehicle/z", "vehicle/roll", "vehicle/pitch", "vehicle/yaw"};
   for (int k = 0; k < 6; ++k) pose_[k] = signals.resolve(pose[k]);
   if (free_view)
@@ -67,11 +78,58 @@ unsigned SceneStateReader::buttons() const {
   return std::isfinite(b) && b >= 0 ? static_cast<unsigned>(b) : 0u;
 }
 
+// The index of a remote vehicle's model, loading its kind's the first time one appears: the
+// models are replaced by a longer copy, so snapshots already taken keep theirs unchanged.
+std::size_t SceneStateReader::model_index(const RemoteVehicle& v) {
+  if (!v.known_kind || v.vehicle_kind.empty() || !model_source_) return 0;
+  for (std::size_t k = 1; k < model_kinds_.size(); ++k)
+    if (model_kinds_[k] == v.vehicle_kind) return k;
+  std::optional<VehicleModel> model = model_source_(v.vehicle_kind);
+  if (!model) model = unknown_vehicle_model();
+  auto grown = std::make_shared<std::vector<VehicleModel>>(*models_);
+  grown->push_back(std::move(*model));
+  models_ = std::move(grown);
+  model_kinds_.push_back(v.vehicle_kind);
+  return model_kinds_.size() - 1;
+}
+
+// The remote vehicles entered since the last call (entries are only appended).
+void SceneStateReader::pick_up_remotes() {
+  while (remotes_.size() < remote_list_.size()) {
+    const RemoteVehicle& v = remote_list_[remotes_.size()];
+    const std::string p = v.signal_prefix + "/";
+    RemoteSignals r;
+    r.kind = model_index(v);
+    const char* pose[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+    for (int k = 0; k < 6; ++k) r.pose[k] = signals_.resolve(p + pose[k]);
+    r.stale = signals_.resolve(p + "stale");
+    const std::vector<WheelDef>& defs = (*models_)[r.kind].wheels;
+    for (std::size_t i = 0; i < defs.size(); ++i) {
+      RemoteWheel w;
+      w.spin_rad = ride_pose(defs[i]).spin_rad;
+      if (i < v.wheels) {  // a wheel its owner does not pose stays at static ride
+        const std::string wp = p + "wheel/" + std::to_string(i) + "/";
+        w.steer = signals_.resolve(wp + "steer");
+        w.spin = signals_.resolve(wp + "spin");
+        w.travel = signals_.resolve(wp + "travel");
+      }
+      r.wheels.push_back(w);
+    }
+    remotes_.push_back(std::move(r));
+  }
+}
+
 void SceneStateReader::advance(const StepContext& ctx) {
   for (std::size_t i = 0; i < wheels_.size(); ++i) {
     const double omega = signals_.value(wheels_[i].omega);
     if (std::isfinite(omega)) spin_rad_[i] = std::fmod(spin_rad_[i] + omega * ctx.dt_s, 2.0 * M_PI);
   }
+  pick_up_remotes();
+  for (RemoteSignals& r : remotes_)
+    for (RemoteWheel& w : r.wheels) {
+      const double omega = read(w.spin);
+      if (std::isfinite(omega)) w.spin_rad = std::fmod(w.spin_rad + omega * ctx.dt_s, 2.0 * M_PI);
+    }
 }
 
 Instruments SceneStateReader::read_instruments() const {
@@ -92,7 +150,7 @@ Instruments SceneStateReader::read_instruments() const {
   return in;
 }
 
-void SceneStateReader::read(double time_s, SceneState& out) const {
+void SceneStateReader::read(double time_s, SceneState& out) {
   auto v = [&](SignalId id) { return signals_.value(id); };
   out.time_s = time_s;
   out.vehicle = {v(pose_[0]), v(pose_[1]), v(pose_[2]), v(pose_[3]), v(pose_[4]), v(pose_[5])};
@@ -110,6 +168,22 @@ void SceneStateReader::read(double time_s, SceneState& out) const {
   out.time_of_day_h = time_of_day_ ? std::optional<double>(v(*time_of_day_)) : std::nullopt;
   if (free_view_)
     for (int k = 0; k < 5; ++k) out.free_view[k] = v(free_[k]);
+  pick_up_remotes();
+  out.remotes.resize(remotes_.size());
+  out.remote_models = remotes_.empty() ? nullptr : models_;
+  for (std::size_t i = 0; i < remotes_.size(); ++i) {
+    const RemoteSignals& r = remotes_[i];
+    RemotePose& o = out.remotes[i];
+    o.kind = r.kind;
+    o.pose = {v(r.pose[0]), v(r.pose[1]), v(r.pose[2]), v(r.pose[3]), v(r.pose[4]), v(r.pose[5])};
+    o.gone = v(r.stale) != 0.0;
+    o.wheels.resize(r.wheels.size());
+    const std::vector<WheelDef>& defs = (*models_)[r.kind].wheels;
+    for (std::size_t k = 0; k < r.wheels.size(); ++k) {
+      const RemoteWheel& w = r.wheels[k];
+      o.wheels[k] = {read(w.steer), w.spin_rad, w.travel ? v(*w.travel) : defs[k].ride_compression_m};
+    }
+  }
 }
 
 Pose interpolate_pose(const Pose& a, const Pose& b, double f) {
@@ -124,6 +198,31 @@ Pose interpolate_pose(const Pose& a, const Pose& b, double f) {
   p.roll = std::atan2(r(2, 1), r(2, 2));
   return p;
 }
+
+namespace {
+WheelPose interpolate_wheel(const WheelPose& wa, const WheelPose& wb, double f) {
+  return {lerp(wa.steer_rad, wb.steer_rad, f), lerp_wrapped(wa.spin_rad, wb.spin_rad, f, 2.0 * M_PI),
+          lerp(wa.compression_m, wb.compression_m, f)};
+}
+
+// b's list (a vehicle that appeared in b is drawn from b), each vehicle also in a interpolated
+// unless it came into or left the world between the two (then the nearer one's: no sweep across
+// the world from where it was removed to where it came back).
+void interpolate_remotes(const SceneState& a, const SceneState& b, double f, SceneState& s) {
+  s.remote_models = b.remote_models;  // a longer list holds the shorter one's kinds at the same indices
+  s.remotes = b.remotes;
+  for (std::size_t i = 0; i < std::min(a.remotes.size(), b.remotes.size()); ++i) {
+    const RemotePose &ra = a.remotes[i], &rb = b.remotes[i];
+    RemotePose& r = s.remotes[i];
+    if (ra.kind != rb.kind || ra.gone != rb.gone || ra.wheels.size() != rb.wheels.size()) {
+      r = f < 0.5 ? ra : rb;
+      continue;
+    }
+    r.pose = interpolate_pose(ra.pose, rb.pose, f);
+    for (std::size_t k = 0; k < r.wheels.size(); ++k) r.wheels[k] = interpolate_wheel(ra.wheels[k], rb.wheels[k], f);
+  }
+}
+}  // namespace
 
 SceneState interpolate(const SceneState& a, const SceneState& b, double time_s) {
   if (!(b.time_s > a.time_s) || a.objects.size() != b.objects.size()) return b;
@@ -142,6 +241,7 @@ SceneState interpolate(const SceneState& a, const SceneState& b, double time_s) 
       s.wheels[i] = {lerp(wa.steer_rad, wb.steer_rad, f), lerp_wrapped(wa.spin_rad, wb.spin_rad, f, 2.0 * M_PI),
                      lerp(wa.compression_m, wb.compression_m, f)};
     }
+  interpolate_remotes(a, b, f, s);
   if (a.visibility_m && b.visibility_m) s.visibility_m = lerp(*a.visibility_m, *b.visibility_m, f);
   if (a.time_of_day_h && b.time_of_day_h) s.time_of_day_h = lerp_hours(*a.time_of_day_h, *b.time_of_day_h, f);
   for (int k = 0; k < 3; ++k) s.free_view[k] = lerp(a.free_view[k], b.free_view[k], f);
@@ -153,6 +253,7 @@ SceneState interpolate(const SceneState& a, const SceneState& b, double time_s) 
 void SceneDrawer::draw(ChannelRenderer& renderer, const SceneState& s) {
   renderer.set_instruments(s.instruments);
   if (!s.objects.empty()) renderer.set_object_poses(s.objects);
+  if (s.remote_models) renderer.set_remote_vehicles(*s.remote_models, s.remotes);
   if (!s.wheels.empty()) renderer.set_wheel_poses(s.wheels);
   if (s.visibility_m) renderer.set_visibility(*s.visibility_m);
   if (s.time_of_day_h) renderer.set_time_of_day(*s.time_of_day_h);

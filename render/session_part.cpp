@@ -1,5 +1,6 @@
 #include "render/session_part.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <optional>
@@ -12,11 +13,14 @@
 #include "calibration/cab.hpp"
 #include "render/frame_export.hpp"
 #include "render/live_display.hpp"
+#include "sim/core/config.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/paths.hpp"
 #include "sim/session/scenario.hpp"
 #include "sim/session/session.hpp"
+#include "sim/vehicle/axle_tyres.hpp"
 #include "sim/vehicle/vehicle.hpp"
+#include "sim/vehicle/wheel_layout.hpp"
 
 namespace cabsim::render {
 
@@ -57,9 +61,9 @@ void add_view_options(CLI::App* cmd, ViewOutputs& v) {
 
 // The wheels where the vehicle places them (vehicle::wheel_layout), at ride height, with the
 // tyre's own dimensions (a .tir's [DIMENSION] WIDTH and RIM_RADIUS).
-std::vector<render::WheelDef> render_wheels(const vehicle::Vehicle& v) {
+std::vector<render::WheelDef> render_wheels(const std::vector<vehicle::WheelPlace>& layout) {
   std::vector<render::WheelDef> wheels;
-  for (const vehicle::WheelPlace& place : v.layout()) {
+  for (const vehicle::WheelPlace& place : layout) {
     render::WheelDef w;
     w.ride_compression_m = place.ride_compression_m;
     w.center_m = Eigen::Vector3d(place.centre_m[0], place.centre_m[1], place.centre_m[2]);
@@ -94,12 +98,39 @@ std::optional<terrain::RgbImage> material_colours(const session::Session& s) {
 }
 
 // The body box of the vehicle file, its bottom raised so that the wheels show below it, and the wheels.
-void vehicle_scene(session::Session& s, std::vector<render::WheelDef>& wheels, render::VehicleBody& body) {
-  const vehicle::ChassisDef& chassis = s.vehicle().def().chassis;
-  wheels = render_wheels(s.vehicle());
+void vehicle_scene(const vehicle::VehicleDef& def, const std::vector<vehicle::WheelPlace>& layout,
+                   std::vector<render::WheelDef>& wheels, render::VehicleBody& body) {
+  const vehicle::ChassisDef& chassis = def.chassis;
+  wheels = render_wheels(layout);
   body.center = Eigen::Vector3d(chassis.body_offset_m[0], chassis.body_offset_m[1], chassis.body_offset_m[2]);
   body.size = Eigen::Vector3d(chassis.body_size_m[0], chassis.body_size_m[1], chassis.body_size_m[2]);
   render::raise_body_above_wheels(body, wheels);
+}
+void vehicle_scene(session::Session& s, std::vector<render::WheelDef>& wheels, render::VehicleBody& body) {
+  vehicle_scene(s.vehicle().def(), s.vehicle().layout(), wheels, body);
+}
+
+// A remote vehicle's kind drawn as the own vehicle is, from its file in this installation
+// (content/vehicles/KIND.toml, as the classroom found it); one that does not load is drawn as the
+// plain box, said once (a kind is loaded once).
+std::optional<render::VehicleModel> vehicle_model_of(const std::string& kind) {
+  const bool plain = !kind.empty() && std::all_of(kind.begin(), kind.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+  });
+  if (!plain) return std::nullopt;  // no path can be smuggled in
+  try {
+    const vehicle::VehicleDef def = vehicle::load_vehicle_def(read_toml_file(resolve_content_path("content/vehicles/" + kind + ".toml")));
+    render::VehicleModel model;
+    vehicle_scene(def, vehicle::wheel_layout(def, vehicle::AxleTyres(def)), model.wheels, model.body);
+    return model;
+  } catch (const std::exception& e) {
+    std::cerr << "cabsim: render: vehicle '" << kind << "': " << e.what() << "; drawn as a plain box\n";
+    return std::nullopt;
+  }
+}
+void remote_scene(session::Session& s, const RemoteVehicles*& remote, render::VehicleModelSource& models) {
+  remote = &s.manager().remote_vehicles();
+  models = vehicle_model_of;
 }
 // The live display (render/live_display.hpp) on its own render thread; --display auto: one window
 // when there is an X display and the session is paced in real time. Closing a window ends the
@@ -120,6 +151,7 @@ void add_live_display(session::Session& s, const ViewOutputs& views, bool realti
   if (o.view == ViewKind::free) FrameExportComponent::declare_free_view_signals(s.signals());
   o.objects = render_objects(s);
   vehicle_scene(s, o.wheels, o.body);
+  remote_scene(s, o.remote_vehicles, o.vehicle_models);
   o.deformation = s.terrain().deformation();  // its edited tiles go to the render thread by value
   o.material_colors = material_colours(s);
   o.external_step_s = s.manager().clock().external_step_s();
@@ -154,6 +186,7 @@ void add_frames(session::Session& s, const std::string& dir, int every, const Vi
   options.material_colors = colours ? &*colours : nullptr;
   options.objects = render_objects(s);
   vehicle_scene(s, options.wheels, options.body);
+  remote_scene(s, options.remote_vehicles, options.vehicle_models);
   if (views.view == "free") FrameExportComponent::declare_free_view_signals(s.signals());
   s.manager().add_component<FrameExportComponent>(s.signals(), s.terrain().heightmap(), cab, dir, every, 640,
                                                           360, Eigen::Vector3d(head[0], head[1], head[2]), options);

@@ -149,6 +149,8 @@ struct WheelSet::Impl {
   std::vector<WheelPose> poses;
   std::vector<osg::ref_ptr<osg::MatrixTransform>> transforms;
   std::vector<osg::ref_ptr<osg::Uniform>> models;  // u_model of lit.vert: world lighting and fog
+  std::vector<osg::ref_ptr<osg::Geode>> meshes;     // per wheel; wheels of one size share one
+  void build(const std::vector<WheelDef>& wheels, const std::vector<osg::ref_ptr<osg::Geode>>& shared);
 };
 
 WheelSet::WheelSet() : impl_(std::make_unique<Impl>()) {
@@ -162,26 +164,41 @@ std::size_t WheelSet::size() const { return impl_->defs.size(); }
 
 void WheelSet::set(const std::vector<WheelDef>& wheels) {
   for (std::size_t i = 0; i < wheels.size(); ++i) check(wheels[i], i);
-  Impl& m = *impl_;
-  m.group->removeChildren(0, m.group->getNumChildren());
-  m.defs = wheels;
-  m.poses.clear();
-  m.transforms.clear();
-  m.models.clear();
-  osg::ref_ptr<osg::Geode> shared;  // one mesh for every wheel of the same size
+  std::vector<osg::ref_ptr<osg::Geode>> meshes;
   for (std::size_t i = 0; i < wheels.size(); ++i) {
-    if (!shared || !same_shape(wheels[i], wheels[i - 1])) {
-      shared = new osg::Geode;
-      shared->addDrawable(make_wheel_mesh(wheels[i]));
+    if (i == 0 || !same_shape(wheels[i], wheels[i - 1])) {  // one mesh for every wheel of the same size
+      meshes.push_back(new osg::Geode);
+      meshes.back()->addDrawable(make_wheel_mesh(wheels[i]));
+    } else {
+      meshes.push_back(meshes.back());
     }
+  }
+  impl_->build(wheels, meshes);
+}
+
+void WheelSet::set(const std::vector<WheelDef>& wheels, const WheelSet& meshes) {
+  if (meshes.impl_->meshes.size() != wheels.size())
+    throw InputError("wheel meshes: " + std::to_string(meshes.impl_->meshes.size()) + " built for " +
+                     std::to_string(wheels.size()) + " wheels");
+  impl_->build(wheels, meshes.impl_->meshes);
+}
+
+void WheelSet::Impl::build(const std::vector<WheelDef>& wheels, const std::vector<osg::ref_ptr<osg::Geode>>& shared) {
+  group->removeChildren(0, group->getNumChildren());
+  defs = wheels;
+  meshes = shared;
+  poses.clear();
+  transforms.clear();
+  models.clear();
+  for (std::size_t i = 0; i < wheels.size(); ++i) {
     osg::ref_ptr<osg::MatrixTransform> t = new osg::MatrixTransform;
-    t->addChild(shared);
+    t->addChild(meshes[i]);
     osg::ref_ptr<osg::Uniform> model = new osg::Uniform("u_model", osg::Matrixf::identity());
     t->getOrCreateStateSet()->addUniform(model);
-    m.group->addChild(t);
-    m.transforms.push_back(t);
-    m.models.push_back(model);
-    m.poses.push_back(ride_pose(wheels[i]));
+    group->addChild(t);
+    transforms.push_back(t);
+    models.push_back(model);
+    poses.push_back(ride_pose(wheels[i]));
   }
 }
 

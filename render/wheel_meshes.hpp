@@ -65,6 +65,9 @@ public:
   // finite or outside 0.05..3 m, a rim radius not below the tyre radius, or a centre that is
   // not finite: InputError naming the wheel.
   void set(const std::vector<WheelDef>& wheels);
+  // The same, drawing the meshes `meshes` built for these wheels (a set() of the same
+  // definitions): many vehicles of one kind share one kind's meshes.
+  void set(const std::vector<WheelDef>& wheels, const WheelSet& meshes);
   // One pose per wheel, in set()'s order (InputError on a count that differs); a pose with a
   // value that is not finite keeps that wheel's last good pose.
   void set_poses(const std::vector<WheelPose>& poses);

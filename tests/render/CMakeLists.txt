@@ -4,7 +4,8 @@ target_link_libraries(render_screen_tests PRIVATE cabsim_calibration GTest::gtes
 gtest_discover_tests(render_screen_tests)
 
 # Renders through EGL (Mesa's surfaceless platform without a GPU).
-add_executable(render_tests test_offscreen.cpp test_video.cpp test_views.cpp test_ruts.cpp test_objects.cpp test_wheels.cpp)
+add_executable(render_tests test_offscreen.cpp test_video.cpp test_views.cpp test_ruts.cpp test_objects.cpp test_wheels.cpp
+  test_remote_vehicles.cpp)
 target_link_libraries(render_tests PRIVATE cabsim_render PkgConfig::LIBAV GTest::gtest_main)
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60)
 

@@ -6,10 +6,12 @@
 // renderer before ROAM) and the ROAM mesh in the same run, on the same path.
 // Usage: bench_render [--width 640] [--height 360] [--frames 60] [--grid 513] [--roam 0|1|both]
 //                     [--budget TRIANGLES] [--error-px PX] [--heightmap PNG] [--body 0|1] [--png FILE]
-//                     [--ruts 0|1] [--cones N] [--mask PNG]
+//                     [--ruts 0|1] [--cones N] [--remotes N] [--mask PNG]
 // --ruts 1: a deformable ground whose four wheel tracks are pressed along the path before each
 // frame (as a driving vehicle presses them), drawn as the fine rut meshes; --cones N: N cones
-// along the path ahead. Their cost is in render_frame_ms (pressing is not). --mask PNG: that
+// along the path ahead; --remotes N: N remote vehicles (a four-wheeled body, the classroom's
+// other cabs) driving the path 12, 24, ... m ahead, wheels steered and spinning. Their cost is
+// in render_frame_ms (pressing is not). --mask PNG: that
 // material colour image (e.g. content/terrains/training_ground_mask.png) stretched over the
 // map: the ground textured by material, with its detail.
 #include <algorithm>
@@ -42,7 +44,7 @@ int main(int argc, char** argv) {
   int width = 640, height = 360, frames = 60, grid = 513, body = 1;
   std::string roam = "both";
   int budget = 0;        // ROAM triangle budget; 0: the renderer's default
-  int ruts = 0, cones = 0;
+  int ruts = 0, cones = 0, remotes = 0;
   double error_px = 0;   // ROAM error threshold in pixels; 0: the renderer's default
   std::string png;  // --png FILE: the last frame as a mosaic, to look at
   std::string mask;
@@ -61,6 +63,7 @@ int main(int argc, char** argv) {
     else if (k == "--error-px") error_px = std::atof(argv[i + 1]);
     else if (k == "--ruts") ruts = std::atoi(argv[i + 1]);
     else if (k == "--cones") cones = std::atoi(argv[i + 1]);
+    else if (k == "--remotes") remotes = std::atoi(argv[i + 1]);
     else if (k == "--mask") mask = argv[i + 1];
     else {
       std::cerr << "bench_render: unknown option " << k << "\n";
@@ -102,6 +105,19 @@ int main(int argc, char** argv) {
     }
     renderer.set_objects(objects);
     if (cones > 0) renderer.set_object_poses(object_poses);
+    // The remote vehicles' one kind: a 4.6 m body over four wheels (a light utility vehicle's).
+    std::vector<render::VehicleModel> models = {render::unknown_vehicle_model(), {}};
+    for (int w = 0; w < 4; ++w) {
+      render::WheelDef d;
+      d.center_m = Eigen::Vector3d(w < 2 ? 1.689 : -1.689, w % 2 ? -0.91 : 0.91, -0.43);
+      d.radius_m = 0.47;
+      d.width_m = 0.32;
+      models[1].wheels.push_back(d);
+    }
+    models[1].body.center = Eigen::Vector3d(0, 0, 0.35);
+    models[1].body.size = Eigen::Vector3d(4.6, 2.2, 1.4);
+    render::raise_body_above_wheels(models[1].body, models[1].wheels);
+    std::vector<render::RemotePose> remote_poses(static_cast<std::size_t>(std::max(0, remotes)));
     for (int f = 0; f < frames + 3; ++f) {
       // Drive a circle over the terrain, 2 m above it.
       const double a = 0.01 * f;
@@ -124,6 +140,16 @@ int main(int argc, char** argv) {
           }
       const auto t0 = std::chrono::steady_clock::now();
       const double c0 = process_cpu_ms();
+      for (std::size_t k = 0; k < remote_poses.size(); ++k) {  // ahead on the circle
+        render::RemotePose& r = remote_poses[k];
+        const double b = a + 12.0 * (k + 1) / 300.0;
+        r.kind = 1;
+        r.gone = false;
+        r.pose = {cx + 300 * std::cos(b), cy + 300 * std::sin(b), 0, 0, 0, b + 1.5707963};
+        r.pose.z = hm.height(r.pose.x, r.pose.y) + 0.9;
+        r.wheels.assign(4, render::WheelPose{0.05, 0.3 * f, 0.0});
+      }
+      if (remotes > 0) renderer.set_remote_vehicles(models, remote_poses);
       renderer.render_vehicle(p, Eigen::Vector3d(0.5, 0.4, 1.2));
       const double c1 = process_cpu_ms();
       const auto t1 = std::chrono::steady_clock::now();
@@ -141,7 +167,7 @@ int main(int argc, char** argv) {
     auto pct = [&](double q) { return sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(q * sorted.size()))]; };
     std::cout << "{\"terrain\": \"" << (renderer.terrain_from_roam() ? "roam" : "grid") << "\", \"channels\": " << renderer.images().size() << ", \"width\": " << width << ", \"height\": " << height
               << ", \"frames\": " << ms.size() << ", \"terrain_triangles\": " << renderer.terrain_triangles()
-              << ", \"rut_triangles\": " << renderer.rut_triangles() << ", \"cones\": " << cones << ", \"mask\": \"" << mask << "\""
+              << ", \"rut_triangles\": " << renderer.rut_triangles() << ", \"cones\": " << cones << ", \"remotes\": " << remotes << ", \"mask\": \"" << mask << "\""
               << ", \"render_frame_ms\": " << mean << ", \"p50_ms\": " << pct(0.5) << ", \"p99_ms\": " << pct(0.99)
               << ", \"max_ms\": " << sorted.back() << ", \"lod_ms\": " << lod
               << ", \"osg_frame_ms\": " << osg_frame << ", \"copy_ms\": " << copy << ", \"cpu_ms\": " << cpu << ", \"renderer\": \"" << renderer.gl_renderer() << "\"}\n";
