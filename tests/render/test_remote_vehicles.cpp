@@ -4,14 +4,18 @@
 // signals are declared here as its owner (the classroom's peer table) declares them.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <mutex>
+#include <thread>
 #include <string>
 #include <vector>
 
 #include "calibration/cab.hpp"
 #include "render/channel_renderer.hpp"
 #include "render/frame_export.hpp"
+#include "render/live_display.hpp"
 #include "render/scene_state.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/game_manager.hpp"
@@ -317,4 +321,43 @@ TEST(RemoteVehicles, RendererRefusesAKindOutOfRangeOrAWheelCountThatDiffers) {
   p.pose.x = std::nan("");
   renderer.set_remote_vehicles(models, {p});
   EXPECT_EQ(renderer.remote_vehicles_drawn(), 0u) << "a pose not finite is not drawn";
+}
+
+TEST(RemoteVehicles, TheLiveDisplaysRenderThreadDrawsOneThatAppearsMidSession) {
+  World w;
+  const calibration::CabDef cab = calibration::load_cab(calibration::default_cab_path());
+  LiveDisplayOptions o;
+  o.target = DisplayTarget::offscreen;
+  o.view = ViewKind::chase;
+  o.view_width = 2 * kW;
+  o.view_height = 2 * kH;
+  o.body.visible = false;
+  o.remote_vehicles = &w.manager.remote_vehicles();
+  o.vehicle_models = utility_source();
+  std::mutex mutex;
+  int yellow = -1;
+  std::int64_t frames_with_it = 0;
+  o.on_frame = [&](const LiveFrame& f) {
+    std::lock_guard<std::mutex> lock(mutex);
+    yellow = yellow_count(f.renderer->images()[0]);
+    frames_with_it += f.renderer->remote_vehicles_drawn() > 0;
+  };
+  LiveDisplayComponent live(w.signals, fixtures::flat_ground(257), cab, kEyeOffset, o);
+  live.on_external_step(StepContext{0, 0.01, 0.01});
+  // It appears (its kind loaded on this, the simulation thread) and gets its first sample.
+  World::Remote r = w.add("peer/cab2", "light_utility_4x4", true, 4);
+  place(r, 12.0, 0.0, M_PI / 2);
+  live.on_external_step(StepContext{1, 0.02, 0.01});
+  live.on_external_step(StepContext{2, 0.03, 0.01});
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::chrono::steady_clock::now() < until) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (frames_with_it >= 2) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_GE(frames_with_it, 2) << "the render thread never drew it";
+  EXPECT_GT(yellow, 1000) << "its body in the chase view";
 }
