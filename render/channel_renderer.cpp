@@ -228,6 +228,11 @@ ChannelRenderer::Impl::RemoteNode ChannelRenderer::Impl::make_remote_node(const 
     if (model.body.visible) {
       k->body = new osg::Geode;
       k->body->addDrawable(make_box(model.body.size, model.body.color));
+      // Stale: its colour's brightness in grey, so it reads as the same vehicle out of touch.
+      const auto& c = model.body.color;
+      const float grey = 0.3f + 0.5f * (0.30f * c[0] + 0.59f * c[1] + 0.11f * c[2]);
+      k->grey_body = new osg::Geode;
+      k->grey_body->addDrawable(make_box(model.body.size, {grey, grey, grey}));
     }
     k->wheel_meshes.set(model.wheels);
     remote_kinds[kind] = std::move(k);
@@ -280,6 +285,11 @@ void ChannelRenderer::set_remote_vehicles(const std::vector<VehicleModel>& model
     node.root->setNodeMask(drawn ? ~0u : 0u);
     if (!drawn) continue;
     ++m.remotes_drawn;
+    const Impl::RemoteKind& kind = *m.remote_kinds[node.kind];
+    if (kind.body && node.grey != remotes[i].stale) {
+      node.grey = remotes[i].stale;
+      node.body->replaceChild(node.grey ? kind.body : kind.grey_body, node.grey ? kind.grey_body : kind.body);
+    }
     const Eigen::Isometry3d wv = world_from_vehicle(p);
     Eigen::Isometry3d box = wv;
     box.translate(models[node.kind].body.center);

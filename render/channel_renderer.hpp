@@ -79,7 +79,8 @@ VehicleModel unknown_vehicle_model();
 struct RemotePose {
   std::size_t kind = 0;  // index into the models handed with it
   Pose pose;
-  bool gone = true;      // not drawn: out of the world (PREFIX/stale = 1), or a pose not finite
+  bool gone = true;      // not drawn: out of the world (no sample yet, or removed), or a pose not finite
+  bool stale = false;    // no sample for a while, held where it was: its body drawn grey
   std::vector<WheelPose> wheels;  // one per wheel of its model, in the model's order
 };
 

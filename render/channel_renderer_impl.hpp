@@ -49,7 +49,7 @@ struct ChannelRenderer::Impl {
   // meshes, built when a vehicle of it is first drawn; per vehicle its own transforms sharing
   // them, under `remotes`.
   struct RemoteKind {
-    osg::ref_ptr<osg::Geode> body;  // null: the model has no visible body
+    osg::ref_ptr<osg::Geode> body, grey_body;  // null: the model has no visible body
     WheelSet wheel_meshes;          // not in the scene: what the vehicles' wheels draw
   };
   struct RemoteNode {
@@ -57,6 +57,7 @@ struct ChannelRenderer::Impl {
     osg::ref_ptr<osg::Group> root;
     osg::ref_ptr<osg::MatrixTransform> body;
     osg::ref_ptr<osg::Uniform> body_model;
+    bool grey = false;  // its body the kind's grey one (stale)
     std::unique_ptr<WheelSet> wheels;
   };
   osg::ref_ptr<osg::Group> remotes;

@@ -103,6 +103,7 @@ void SceneStateReader::pick_up_remotes() {
     const char* pose[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
     for (int k = 0; k < 6; ++k) r.pose[k] = signals_.resolve(p + pose[k]);
     r.stale = signals_.resolve(p + "stale");
+    r.in_world = signals_.find(p + "in_world");
     const std::vector<WheelDef>& defs = (*models_)[r.kind].wheels;
     for (std::size_t i = 0; i < defs.size(); ++i) {
       RemoteWheel w;
@@ -176,7 +177,8 @@ void SceneStateReader::read(double time_s, SceneState& out) {
     RemotePose& o = out.remotes[i];
     o.kind = r.kind;
     o.pose = {v(r.pose[0]), v(r.pose[1]), v(r.pose[2]), v(r.pose[3]), v(r.pose[4]), v(r.pose[5])};
-    o.gone = v(r.stale) != 0.0;
+    o.stale = v(r.stale) != 0.0;
+    o.gone = r.in_world ? v(*r.in_world) == 0.0 : o.stale;
     o.wheels.resize(r.wheels.size());
     const std::vector<WheelDef>& defs = (*models_)[r.kind].wheels;
     for (std::size_t k = 0; k < r.wheels.size(); ++k) {
@@ -219,6 +221,7 @@ void interpolate_remotes(const SceneState& a, const SceneState& b, double f, Sce
       continue;
     }
     r.pose = interpolate_pose(ra.pose, rb.pose, f);
+    r.stale = (f < 0.5 ? ra : rb).stale;  // its colour does not half change
     for (std::size_t k = 0; k < r.wheels.size(); ++k) r.wheels[k] = interpolate_wheel(ra.wheels[k], rb.wheels[k], f);
   }
 }

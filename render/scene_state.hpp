@@ -13,9 +13,10 @@
 // them; view/free/{x, y, z, yaw, pitch} when asked for; wheel/N/{steer, compression} and the
 // spin integrated from wheel/N/omega for the wheels drawn. For each remote vehicle (the
 // classroom's other cabs: sim/core/remote_vehicles.hpp, picked up as they appear) under its
-// signal prefix: PREFIX/x, y, z, roll, pitch, yaw (as vehicle/*), PREFIX/stale (1: not drawn)
-// and PREFIX/wheel/N/steer, travel (its suspension compression) and the spin integrated from
-// PREFIX/wheel/N/spin (rad/s).
+// signal prefix: PREFIX/x, y, z, roll, pitch, yaw (as vehicle/*), PREFIX/stale and, when its
+// owner declares it, PREFIX/in_world (drawn while in the world, grey while stale; without
+// in_world, drawn while not stale), and PREFIX/wheel/N/steer, travel (its suspension
+// compression) and the spin integrated from PREFIX/wheel/N/spin (rad/s).
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -111,6 +112,7 @@ private:
     std::size_t kind = 0;
     std::array<SignalId, 6> pose{};  // x, y, z, roll, pitch, yaw
     SignalId stale;
+    std::optional<SignalId> in_world;  // the classroom's: a stale cab is held in the world a while
     std::vector<RemoteWheel> wheels;  // one per wheel of its model
   };
   std::vector<RemoteSignals> remotes_;

@@ -64,16 +64,18 @@ struct World {
     own[2].set(0.5);
   }
   struct Remote {
-    Signal x, y, z, roll, pitch, yaw, stale;
+    Signal x, y, z, roll, pitch, yaw, stale, in_world;
     std::vector<Signal> steer, spin, travel;
   };
   // PREFIX/* declared (stale, as before a first sample), then the entry appended.
-  Remote add(const std::string& prefix, const std::string& kind, bool known, std::size_t wheels) {
+  // With `in_world` also PREFIX/in_world, as the classroom declares it (out of the world at first).
+  Remote add(const std::string& prefix, const std::string& kind, bool known, std::size_t wheels, bool in_world = false) {
     Remote r;
     const std::string p = prefix + "/";
     for (auto [s, n] : {std::pair{&r.x, "x"}, {&r.y, "y"}, {&r.z, "z"}, {&r.roll, "roll"}, {&r.pitch, "pitch"}, {&r.yaw, "yaw"}})
       *s = signals.add_real(p + n, "m");
     r.stale = signals.add(p + "stale", {.unit = "bool", .kind = SignalKind::boolean, .initial = 1.0});
+    if (in_world) r.in_world = signals.add(p + "in_world", {.unit = "bool", .kind = SignalKind::boolean});
     for (std::size_t w = 0; w < wheels; ++w) {
       const std::string wp = p + "wheel/" + std::to_string(w) + "/";
       r.steer.push_back(signals.add_real(wp + "steer", "rad"));
@@ -250,6 +252,36 @@ TEST(RemoteVehicles, ChaseViewShowsItsWheelsSteerAndTwoKindsEachWithItsShape) {
   EXPECT_EQ(chase.renderer().remote_vehicles_drawn(), 3u);
   EXPECT_EQ(loads, 1);
   write_png(out_dir() / "remote_chase_three.png", chase.renderer().images()[0]);
+}
+
+TEST(RemoteVehicles, OneStaleButHeldInTheWorldIsDrawnGreyUntilItLeavesTheWorld) {
+  World w;
+  const calibration::CabDef cab = calibration::load_cab(calibration::default_cab_path());
+  FrameExportComponent chase(w.signals, fixtures::flat_ground(257), cab, out_dir() / "remote_stale", 1, kW, kH, kEyeOffset,
+                             options_for(w, "chase"));
+  World::Remote r = w.add("peer/cab2", "light_utility_4x4", true, 4, true);
+  place(r, 12.0, 0.0, M_PI / 2);
+  chase.on_external_step(StepContext{0, 0.01, 0.01});
+  EXPECT_EQ(chase.renderer().remote_vehicles_drawn(), 0u) << "stale and not in the world: no sample yet";
+  r.in_world.set(1.0);
+  chase.on_external_step(StepContext{1, 0.02, 0.01});
+  const ChannelImage live = chase.renderer().images()[0];
+  EXPECT_EQ(chase.renderer().remote_vehicles_drawn(), 1u);
+  EXPECT_GT(yellow_count(live), 1000);
+  r.stale.set(1.0);  // no sample for a second: held where it was, grey
+  chase.on_external_step(StepContext{2, 0.03, 0.01});
+  const ChannelImage stale = chase.renderer().images()[0];
+  write_png(out_dir() / "remote_chase_stale.png", stale);
+  EXPECT_EQ(chase.renderer().remote_vehicles_drawn(), 1u);
+  EXPECT_EQ(yellow_count(stale), 0);
+  EXPECT_GT(changed(live, stale, 0, 2 * kW, 0, 2 * kH), 1000) << "its body grey instead of yellow";
+  r.in_world.set(0.0);  // removed
+  chase.on_external_step(StepContext{3, 0.04, 0.01});
+  EXPECT_EQ(chase.renderer().remote_vehicles_drawn(), 0u);
+  r.in_world.set(1.0);  // a new sample brings it back, in its colour
+  r.stale.set(0.0);
+  chase.on_external_step(StepContext{4, 0.05, 0.01});
+  EXPECT_EQ(changed(live, chase.renderer().images()[0], 0, 2 * kW, 0, 2 * kH), 0);
 }
 
 TEST(RemoteVehicles, ReaderPicksThemUpAndInterpolatesTheirPoses) {
