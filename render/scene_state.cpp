@@ -239,11 +239,7 @@ SceneState interpolate(const SceneState& a, const SceneState& b, double time_s) 
   for (std::size_t i = 0; i < s.objects.size(); ++i)
     s.objects[i].pose = interpolate_pose(a.objects[i].pose, b.objects[i].pose, f);
   if (a.wheels.size() == b.wheels.size())
-    for (std::size_t i = 0; i < s.wheels.size(); ++i) {
-      const WheelPose &wa = a.wheels[i], &wb = b.wheels[i];
-      s.wheels[i] = {lerp(wa.steer_rad, wb.steer_rad, f), lerp_wrapped(wa.spin_rad, wb.spin_rad, f, 2.0 * M_PI),
-                     lerp(wa.compression_m, wb.compression_m, f)};
-    }
+    for (std::size_t i = 0; i < s.wheels.size(); ++i) s.wheels[i] = interpolate_wheel(a.wheels[i], b.wheels[i], f);
   interpolate_remotes(a, b, f, s);
   if (a.visibility_m && b.visibility_m) s.visibility_m = lerp(*a.visibility_m, *b.visibility_m, f);
   if (a.time_of_day_h && b.time_of_day_h) s.time_of_day_h = lerp_hours(*a.time_of_day_h, *b.time_of_day_h, f);
