@@ -63,8 +63,8 @@ std::size_t nesting_depth(std::string_view text) {
   return deepest;
 }
 
-constexpr std::array<std::string_view, 9> kCommands = {"pause", "resume", "reset", "estop", "engage",
-                                                       "stop",  "set",    "scenario", "config"};
+constexpr std::array<std::string_view, 10> kCommands = {"pause", "resume", "reset", "estop", "engage",
+                                                        "stop",  "set",    "scenario", "config", "classroom"};
 
 // The keys each command takes besides "cmd" and "id".
 bool key_allowed(const std::string& cmd, const std::string& key) {
@@ -72,6 +72,7 @@ bool key_allowed(const std::string& cmd, const std::string& key) {
   if (cmd == "set") return key == "signal" || key == "value";
   if (cmd == "scenario") return key == "name";
   if (cmd == "config") return key == "name" || key == "text";
+  if (cmd == "classroom") return key == "action" || key == "cab";
   return false;
 }
 
@@ -157,6 +158,36 @@ json apply_config(const Reply& reply, const CommandSink& sink, const std::string
   return r;
 }
 
+// The station's command to one cab of the classroom or to all ("*"): the action one a cab obeys,
+// the cab one the station knows now.
+json classroom_command(const Reply& reply, const json& msg, const CommandSink& sink) {
+  if (!sink.classroom) return reply.error("classroom commands are taken by the instructor station (cabsim classroom) only");
+  const auto action = msg.find("action");
+  if (action == msg.end() || !action->is_string())
+    return reply.error("\"classroom\" needs \"action\": \"pause\", \"resume\" or \"estop\"");
+  const std::string a = action->get<std::string>();
+  constexpr std::array<std::string_view, 3> kActions = {"pause", "resume", "estop"};
+  if (std::find(kActions.begin(), kActions.end(), a) == kActions.end())
+    return reply.error("unknown classroom action '" + a.substr(0, 64) + "'" + did_you_mean(a, kActions) + "; actions: pause, resume, estop");
+  const auto cab = msg.find("cab");
+  if (cab == msg.end() || !cab->is_string()) return reply.error("\"classroom\" needs \"cab\": a cab's id, or \"*\" for every cab");
+  const std::string id = cab->get<std::string>();
+  if (id != "*") {
+    const std::vector<std::string> cabs = sink.classroom_cabs ? sink.classroom_cabs() : std::vector<std::string>{};
+    if (std::find(cabs.begin(), cabs.end(), id) == cabs.end()) {
+      std::string known;
+      for (const auto& c : cabs) known += (known.empty() ? "" : ", ") + c;
+      return reply.error("no cab '" + id.substr(0, 64) + "' in the classroom (" + (known.empty() ? std::string("no cabs now") : "cabs: " + known) +
+                         "; \"*\" for every cab)");
+    }
+  }
+  sink.classroom(a, id);
+  json r = reply.ack("classroom");
+  r["action"] = a;
+  r["cab"] = id;
+  return r;
+}
+
 json run_command(const json& msg, const SignalCatalog* catalog, const CommandSink& sink) {
   Reply reply;
   if (!msg.is_object()) return reply.error("a command is a JSON object such as {\"cmd\": \"pause\"}");
@@ -174,11 +205,12 @@ json run_command(const json& msg, const SignalCatalog* catalog, const CommandSin
   if (!known) {
     return reply.error("unknown command '" + cmd.substr(0, 64) + "'" +
                        did_you_mean(cmd, kCommands) +
-                       "; commands: pause, resume, reset, estop, engage, stop, set, scenario, config");
+                       "; commands: pause, resume, reset, estop, engage, stop, set, scenario, config, classroom");
   }
   for (const auto& [key, value] : msg.items()) {
     if (!key_allowed(cmd, key)) return reply.error("unknown key '" + key.substr(0, 64) + "' in command '" + cmd + "'");
   }
+  if (cmd == "classroom") return classroom_command(reply, msg, sink);  // the station has no signal table
   if (!catalog && cmd != "scenario" && cmd != "config")
     return reply.error("no simulation state yet; try again in a moment");
 

@@ -61,6 +61,11 @@ struct CommandSink {
   std::function<void(const std::filesystem::path& scenario_file)> scenario;
   std::filesystem::path scenarios_dir;
   std::vector<EditableConfig> configs;
+  // The classroom station's {"cmd": "classroom", "action": "pause"|"resume"|"estop", "cab": ID|"*"}:
+  // `classroom_cabs` lists the cab ids the station knows now (a command to another is refused),
+  // `classroom` sends the validated command. Only `cabsim classroom` gives these.
+  std::function<std::vector<std::string>()> classroom_cabs;
+  std::function<void(const std::string& action, const std::string& cab)> classroom;
 };
 
 // Small images of the window channels, when the session renders. `png` is called on the I/O

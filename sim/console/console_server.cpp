@@ -420,6 +420,9 @@ http::response<http::string_body> handle_request(Hub& hub, const http::request<h
     return json_response(req, http::status::ok, json{{"points", hub.track}});
   }
   if (path == "/ws") return error_response(req, http::status::bad_request, "/ws takes a WebSocket upgrade");
+  if (path.substr(0, 5) == "/api/" && hub.options.extra_api)
+    if (std::optional<json> extra = hub.options.extra_api(path))  // what came from a network may not be UTF-8
+      return make_response(req, http::status::ok, extra->dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
   if (path.substr(0, 5) == "/api/") return error_response(req, http::status::not_found, "no such endpoint");
 
   const StaticFile f = resolve_static(hub.root, path);
@@ -507,7 +510,8 @@ private:
     json hello = {{"type", "hello"},
                   {"telemetry_hz", hub_->options.telemetry_hz},
                   {"max_message_bytes", kMaxMessageBytes},
-                  {"commands", {"pause", "resume", "reset", "estop", "engage", "stop", "set", "scenario", "config"}},
+                  {"commands", {"pause", "resume", "reset", "estop", "engage", "stop", "set", "scenario", "config", "classroom"}},
+                  {"classroom_available", static_cast<bool>(hub_->sink.classroom)},
                   {"reset_available", static_cast<bool>(hub_->sink.reset)},
                   {"stop_available", static_cast<bool>(hub_->sink.stop)},
                   {"scenario_available", static_cast<bool>(hub_->sink.scenario)},

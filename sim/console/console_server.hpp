@@ -15,6 +15,8 @@
 //                       {"status": "running", "progress"} while the replay runs, then 200
 //   GET /api/configs    [{"name", "file"}] the files the forms edit; /api/configs/NAME {.., "text"}
 //   GET /api/thumbnails {"channels": [...]}; /api/thumbnail/N.png the latest image of channel N
+//   GET /api/...        any other path under /api/ that ConsoleOptions::extra_api answers (a room's
+//                       own routes: the classroom station's /api/classroom); else 404
 //   GET /ws             WebSocket: {"type": "hello"} first, then {"type": "telemetry", ...} at
 //                       telemetry_hz; takes commands (console_protocol.hpp), answers each with
 //                       one {"type": "ack"} or {"type": "error"}.
@@ -35,6 +37,9 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <optional>
+#include <string_view>
 #include <memory>
 #include <string>
 
@@ -56,6 +61,9 @@ struct ConsoleOptions {
   ThumbnailSource thumbnails;            // no channels: the session does not render
   std::filesystem::path tls_cert_file;   // both set: HTTPS (PEM certificate chain and its key)
   std::filesystem::path tls_key_file;
+  // A room's own GET routes under /api/ (the built-in ones above come first): called on the I/O
+  // thread with the path (no query), must be thread-safe and quick; nullopt: no such endpoint.
+  std::function<std::optional<nlohmann::json>(std::string_view path)> extra_api;
 };
 
 struct ConsoleStats {

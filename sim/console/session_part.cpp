@@ -35,6 +35,10 @@ public:
     if (request.replay() || port_ == 0) return;
     if (!console_) start(s, offers);
     console_->attach(s);
+    // Where this cab's console is (the token not included), for whoever lists the session: the
+    // classroom's session record reads this header key each time it publishes (every second),
+    // so attaching after the classroom part is soon enough.
+    s.annotate_recording("console_url", console_->server().url_without_token());
   }
 
   void finish(session::Session&, const session::SessionRequest&) override {

@@ -744,8 +744,113 @@ TEST(ConsoleProtocol, CommandsWithoutStateOrSinkAreRefused) {
   const auto cat = SignalCatalog::of(t, 1);
   const json r2 = handle_command(R"({"cmd":"pause"})", cat.get(), none);
   EXPECT_NE(r2["error"].get<std::string>().find("not available"), std::string::npos);
-  const json r3 = handle_command(R"({"cmd":"estop"})", cat.get(), CommandSink{[](const std::string&, double) {}, {}, {}, {}, {}, {}});
+  const json r3 = handle_command(R"({"cmd":"estop"})", cat.get(), CommandSink{[](const std::string&, double) {}, {}, {}, {}, {}, {}, {}, {}});
   EXPECT_NE(r3["error"].get<std::string>().find("session/estop"), std::string::npos) << r3.dump();
+}
+
+// The station's classroom command: needs the station's sink, a known action and a cab the
+// station knows (or "*"); validated without a signal table (the station has none).
+TEST(ConsoleProtocol, ClassroomCommandIsValidated) {
+  std::vector<std::pair<std::string, std::string>> sent;
+  CommandSink sink;
+  sink.classroom_cabs = [] { return std::vector<std::string>{"a", "b"}; };
+  sink.classroom = [&](const std::string& action, const std::string& cab) { sent.emplace_back(action, cab); };
+
+  json r = handle_command(R"({"cmd":"classroom","action":"pause","cab":"a","id":7})", nullptr, sink);
+  EXPECT_EQ(r["type"], "ack") << r.dump();
+  EXPECT_EQ(r["cmd"], "classroom");
+  EXPECT_EQ(r["action"], "pause");
+  EXPECT_EQ(r["cab"], "a");
+  EXPECT_EQ(r["id"], 7);
+  r = handle_command(R"({"cmd":"classroom","action":"estop","cab":"*"})", nullptr, sink);
+  EXPECT_EQ(r["type"], "ack") << r.dump();
+  ASSERT_EQ(sent.size(), 2u);
+  EXPECT_EQ(sent[1], (std::pair<std::string, std::string>{"estop", "*"}));
+
+  auto refused = [&](const char* text, const char* says) {
+    const json e = handle_command(text, nullptr, sink);
+    EXPECT_EQ(e["type"], "error") << text;
+    EXPECT_NE(e.value("error", std::string()).find(says), std::string::npos) << text << " -> " << e.dump();
+  };
+  refused(R"({"cmd":"classroom","action":"pasue","cab":"a"})", "unknown classroom action 'pasue' (did you mean 'pause'?)");
+  refused(R"({"cmd":"classroom","action":"engage","cab":"a"})", "actions: pause, resume, estop");
+  refused(R"({"cmd":"classroom","cab":"a"})", "needs \"action\"");
+  refused(R"({"cmd":"classroom","action":"pause"})", "needs \"cab\"");
+  refused(R"({"cmd":"classroom","action":"pause","cab":3})", "needs \"cab\"");
+  refused(R"({"cmd":"classroom","action":"pause","cab":"c"})", "no cab 'c' in the classroom (cabs: a, b");
+  refused(R"({"cmd":"classroom","action":"pause","cab":"a","signal":"x"})", "unknown key 'signal'");
+  EXPECT_EQ(sent.size(), 2u) << "nothing refused was sent";
+
+  const json none = handle_command(R"({"cmd":"classroom","action":"pause","cab":"a"})", nullptr, CommandSink{});
+  EXPECT_NE(none.value("error", std::string()).find("instructor station"), std::string::npos) << none.dump();
+  CommandSink empty_room = sink;
+  empty_room.classroom_cabs = [] { return std::vector<std::string>{}; };
+  const json nobody = handle_command(R"({"cmd":"classroom","action":"pause","cab":"a"})", nullptr, empty_room);
+  EXPECT_NE(nobody.value("error", std::string()).find("no cabs now"), std::string::npos) << nobody.dump();
+}
+
+// A room's own route (ConsoleOptions::extra_api) behind the same token; the built-in routes and
+// the 404 for the rest are unchanged; a classroom command over the WebSocket reaches the sink.
+TEST(ConsoleServerExtra, ARoomsRouteAndClassroomCommand) {
+  ConsoleOptions o;
+  o.content_dir = CABSIM_CONSOLE_CONTENT;
+  o.token = "secret-token-456";
+  o.extra_api = [](std::string_view path) -> std::optional<json> {
+    if (path == "/api/classroom") return json{{"cabs", json::array({{{"id", "a"}, {"trainee", "Jan \xff"}}})}};
+    return std::nullopt;
+  };
+  std::mutex m;
+  std::vector<std::string> sent;
+  CommandSink sink;
+  sink.classroom_cabs = [] { return std::vector<std::string>{"a"}; };
+  sink.classroom = [&](const std::string& action, const std::string& cab) {
+    std::lock_guard<std::mutex> lock(m);
+    sent.push_back(action + " " + cab);
+  };
+  ConsoleServer server(o, sink);
+  server.start();
+  auto get = [&](const std::string& target, const std::string& bearer) {
+    net::io_context ioc;
+    tcp::socket socket(ioc);
+    socket.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), server.port()));
+    http::request<http::empty_body> req{http::verb::get, target, 11};
+    req.set(http::field::host, "127.0.0.1");
+    if (!bearer.empty()) req.set(http::field::authorization, "Bearer " + bearer);
+    http::write(socket, req);
+    beast::flat_buffer buffer;
+    http::response<http::string_body> res;
+    http::read(socket, buffer, res);
+    return std::make_pair(res.result_int(), res.body());
+  };
+  const auto [status, body] = get("/api/classroom", "secret-token-456");
+  EXPECT_EQ(status, 200u);
+  const json j = json::parse(body);
+  EXPECT_EQ(j["cabs"][0]["id"], "a");
+  EXPECT_EQ(j["cabs"][0]["trainee"], "Jan \xef\xbf\xbd") << "a network's bad UTF-8 replaced, not a failed reply";
+  EXPECT_EQ(get("/api/classroom", "").first, 401u);
+  EXPECT_EQ(get("/api/nothing", "secret-token-456").first, 404u);
+  EXPECT_EQ(get("/api/state", "secret-token-456").first, 503u) << "the built-in routes come first";
+
+  net::io_context ioc;
+  websocket::stream<tcp::socket> ws(ioc);
+  ws.next_layer().connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), server.port()));
+  ws.handshake("127.0.0.1", "/ws?token=secret-token-456");
+  auto next = [&] {
+    beast::flat_buffer b;
+    ws.read(b);
+    return json::parse(beast::buffers_to_string(b.data()));
+  };
+  const json hello = next();
+  EXPECT_EQ(hello["classroom_available"], true);
+  ws.text(true);
+  ws.write(net::buffer(std::string(R"({"cmd":"classroom","action":"resume","cab":"a"})")));
+  json reply = next();
+  EXPECT_EQ(reply["type"], "ack") << reply.dump();
+  ws.write(net::buffer(std::string(R"({"cmd":"classroom","action":"resume","cab":"zz"})")));
+  reply = next();
+  EXPECT_EQ(reply["type"], "error") << reply.dump();
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_EQ(sent, std::vector<std::string>{"resume a"});
 }
 
 TEST(ConsoleProtocol, QueryAndPercentDecoding) {
