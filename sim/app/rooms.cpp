@@ -24,6 +24,7 @@
 #include "sound/session_part.hpp"
 #endif
 #ifdef CABSIM_WITH_CLASSROOM
+#include "classroom/cli.hpp"
 #include "classroom/session_part.hpp"
 #endif
 #ifdef CABSIM_WITH_CONSOLE
@@ -77,7 +78,7 @@ const Room kRooms[] = {
 #ifdef CABSIM_WITH_CLASSROOM
     // Before the exercise, whose conditions read its signals (gap_to, classroom/collision); it
     // declares nothing without --classroom, so the logs of other sessions keep their columns.
-    {nullptr, classroom::make_session_part},  // the other cabs of the classroom; this cab's state out
+    {register_classroom_commands, classroom::make_session_part},  // the other cabs of the classroom; this cab's state out; the station
 #endif
     {nullptr, session::make_exercise_part},
 #ifdef CABSIM_WITH_CONSOLE
