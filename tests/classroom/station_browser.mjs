@@ -8,7 +8,7 @@
 // Exit 0 pass, 1 fail, 77 skipped (no chromium or no node_modules: `npm ci` in tests/console).
 // Usage: node station_browser.mjs CABSIM
 import { spawn } from 'node:child_process';
-import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdtempSync, rmSync } from 'node:fs';
 import { createServer } from 'node:net';
 import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
@@ -69,14 +69,8 @@ function start(args, logName) {
   procs.push(p);
   return p;
 }
-// Each cab its own start on the default course's south straight, 40 m apart (two cabs spawned in
-// one place would start inside each other).
-const SCENARIOS = join(here, '../../content/scenarios');
-function startCab(id, x, more) {
-  const scenario = join(out, id + '.toml');
-  writeFileSync(scenario, readFileSync(join(SCENARIOS, 'default.toml'), 'utf8')
-    .replaceAll('"../', '"' + SCENARIOS + '/../').replace(/^x_m = .*$/m, 'x_m = ' + x));
-  return start(['run', '--headless', '--scenario', scenario, '--classroom', ROOM, '--dds-domain', DOMAIN, '--cab-id', id, '--duration', '600',
+function startCab(id, more) {
+  return start(['run', '--headless', '--classroom', ROOM, '--dds-domain', DOMAIN, '--cab-id', id, '--duration', '600',
     '--log', join(out, id + '.csv'), '--summary', join(out, id + '.json'), '--record', join(out, id + '.cbrec'), ...more], 'cab ' + id);
 }
 
@@ -86,8 +80,8 @@ try {
   const port = await waitFor(() => { const m = station.text.match(/station at http:\/\/127\.0\.0\.1:(\d+)\//); return m && m[1]; },
     30000, 'the station to print its address');
   const consoleA = await freePort();
-  startCab('a', -100, ['--console', String(consoleA)]);
-  startCab('b', -60, []);
+  startCab('a', ['--classroom-slot', '0', '--console', String(consoleA)]);
+  startCab('b', ['--classroom-slot', '1']);
   const url = 'http://127.0.0.1:' + port + '/?token=' + TOKEN;
 
   profile = mkdtempSync(join(tmpdir(), 'cabsim-chromium-'));

@@ -47,22 +47,16 @@ TRAINEE_A=() TRAINEE_B=()
 if "$CABSIM" run --help 2>/dev/null | grep -q -- "--trainee"; then
   TRAINEE_A=(--trainee "Pte. Anna A") TRAINEE_B=(--trainee "Pte. Bert B")
 fi
-# Each cab its own start on the default course's south straight (two cabs spawned in one place
-# would start inside each other), 40 m apart.
-SCENARIOS=$(cd "$(dirname "$0")/../../content/scenarios" && pwd)
-for start in a:-100.0 b:-60.0; do
-  sed -e "s|\"\.\./|\"$SCENARIOS/../|" -e "s|^x_m = .*|x_m = ${start#*:}|" "$SCENARIOS/default.toml" >"$DIR/${start%%:*}.toml"
-done
 CONSOLE_A=$(free_port)
 run_cab() {  # ID, more options...
   local id=$1; shift
-  "$CABSIM" run --headless --scenario "$DIR/$id.toml" --classroom $ROOM --dds-domain $DOMAIN --cab-id "$id" --duration 600 \
+  "$CABSIM" run --headless --classroom $ROOM --dds-domain $DOMAIN --cab-id "$id" --duration 600 \
     --log "$DIR/$id.csv" --summary "$DIR/$id.json" --record "$DIR/$id.cbrec" "$@" >"$DIR/$id.out" 2>"$DIR/$id.err" &
   PIDS+=($!)
 }
-run_cab a --console "$CONSOLE_A" "${TRAINEE_A[@]}"
+run_cab a --classroom-slot 0 --console "$CONSOLE_A" "${TRAINEE_A[@]}"
 CAB_A=${PIDS[-1]}
-run_cab b "${TRAINEE_B[@]}"
+run_cab b --classroom-slot 1 "${TRAINEE_B[@]}"
 CAB_B=${PIDS[-1]}
 
 # Both cabs listed, cab a with its console's address (the console part annotates it after the
@@ -147,7 +141,7 @@ done
 [ $ok = 1 ] || fail "cab a does not run again after resume"
 
 # Cab b killed: stale within about a second (2 s allowed), off the roster after 5 s (7 s allowed).
-kill -9 $CAB_B
+{ kill -9 $CAB_B; wait $CAB_B; } 2>/dev/null
 KILLED=$(date +%s.%N)
 ok=0
 for _ in $(seq 40); do
