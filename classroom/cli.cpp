@@ -30,6 +30,7 @@ struct StationOptions {
   std::string token, token_file, bind = "127.0.0.1", tls_cert, tls_key;
   double duration_s = -1.0;  // < 0: until SIGINT or SIGTERM
   std::string scenario = "content/scenarios/default.toml";
+  bool scenario_given = false;  // then a scenario that does not load is an error, not a grid
 };
 
 #ifdef CABSIM_CLASSROOM_STATION
@@ -40,13 +41,15 @@ volatile std::sig_atomic_t g_station_stop = 0;
 extern "C" void on_station_stop(int) { g_station_stop = 1; }
 
 // The map of the scenario's terrain (the classroom's cabs drive it), as the cab console shows it;
-// "" (a grid on the page) when the scenario or its terrain does not load.
-std::string map_of(const std::string& scenario) {
+// "" (a grid on the page) when the default scenario or its terrain does not load; one the user
+// named that does not load is an InputError.
+std::string map_of(const std::string& scenario, bool given) {
   try {
     const session::ScenarioDef def = session::load_scenario_def(read_toml_file(resolve_content_path(scenario)));
     const terrain::Terrain t(terrain::load_terrain_def(read_toml_file(def.terrain_file)), terrain::SurfaceTable::load_file(def.surfaces_file));
     return console::terrain_map_json(t).dump();
   } catch (const InputError& e) {
+    if (given) throw;
     std::cerr << "cabsim: note: the station's map has no terrain (" << e.what() << "); it shows a grid\n";
     return "";
   }
@@ -69,7 +72,7 @@ void run_station(const StationOptions& o) {
   co.tls_cert_file = o.tls_cert;
   co.tls_key_file = o.tls_key;
   co.content_dir = resolve_content_path("content/classroom");
-  co.map_json = map_of(o.scenario);
+  co.map_json = map_of(o.scenario, o.scenario_given);
   classroom::Station* st = station.get();
   co.extra_api = [st](std::string_view path) -> std::optional<nlohmann::json> {
     if (path == "/api/classroom") return st->roster_json();
@@ -134,8 +137,11 @@ void register_classroom_commands(CLI::App& app) {
   c->add_option("--console-bind", o->bind, "Address the station listens on")->capture_default_str();
   c->add_option("--duration", o->duration_s, "Run this long (s), then exit (default: until SIGINT or SIGTERM)")
       ->check(CLI::Range(0.0, 1e7));
-  c->add_option("--scenario", o->scenario, "The scenario whose terrain the map shows")->capture_default_str();
-  c->callback([o] { run_station(*o); });
+  auto* scenario = c->add_option("--scenario", o->scenario, "The scenario whose terrain the map shows")->capture_default_str();
+  c->callback([o, scenario] {
+    o->scenario_given = scenario->count() > 0;
+    run_station(*o);
+  });
 }
 
 }  // namespace cabsim

@@ -29,6 +29,9 @@ free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",
 grep -q "classroom name" "$DIR/bad.err" || fail "the refusal does not say what is wrong"
 "$CABSIM" classroom --classroom x --console 0 --dds-domain 300 >/dev/null 2>"$DIR/bad2.err"
 [ $? -eq 2 ] || fail "--dds-domain 300 is not refused"
+"$CABSIM" classroom --classroom x --console 0 --dds-domain $DOMAIN --scenario "$DIR/nope.toml" >/dev/null 2>"$DIR/bad3.err"
+[ $? -eq 2 ] || fail "a --scenario that does not exist is not refused"
+grep -q "nope.toml" "$DIR/bad3.err" || fail "the refusal of --scenario does not name the file"
 
 "$CABSIM" classroom --classroom $ROOM --dds-domain $DOMAIN --console 0 >"$DIR/station.out" 2>"$DIR/station.err" &
 STATION=$!
