@@ -1,5 +1,7 @@
 #include "sim/console/session_part.hpp"
 
+#include <unistd.h>
+
 #include <iostream>
 #include <string>
 #include <vector>
@@ -38,7 +40,7 @@ public:
     // Where this cab's console is (the token not included), for whoever lists the session: the
     // classroom's session record reads this header key each time it publishes (every second),
     // so attaching after the classroom part is soon enough.
-    s.annotate_recording("console_url", console_->server().url_without_token());
+    s.annotate_recording("console_url", reachable_url(console_->server()));
   }
 
   void finish(session::Session&, const session::SessionRequest&) override {
@@ -77,6 +79,14 @@ private:
                    "give it in a file (--console-token-file) or in CABSIM_CONSOLE_TOKEN\n";
     if (!token_file_.empty() && readable_by_others(token_file_))
       std::cerr << "cabsim: note: " << token_file_ << " can be read by other users of this machine: chmod 600 it\n";
+  }
+
+  // The console's address as another machine opens it (the classroom's station links to it): a
+  // console bound to every interface (0.0.0.0, ::) is named by this host's name instead.
+  std::string reachable_url(const ConsoleServer& server) const {
+    char name[256] = {};
+    if ((bind_ != "0.0.0.0" && bind_ != "::") || gethostname(name, sizeof name - 1) != 0 || !*name) return server.url_without_token();
+    return std::string(tls_cert_.empty() ? "http://" : "https://") + name + ":" + std::to_string(server.port()) + "/";
   }
 
   static bool readable_by_others(const std::filesystem::path& file) {

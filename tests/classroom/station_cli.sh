@@ -1,6 +1,6 @@
 #!/bin/bash
 # The instructor station end to end on loopback: `cabsim classroom` and two real-time cabs
-# (`cabsim run --classroom`, cab a with its own console). GET /api/classroom lists both (with
+# (`cabsim run --classroom`, cab a with its own console, on every interface). GET /api/classroom lists both (with
 # their trainee where `run --trainee` exists, and cab a's console address); a pause sent over the
 # station's WebSocket reaches cab a (the station shows it paused, its log says so) and a resume
 # undoes it; cab b killed with SIGKILL turns stale, then leaves the roster; the station ends
@@ -57,18 +57,19 @@ run_cab() {  # ID, more options...
     --log "$DIR/$id.csv" --summary "$DIR/$id.json" --record "$DIR/$id.cbrec" "$@" >"$DIR/$id.out" 2>"$DIR/$id.err" &
   PIDS+=($!)
 }
-run_cab a --classroom-slot 0 --console "$CONSOLE_A" "${TRAINEE_A[@]}"
+run_cab a --classroom-slot 0 --console "$CONSOLE_A" --console-bind 0.0.0.0 "${TRAINEE_A[@]}"
 CAB_A=${PIDS[-1]}
 run_cab b --classroom-slot 1 "${TRAINEE_B[@]}"
 CAB_B=${PIDS[-1]}
 
 # Both cabs listed, cab a with its console's address (the console part annotates it after the
-# classroom part attached: the record re-read every second carries it).
+# classroom part attached: the record re-read every second carries it); bound to every
+# interface, the address names the cab's host.
 ok=0
 for _ in $(seq 150); do
   R=$(api /api/classroom)
   if [ "$(echo "$R" | jq '[.cabs[] | select(.stale == false)] | length')" = 2 ] &&
-     [ "$(echo "$R" | jq -r '.cabs[] | select(.id == "a") | .console_url')" = "http://127.0.0.1:$CONSOLE_A/" ]; then ok=1; break; fi
+     [ "$(echo "$R" | jq -r '.cabs[] | select(.id == "a") | .console_url')" = "http://$(hostname):$CONSOLE_A/" ]; then ok=1; break; fi
   sleep 0.2
 done
 [ $ok = 1 ] || fail "the station does not list both cabs with cab a's console: $R"
