@@ -124,8 +124,11 @@ function updateRow(r, cab) {
   sw.style.background = colourOf(cab.id);
   c.id.replaceChildren(sw, el('span', 'id', cab.id));
   c.trainee.textContent = cab.trainee || '—';
+  c.trainee.title = cab.trainee || '';
   c.vehicle.textContent = cab.vehicle || '—';
+  c.vehicle.title = cab.vehicle || '';
   c.exercise.textContent = cab.exercise || '—';
+  c.exercise.title = cab.exercise || '';
   c.state.replaceChildren(el('span', 'st ' + cab.state, cab.state));
   c.speed.textContent = fmt(cab.speed * 3.6, 1);
   c.score.textContent = fmt(cab.score, 1);
@@ -253,7 +256,8 @@ function drawMap() {
     if (alarm) v.appendChild(svg('circle', { r: 15, fill: 'none', stroke: '#ff4d4d', 'stroke-width': 2.5 }));
     v.appendChild(svg('path', { d: 'M 12 0 L -8 7 L -4 0 L -8 -7 Z', transform: 'rotate(' + deg.toFixed(1) + ')',
                                 fill: colourOf(c.id), stroke: '#fff', 'stroke-width': 1.5 }));
-    v.appendChild(svg('text', { x: 16, y: -8 }, c.id + (c.trainee ? ' · ' + c.trainee : '')));
+    v.appendChild(svg('title', {}, c.id + (c.trainee ? ': ' + c.trainee : '') + ', ' + fmt(c.speed * 3.6, 0) + ' km/h'));
+    v.appendChild(svg('text', { x: 14, y: -6 }, c.id));
     parts.push(v);
   }
   parts.push(svg('text', { x: 8, y: 18 }, 'N ↑   ' + span.toFixed(0) + ' m across'));

@@ -7,7 +7,7 @@
 // both cabs, whose rows turn red with the e-stop alarm (a second screenshot).
 // Exit 0 pass, 1 fail, 77 skipped (no chromium or no node_modules: `npm ci` in tests/console).
 // Usage: node station_browser.mjs CABSIM
-import { spawn } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import { existsSync, mkdtempSync, rmSync } from 'node:fs';
 import { createServer } from 'node:net';
 import { createRequire } from 'node:module';
@@ -80,8 +80,12 @@ try {
   const port = await waitFor(() => { const m = station.text.match(/station at http:\/\/127\.0\.0\.1:(\d+)\//); return m && m[1]; },
     30000, 'the station to print its address');
   const consoleA = await freePort();
-  startCab('a', ['--classroom-slot', '0', '--console', String(consoleA)]);
-  startCab('b', ['--classroom-slot', '1']);
+  // --trainee where this build's run has it (the record's trainee is "" without).
+  const help = spawnSync(CABSIM, ['run', '--help'], { encoding: 'utf8' }).stdout || '';
+  const trainees = help.includes('--trainee') ? { a: 'Cpl. Ada <b>Lovelace</b>', b: 'Pte. Björn Ek' } : null;
+  const trainee = (id) => (trainees ? ['--trainee', trainees[id]] : []);
+  startCab('a', ['--classroom-slot', '0', '--console', String(consoleA), ...trainee('a')]);
+  startCab('b', ['--classroom-slot', '1', ...trainee('b')]);
   const url = 'http://127.0.0.1:' + port + '/?token=' + TOKEN;
 
   profile = mkdtempSync(join(tmpdir(), 'cabsim-chromium-'));
@@ -103,6 +107,12 @@ try {
   const a = await rowText('a'), b = await rowText('b');
   check(a.includes('light_utility_4x4') && a.includes('running'), 'cab a\'s row: ' + a);
   check(b.includes('running'), 'cab b\'s row: ' + b);
+  if (trainees) {
+    const shown = await page.$$eval('#cab-rows td.trainee', (tds) => tds.map((t) => t.textContent + '|' + t.children.length));
+    check(shown[0] === trainees.a + '|0' && shown[1] === trainees.b + '|0', 'the trainees, as text (no markup): ' + shown.join(', '));
+  } else {
+    console.log('note: this cabsim run has no --trainee: the trainee check is skipped');
+  }
   const hrefA = await waitFor(() => page.getAttribute('#cab-rows tr[data-cab="a"] td.console a', 'href').catch(() => null), 10000,
     'cab a\'s console link');
   check(hrefA === 'http://127.0.0.1:' + consoleA + '/?token=' + TOKEN, 'cab a\'s console link carries the station\'s token: ' + hrefA);
