@@ -52,6 +52,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   sink.set = [&](const std::string&, double v) { last = v; };
   sink.stop = [] {};
   sink.reset = [] {};
+  sink.classroom_cabs = [] { return std::vector<std::string>{"a", "cab-2"}; };  // the station's command
+  sink.classroom = [](const std::string&, const std::string&) {};
   const nlohmann::json reply = console::handle_command(text, &catalog(), sink);  // never throws
   if (!reply.contains("type")) __builtin_trap();
   (void)reply.dump();  // the reply is valid UTF-8 JSON even when the command was not
