@@ -26,6 +26,10 @@ bool Roster::drop(const std::string& why) {
 
 Roster::Cab* Roster::claim(const std::string& id, std::optional<std::uint64_t> Cab::*writer_of, std::uint64_t writer,
                            double now_s) {
+  if (cabs_.size() >= kMaxRosterCabs && !cabs_.count(id)) {
+    drop("the roster is full (" + std::to_string(kMaxRosterCabs) + " cabs)");
+    return nullptr;
+  }
   auto [it, added] = cabs_.try_emplace(id);
   Cab& c = it->second;
   if (added) c.last_heard_s = now_s;

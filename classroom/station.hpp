@@ -30,6 +30,9 @@
 namespace cabsim::classroom {
 
 inline constexpr std::size_t kMaxEventsPerCab = 50;
+// More cabs than any classroom has (16 in the largest school's): a flood of made-up ids from the
+// network is dropped beyond it rather than grown without bound.
+inline constexpr std::size_t kMaxRosterCabs = 256;
 
 struct RosterTimes {
   double stale_after_s = 1.0;  // no entity state or record for this long: stale

@@ -158,6 +158,18 @@ TEST(Roster, TwoWritersClaimingOneIdTheFirstIsKept) {
   EXPECT_EQ(j["duplicates"], 2);
 }
 
+TEST(Roster, AFloodOfIdsIsCappedAndCounted) {
+  Roster roster;
+  for (std::size_t i = 0; i < kMaxRosterCabs + 10; ++i) roster.add(record("cab" + std::to_string(i), i), 0.0);
+  EXPECT_EQ(roster.ids().size(), kMaxRosterCabs);
+  EXPECT_EQ(roster.dropped(), 10u);
+  roster.add(record("cab0", 0), 0.5);  // a cab on the roster is still heard
+  EXPECT_EQ(roster.dropped(), 10u);
+  roster.expire(5.2);
+  roster.add(record("late", 999), 5.2);
+  EXPECT_TRUE(roster.has("late")) << "room again once the silent ones left";
+}
+
 TEST(Roster, KeepsEachCabsLastFiftyScoringEvents) {
   Roster roster;
   roster.add(record("a", 1), 0.0);
