@@ -156,6 +156,8 @@ void ClassroomLink::publish(const EntityState& s) {
   out.wheels._length = out.wheels._maximum = static_cast<uint32_t>(n);
   out.wheels._release = false;
   out.lamps = s.lamps;
+  out.engine_rpm = static_cast<float>(s.engine_rpm);
+  out.throttle = static_cast<float>(s.throttle);
   put(out.contact_with, s.contact_with);
   out.contact_impulse_ns = put(s.contact_impulse_ns);
   write(dds_->state_writer, out, write_errors_);
@@ -227,6 +229,8 @@ std::vector<Received<EntityState>> ClassroomLink::take_entity_states() {
         for (uint32_t i = 0; i < in.wheels._length && i < 16; ++i)
           s.wheels.push_back({in.wheels._buffer[i].steer_rad, in.wheels._buffer[i].spin_rad_s, in.wheels._buffer[i].travel_m});
         s.lamps = in.lamps;
+        s.engine_rpm = in.engine_rpm;
+        s.throttle = in.throttle;
         s.contact_with = get(in.contact_with);
         s.contact_impulse_ns = get(in.contact_impulse_ns);
         got.push_back({std::move(s), writer, now});

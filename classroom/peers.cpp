@@ -48,6 +48,7 @@ struct PeerTable::Peer {
   double last_own_contact_s = -1e9;  // when this cab's physics last touched it
   Vec3 impulse_ns;        // on this cab's body from it, this step so far
   Signal x, y, z, yaw, pitch, roll, speed, age, stale_signal, contact, in_world_signal;
+  Signal engine_rpm, throttle, brake_lamp, indicator_left, indicator_right;
   struct Wheel {
     Signal steer, spin, travel;
   };
@@ -128,6 +129,12 @@ void PeerTable::add_peer(const std::string& id, const std::string& vehicle_kind,
                                             .description = "this cab's body touches it now", .logged = false});
   p->in_world_signal = signals_.add(n + "in_world", {.unit = "bool", .kind = SignalKind::boolean,
                                                      .description = "its body is in this cab's world (seen within 5 s)", .logged = false});
+  p->engine_rpm = signals_.add(n + "engine_rpm", {.unit = "rpm", .description = "its engine, as heard", .logged = false});
+  p->throttle = signals_.add(n + "throttle", {.unit = "", .description = "its engine's load, 0..1", .logged = false});
+  const SignalSpec lamp{.unit = "bool", .kind = SignalKind::boolean, .logged = false};
+  p->brake_lamp = signals_.add(n + "lamp/brake", lamp);
+  p->indicator_left = signals_.add(n + "lamp/indicator_left", lamp);
+  p->indicator_right = signals_.add(n + "lamp/indicator_right", lamp);
   for (std::size_t w = 0; w < body.wheels; ++w) {
     const std::string wn = n + "wheel/" + std::to_string(w) + "/";
     p->wheels.push_back({signals_.add(wn + "steer", {.unit = "rad", .logged = false}), signals_.add(wn + "spin", {.unit = "rad/s", .logged = false}),
@@ -171,6 +178,11 @@ void PeerTable::apply(const nlohmann::json& body, double now_s) {
       p.wheels[w].travel.set(s.wheels[w].travel_m);
     }
     p.speed.set(std::hypot(s.velocity_mps.x, s.velocity_mps.y));
+    p.engine_rpm.set(s.engine_rpm);
+    p.throttle.set(s.throttle);
+    p.brake_lamp.set((s.lamps & kLampBrake) ? 1.0 : 0.0);
+    p.indicator_left.set((s.lamps & kLampIndicatorLeft) ? 1.0 : 0.0);
+    p.indicator_right.set((s.lamps & kLampIndicatorRight) ? 1.0 : 0.0);
     // It touched this cab in its physics; if this cab's did not, this cab takes the opposite
     // impulse itself (at the next tick) and counts the contact.
     if (s.contact_with == def_.own_id && now_s - p.last_own_contact_s > def_.own_contact_memory_s) {

@@ -9,6 +9,7 @@
 //   classroom/own_length_m this cab's body length (the exercises' gap_to)
 //   peer/ID/x, y, z, yaw, pitch, roll, speed, age_s, stale, contact, in_world, length_m
 //   peer/ID/wheel/N/steer, spin, travel   (the render poses the remote cab's wheels)
+//   peer/ID/engine_rpm, throttle (the sound), peer/ID/lamp/brake, indicator_left, indicator_right
 // declared when a cab is first seen (not in the log's standard columns: --log-signals peer/*).
 // A cab with no sample for stale_after_s is stale (held where it was), after remove_after_s it
 // leaves the world (its signals stay, stale); a new sample brings it back. A cab that enters the

@@ -38,7 +38,8 @@ std::string check(const EntityState& s) {
   if (std::string v = check_version(s.type_version); !v.empty()) return v;
   if (std::string id = check_cab_id(s.cab_id); !id.empty()) return id;
   if (!finite(s.position_m) || !finite(s.attitude_rad) || !finite(s.velocity_mps) || !finite(s.angular_velocity_rad_s) ||
-      !finite(s.acceleration_mps2) || !finite(s.contact_impulse_ns) || !std::isfinite(s.time_s))
+      !finite(s.acceleration_mps2) || !finite(s.contact_impulse_ns) ||
+      !finite_all({s.time_s, s.engine_rpm, s.throttle}))
     return "a non-finite number in the pose or its rates";
   for (const WheelPose& w : s.wheels)
     if (!finite_all({w.steer_rad, w.spin_rad_s, w.travel_m})) return "a non-finite wheel pose";
@@ -52,6 +53,8 @@ std::string check(const EntityState& s) {
   const Vec3& a = s.acceleration_mps2;
   if (std::abs(a.x) > 500.0 || std::abs(a.y) > 500.0 || std::abs(a.z) > 500.0) return "an acceleration over 500 m/s^2";
   if (s.time_s < 0.0) return "a negative simulation time";
+  if (s.engine_rpm < 0.0 || s.engine_rpm > 20000.0) return "an engine speed out of 0 to 20000 rpm";
+  if (s.throttle < 0.0 || s.throttle > 1.0) return "a throttle out of 0 to 1";
   if (!s.contact_with.empty())
     if (std::string id = check_cab_id(s.contact_with); !id.empty()) return "contact_with: " + id;
   const Vec3& j = s.contact_impulse_ns;
@@ -95,7 +98,9 @@ nlohmann::json to_json(const EntityState& s) {
                       {"w", single_json(s.angular_velocity_rad_s)},
                       {"a", single_json(s.acceleration_mps2)},
                       {"wheels", wheels},
-                      {"lamps", s.lamps}};
+                      {"lamps", s.lamps},
+                      {"rpm", single(s.engine_rpm)},
+                      {"throttle", single(s.throttle)}};
   if (!s.contact_with.empty()) {  // rare: only then
     j["contact_with"] = s.contact_with;
     j["impulse"] = single_json(s.contact_impulse_ns);
@@ -116,6 +121,8 @@ EntityState entity_state_from_json(const nlohmann::json& j) {
   s.acceleration_mps2 = vec_from(j.at("a"));
   for (const auto& w : j.at("wheels")) s.wheels.push_back({w.at(0).get<double>(), w.at(1).get<double>(), w.at(2).get<double>()});
   s.lamps = json_integer<std::uint32_t>(j.at("lamps"));
+  s.engine_rpm = j.value("rpm", 0.0);
+  s.throttle = j.value("throttle", 0.0);
   if (j.contains("contact_with")) {
     s.contact_with = j.at("contact_with").get<std::string>();
     s.contact_impulse_ns = vec_from(j.at("impulse"));

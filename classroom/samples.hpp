@@ -42,6 +42,8 @@ struct EntityState {
   Vec3 position_m, attitude_rad, velocity_mps, angular_velocity_rad_s, acceleration_mps2;
   std::vector<WheelPose> wheels;
   std::uint32_t lamps = 0;
+  double engine_rpm = 0.0;  // what the others hear
+  double throttle = 0.0;    // 0..1
   // A contact with another cab during the step (that cab's id, "" none) and the impulse this
   // cab's body got from it (N s, world): the other cab applies the opposite one if its own
   // physics did not see the contact (DIS's Collision PDU, in the state).

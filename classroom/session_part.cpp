@@ -178,7 +178,8 @@ public:
     for (const char* n : {"vehicle/x", "vehicle/y", "vehicle/z", "vehicle/roll", "vehicle/pitch", "vehicle/yaw", "vehicle/vx",
                           "vehicle/vy", "vehicle/vz", "vehicle/p", "vehicle/q", "vehicle/r", "vehicle/speed", "input/brake",
                           "lamp/indicator_left", "lamp/indicator_right", "session/paused", "session/estop",
-                          "session/safe_state", "vehicle/impact_impulse_ns", "classroom/collision"})
+                          "session/safe_state", "vehicle/impact_impulse_ns", "classroom/collision", "engine/rpm",
+                          "input/throttle"})
       ids_.push_back(t.resolve(n));
     for (int w = 0;; ++w) {
       const auto steer = t.find("wheel/" + std::to_string(w) + "/steer");
@@ -208,7 +209,7 @@ public:
   void publish_record(const StepContext& ctx, bool force);
 
 private:
-  enum { X, Y, Z, ROLL, PITCH, YAW, VX, VY, VZ, P, Q, R, SPEED, BRAKE, IND_L, IND_R, PAUSED, ESTOP, SAFE, IMPACT, COLLISION };
+  enum { X, Y, Z, ROLL, PITCH, YAW, VX, VY, VZ, P, Q, R, SPEED, BRAKE, IND_L, IND_R, PAUSED, ESTOP, SAFE, IMPACT, COLLISION, RPM, THROTTLE };
   double v(int k) const { return session_.signals().value(ids_[static_cast<std::size_t>(k)]); }
 
   void take_commands() {
@@ -246,6 +247,8 @@ private:
     for (const WheelIds& w : wheels_) s.wheels.push_back({t.value(w.steer), t.value(w.omega), t.value(w.travel)});
     s.lamps = (v(BRAKE) > 0.05 ? kLampBrake : 0u) | (v(IND_L) != 0.0 ? kLampIndicatorLeft : 0u) |
               (v(IND_R) != 0.0 ? kLampIndicatorRight : 0u);
+    s.engine_rpm = std::clamp(v(RPM), 0.0, 20000.0);
+    s.throttle = std::clamp(v(THROTTLE), 0.0, 1.0);
     std::tie(s.contact_with, s.contact_impulse_ns) = peers_.take_contact();
     s.sent_unix_ns = unix_now_ns();
     if (check(s).empty()) link_.publish(s);  // a diverged vehicle's NaN never leaves the cab

@@ -6,7 +6,10 @@ at the receiver (publish to applied; each cab's `classroom.state_age_*`), the sa
 against those sent, and the CPU each cab used, less that of one cab alone (no classroom) for the
 same time: the classroom's cost per cab (DDS, dead reckoning, the peers' bodies).
 
-  python3 tests/bench/classroom_bench.py [build/cabsim] [--duration S] [--cabs 2,4,8,16] [--json OUT]
+  python3 tests/bench/classroom_bench.py [build/cabsim] [--duration S] [--cabs 2,4,8,16] [--veth] [--json OUT]
+
+--veth (as root, with iproute2) also runs two cabs in two network namespaces joined by a veth
+pair, so that the samples cross a network interface (multicast discovery), not the loopback.
 
 A benchmark, not a test: it prints figures (the goal: 16 cabs in real time, state age p99 at
 most one external step + 5 ms, no session's tick p99 lateness over 1 ms). The cabs talk over the
@@ -51,11 +54,42 @@ def run_cabs(cabsim, n, duration, domain, work, classroom=True):
     return out
 
 
+def run_veth(cabsim, duration, work):
+    """Two cabs, each in its own network namespace, joined by a veth pair; returns their summaries."""
+    sh = lambda *c: subprocess.run(c, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run(["ip", "netns", "del", "cabsim_a"], stderr=subprocess.DEVNULL)
+    subprocess.run(["ip", "netns", "del", "cabsim_b"], stderr=subprocess.DEVNULL)
+    try:
+        sh("ip", "netns", "add", "cabsim_a")
+        sh("ip", "netns", "add", "cabsim_b")
+        sh("ip", "link", "add", "cabsim_va", "type", "veth", "peer", "name", "cabsim_vb")
+        for ns, dev, addr in (("cabsim_a", "cabsim_va", "10.77.0.1/24"), ("cabsim_b", "cabsim_vb", "10.77.0.2/24")):
+            sh("ip", "link", "set", dev, "netns", ns)
+            sh("ip", "netns", "exec", ns, "ip", "addr", "add", addr, "dev", dev)
+            sh("ip", "netns", "exec", ns, "ip", "link", "set", dev, "up")
+            sh("ip", "netns", "exec", ns, "ip", "link", "set", "lo", "up")
+        procs = []
+        for k, (ns, dev) in enumerate((("cabsim_a", "cabsim_va"), ("cabsim_b", "cabsim_vb"))):
+            uri = f"<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"{dev}\"/></Interfaces></General></Domain></CycloneDDS>"
+            summary = os.path.join(work, f"veth{k}.json")
+            procs.append((subprocess.Popen(["ip", "netns", "exec", ns, "env", f"CYCLONEDDS_URI={uri}", cabsim, "run", "--display", "none",
+                                            "--duration", str(duration), "--summary", summary, "--classroom", "veth",
+                                            "--cab-id", f"cab{k}", "--classroom-slot", str(k), "--classroom-cabs", "2"],
+                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL), summary))
+        for p, _ in procs:
+            p.wait()
+        return [json.load(open(summary)) for _, summary in procs]
+    finally:
+        subprocess.run(["ip", "netns", "del", "cabsim_a"], stderr=subprocess.DEVNULL)
+        subprocess.run(["ip", "netns", "del", "cabsim_b"], stderr=subprocess.DEVNULL)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("cabsim", nargs="?", default="build/cabsim")
     ap.add_argument("--duration", type=float, default=20.0)
     ap.add_argument("--cabs", default="2,4,8,16")
+    ap.add_argument("--veth", action="store_true")
     ap.add_argument("--json")
     a = ap.parse_args()
     work = tempfile.mkdtemp(prefix="classroom-bench-")
@@ -93,8 +127,18 @@ def main():
                   f"  {r['late_over_1ms_max']:>8}  {r['state_age_median_ms']['median']:>10.2f}"
                   f"  {r['state_age_p99_ms']['median']:>9.2f} / {r['state_age_p99_ms']['max']:<9.2f}"
                   f"  {r['samples_received_share']['min'] * 100:>7.1f}%  {r['classroom_cpu_per_cab']['median'] * 100:>15.1f} %")
+        veth = []
+        if a.veth:
+            for k, s in enumerate(run_veth(a.cabsim, a.duration, work)):
+                c = s["classroom"]
+                veth.append({"cab": k, "tick_lateness_p99_ms": s["pacing"]["lateness_p99_ms"],
+                             "state_age_median_ms": c["state_age_median_ms"], "state_age_p99_ms": c["state_age_p99_ms"],
+                             "samples_received_share": c["samples_received"] / (a.duration / 0.01)})
+                print(f"veth, cab {k}: tick p99 {veth[-1]['tick_lateness_p99_ms']:.3f} ms, state age median "
+                      f"{c['state_age_median_ms']:.2f} ms, p99 {c['state_age_p99_ms']:.2f} ms, received "
+                      f"{veth[-1]['samples_received_share'] * 100:.1f}%")
         if a.json:
-            json.dump({"alone": alone_row, "classroom": rows, "duration_s": a.duration}, open(a.json, "w"), indent=2)
+            json.dump({"alone": alone_row, "classroom": rows, "veth": veth, "duration_s": a.duration}, open(a.json, "w"), indent=2)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
