@@ -69,16 +69,18 @@ private:
     if (tls_cert_.empty() && !is_loopback_address(bind_))
       std::cerr << "cabsim: note: the console on " << bind_ << " is reachable from the network over plain HTTP, its token "
                    "in clear: give --console-tls-cert and --console-tls-key for HTTPS\n";
-    console_ = std::make_unique<SessionConsole>(co, resolve_content_path("content/scenarios"), std::move(configs));
-    // A token the user gave is never printed (the terminal's output may be kept in a log); one
-    // made here is, once: the instructor has no other way to learn it.
-    if (token.from.empty()) std::cout << "cabsim: console at " << console_->server().url() << "\n" << std::flush;
-    else std::cout << "cabsim: console at " << console_->server().url_without_token() << " (token from " << token.from << ")\n" << std::flush;
+    // The notes before the address: whoever waits for the "console at" line (a script, the
+    // tests) has them by then.
     if (token.from == "--console-token")
       std::cerr << "cabsim: note: --console-token can be read by every user of this machine (ps, /proc/PID/cmdline); "
                    "give it in a file (--console-token-file) or in CABSIM_CONSOLE_TOKEN\n";
     if (!token_file_.empty() && readable_by_others(token_file_))
       std::cerr << "cabsim: note: " << token_file_ << " can be read by other users of this machine: chmod 600 it\n";
+    console_ = std::make_unique<SessionConsole>(co, resolve_content_path("content/scenarios"), std::move(configs));
+    // A token the user gave is never printed (the terminal's output may be kept in a log); one
+    // made here is, once: the instructor has no other way to learn it.
+    if (token.from.empty()) std::cout << "cabsim: console at " << console_->server().url() << "\n" << std::flush;
+    else std::cout << "cabsim: console at " << console_->server().url_without_token() << " (token from " << token.from << ")\n" << std::flush;
   }
 
   // The console's address as another machine opens it (the classroom's station links to it): a

@@ -22,10 +22,13 @@ chmod 600 "$dir/token"
 start() {  # start ARGS...: a real-time session with the console; sets pid and port
   for _ in 1 2 3 4 5; do
     port=$((20000 + RANDOM % 30000))
+    # The last start's files go first: the new process truncates them only once it runs, and a
+    # look before that found the last one's "console at" line (the test failed now and then).
+    rm -f "$dir/out" "$dir/err"
     "$cabsim" run --duration 20 --console "$port" "$@" >"$dir/out" 2>"$dir/err" &
     pid=$!
     for _ in $(seq 100); do
-      grep -q "console at" "$dir/out" && return 0
+      grep -q "console at" "$dir/out" 2>/dev/null && return 0
       kill -0 "$pid" 2>/dev/null || break
       sleep 0.1
     done
