@@ -214,8 +214,9 @@ function buildMapImage(m) {
   return img;
 }
 
-// Paints the terrain, a track, marks and the vehicle on a canvas. view: {pose {x, y, yaw},
-// track [[x, y]], marks [{x, y, colour}], follow}.
+// Paints the terrain, a track, marks, the classroom's other cabs and the vehicle on a canvas.
+// view: {pose {x, y, yaw}, track [[x, y]], marks [{x, y, colour}], others [{id, x, y, yaw,
+// stale}], follow}.
 function paintMap(canvas, view) {
   const g = canvas.getContext('2d'), size = canvas.width;
   g.fillStyle = '#0b0e11'; g.fillRect(0, 0, size, size);
@@ -244,6 +245,15 @@ function paintMap(canvas, view) {
     g.fillStyle = mk.colour; g.strokeStyle = '#000'; g.lineWidth = 1;
     g.beginPath(); g.arc(x, y, 4, 0, Math.PI * 2); g.fill(); g.stroke();
   }
+  for (const o of view.others || []) {  // the classroom's other cabs: blue, grey while stale
+    const [x, y] = P(o.x, o.y);
+    const s = Math.max(6, 5 / span * size);
+    g.save(); g.translate(x, y); g.rotate(-(o.yaw || 0));
+    g.fillStyle = o.stale ? '#8a94a0' : '#4da3ff'; g.strokeStyle = '#fff'; g.lineWidth = 1;
+    g.beginPath(); g.moveTo(s * 1.4, 0); g.lineTo(-s, s * 0.8); g.lineTo(-s * 0.5, 0); g.lineTo(-s, -s * 0.8); g.closePath();
+    g.fill(); g.stroke(); g.restore();
+    g.fillStyle = '#d8dee6'; g.font = '11px sans-serif'; g.fillText(o.id, x + s + 3, y - s);
+  }
   if (pose) {
     const [x, y] = P(pose.x, pose.y);
     const s = Math.max(7, 5 / span * size);
@@ -259,7 +269,20 @@ function paintMap(canvas, view) {
 function drawMap() {
   const v = state.values;
   const pose = v['vehicle/x'] === undefined ? null : { x: v['vehicle/x'], y: v['vehicle/y'], yaw: v['vehicle/yaw'] };
-  paintMap($('map'), { pose, track: state.track, follow: $('map-follow').checked });
+  paintMap($('map'), { pose, track: state.track, others: otherCabs(v), follow: $('map-follow').checked });
+}
+
+// The classroom's other cabs in this cab's world, from their signals (peer/ID/x, y, yaw,
+// in_world, stale): none outside a classroom.
+function otherCabs(v) {
+  const out = [];
+  for (const name of Object.keys(v)) {
+    const m = /^peer\/([A-Za-z0-9_-]+)\/x$/.exec(name);
+    if (!m || v['peer/' + m[1] + '/in_world'] !== 1) continue;
+    const p = 'peer/' + m[1] + '/';
+    out.push({ id: m[1], x: v[p + 'x'], y: v[p + 'y'], yaw: v[p + 'yaw'], stale: v[p + 'stale'] === 1 });
+  }
+  return out;
 }
 
 function loadMap() {
