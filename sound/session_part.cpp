@@ -51,7 +51,8 @@ public:
     auto& sound = s.manager().add_component<SoundComponent>(
         s.signals(), load_sound_settings(resolve_content_path("calibration/sound.toml")),
         resolve_content_path("content/sounds"), audio_out_.empty() ? SoundOutput::live() : SoundOutput::wav_file(audio_out_),
-        sound_vehicle_from(s.vehicle().def(), s.vehicle().layout()), s.terrain().surfaces().names());
+        sound_vehicle_from(s.vehicle().def(), s.vehicle().layout()), s.terrain().surfaces().names(),
+        &s.manager().remote_vehicles());
     if (audio_out_.empty() && sound.active()) std::cout << "cabsim: sound: " << sound.note() << "\n";
   }
 

@@ -19,6 +19,7 @@
 
 #include "sound/sound_wav.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/remote_vehicles.hpp"
 
 namespace cabsim::sound {
 namespace {
@@ -37,6 +38,37 @@ struct Input {
 };
 
 Input input(const SignalTable& t, const std::string& name) { return {t.slot(t.resolve(name))}; }
+
+// A signal that may be absent (a remote vehicle's, the own pose in a bare table): absent reads 0.
+constexpr double kAbsent = 0.0;
+Input optional_input(const SignalTable& t, const std::string& name) {
+  const auto id = t.find(name);
+  return {id ? t.slot(*id) : &kAbsent};
+}
+
+// The engine loops' equal-power crossfade at `rpm`: the two loops around it, each pitched to it.
+struct LoopMix {
+  std::size_t lo = 0, hi = 0;
+  double x = 0.0;
+  double weight(std::size_t i) const {
+    if (i == lo) return lo == hi ? 1.0 : std::cos(0.5 * std::numbers::pi * x);
+    if (i == hi) return std::sin(0.5 * std::numbers::pi * x);
+    return 0.0;
+  }
+};
+LoopMix loop_mix(const std::vector<EngineLoopDef>& loops, double r) {
+  const std::size_t n = loops.size();
+  LoopMix m;
+  if (r >= loops[n - 1].rpm) {
+    m.lo = m.hi = n - 1;
+  } else if (r > loops[0].rpm) {
+    while (m.lo + 1 < n && loops[m.lo + 1].rpm <= r) ++m.lo;
+    m.hi = m.lo + 1;
+    m.x = (r - loops[m.lo].rpm) / (loops[m.hi].rpm - loops[m.lo].rpm);
+  }
+  return m;
+}
+float loop_pitch(const EngineLoopDef& loop, double r) { return static_cast<float>(std::clamp(r / loop.rpm, 0.25, 3.0)); }
 
 // A source and the last values given to it, so a step only talks to OpenAL about what changed.
 struct Source {
@@ -59,6 +91,26 @@ struct Source {
 std::array<float, 3> to_al(const std::array<double, 3>& p, const std::array<double, 3>& head) {
   const double x = p[0] - head[0], y = p[1] - head[1], z = p[2] - head[2];
   return {static_cast<float>(-y), static_cast<float>(z), static_cast<float>(-x)};
+}
+
+// A world vector in the own vehicle's frame: R^T w, with R = Rz(yaw) Ry(pitch) Rx(roll).
+std::array<double, 3> world_to_body(const std::array<double, 3>& w, double roll, double pitch, double yaw) {
+  const double cy = std::cos(yaw), sy = std::sin(yaw), cp = std::cos(pitch), sp = std::sin(pitch);
+  const double cr = std::cos(roll), sr = std::sin(roll);
+  const double x1 = cy * w[0] + sy * w[1], y1 = -sy * w[0] + cy * w[1], z1 = w[2];
+  const double x2 = cp * x1 - sp * z1, z2 = sp * x1 + cp * z1;
+  return {x2, cr * y1 + sr * z2, -sr * y1 + cr * z2};
+}
+
+// The other cabs: OpenAL's inverse distance, clamped below the reference distance (as loud as
+// the own engine within it) and beyond the far one; rolloff 1: 10 m is half, 100 m a twentieth.
+constexpr std::size_t kRemoteVoices = 8;  // the nearest this many are heard
+constexpr float kRemoteReferenceM = 5.0f;
+constexpr float kRemoteRolloff = 1.0f;
+constexpr float kRemoteFarM = 400.0f;
+double remote_attenuation(double distance_m) {
+  const double d = std::clamp(distance_m, double{kRemoteReferenceM}, double{kRemoteFarM});
+  return kRemoteReferenceM / (kRemoteReferenceM + kRemoteRolloff * (d - kRemoteReferenceM));
 }
 
 // OpenAL Soft 1.19 reads its configuration files once, at the process's first OpenAL call;
@@ -121,6 +173,10 @@ std::optional<AlsoftLayoutConfig>& layout_config() {
   return config;
 }
 
+// The own vehicle's sources (a few dozen) and the other cabs' voices (each the engine loops and a
+// rolling noise), with room to spare.
+constexpr ALCint kMonoSources = 256;
+
 constexpr std::uint16_t kIgnitionBit = 1u << 1;
 constexpr std::uint16_t kStarterBit = 1u << 2;
 
@@ -166,6 +222,30 @@ struct SoundComponent::Impl {
   std::vector<SurfaceMix> surfaces;
 
   Input rpm, torque, running, throttle, buttons, speed, vx, vy, vz, paused, impulse;
+  Input own_x, own_y, own_z, own_roll, own_pitch, own_yaw;
+
+  // The other cabs (remote_vehicles.hpp), their signals found as each appears; the nearest
+  // kRemoteVoices in the world each hold a voice (made as first needed, kept while it is near).
+  const SignalTable* table = nullptr;
+  const RemoteVehicles* remote_list = nullptr;
+  struct Remote {
+    Input x, y, z, yaw, pitch, speed, present, rpm, throttle;
+    bool present_is_stale = false;  // no PREFIX/in_world: present while not stale
+    int voice = -1;
+  };
+  std::vector<Remote> remotes;
+  struct Voice {
+    std::vector<Source> engine;  // the engine loops
+    Source rolling;
+    int remote = -1;
+    std::array<float, 3> position{}, velocity{};
+  };
+  std::vector<Voice> voices;
+  std::vector<ALuint> engine_buffers;
+  ALuint remote_rolling_buffer = 0;
+  double remote_rolling_gain = 0.0, remote_rolling_pitch = 1.0;
+  std::vector<std::pair<double, std::size_t>> nearest;  // kept: no allocation per step
+
   bool prev_running = false;
   bool first_step = true;
   double last_impact_s = -1e9;
@@ -207,6 +287,7 @@ struct SoundComponent::Impl {
     alSourcei(s.id, AL_SOURCE_RELATIVE, AL_TRUE);
     alSourcei(s.id, AL_LOOPING, loop ? AL_TRUE : AL_FALSE);
     alSourcef(s.id, AL_MAX_GAIN, 16.0f);
+    alSourcef(s.id, AL_ROLLOFF_FACTOR, 0.0f);  // on the own vehicle: no distance attenuation
     const auto p = to_al(where, vehicle.head);
     alSource3f(s.id, AL_POSITION, p[0], p[1], p[2]);
     alSourcef(s.id, AL_GAIN, 0.0f);
@@ -240,7 +321,7 @@ struct SoundComponent::Impl {
       // user's OpenAL configuration or on a random seed.
       const ALCint attrs[] = {ALC_FREQUENCY, settings.sample_rate, ALC_FORMAT_CHANNELS_SOFT, channel_enum,
                               ALC_FORMAT_TYPE_SOFT, ALC_FLOAT_SOFT, ALC_HRTF_SOFT, ALC_FALSE,
-                              ALC_OUTPUT_LIMITER_SOFT, ALC_FALSE, ALC_MONO_SOURCES, 128, ALC_STEREO_SOURCES, 4, 0};
+                              ALC_OUTPUT_LIMITER_SOFT, ALC_FALSE, ALC_MONO_SOURCES, kMonoSources, ALC_STEREO_SOURCES, 4, 0};
       context = alcCreateContext(device, attrs);
       if (context == nullptr) throw RuntimeFailure("cannot create the OpenAL loopback context");
       writer = WavWriter(output.wav, settings.sample_rate, channels);
@@ -256,7 +337,7 @@ struct SoundComponent::Impl {
                ": the session is silent";
         return;
       }
-      const ALCint attrs[] = {ALC_MONO_SOURCES, 128, ALC_STEREO_SOURCES, 4, 0};
+      const ALCint attrs[] = {ALC_MONO_SOURCES, kMonoSources, ALC_STEREO_SOURCES, 4, 0};
       context = alcCreateContext(device, attrs);
       if (context == nullptr) {
         alcCloseDevice(device);
@@ -276,14 +357,17 @@ struct SoundComponent::Impl {
       process_updates = reinterpret_cast<LPALPROCESSUPDATESSOFT>(alGetProcAddress("alProcessUpdatesSOFT"));
     }
     alGetError();
-    alDistanceModel(AL_NONE);  // every source is within a few metres: direction, not distance
-    alDopplerFactor(0.0f);     // they all move with the listener
+    // The own vehicle's sources are within a few metres and move with the listener: rolloff 0 and
+    // no velocity (direction only); the other cabs' are attenuated and shifted by their motion.
+    alDistanceModel(AL_INVERSE_DISTANCE_CLAMPED);
+    alDopplerFactor(1.0f);
     alListenerf(AL_GAIN, 0.0f);
     listener_gain = 0.0f;
 
     // Buffers and sources.
     std::vector<ALuint> loops;
     for (const auto& l : bank.engine_loops) loops.push_back(load_buffer(l.file));
+    engine_buffers = loops;
     for (std::size_t i = 0; i < loops.size(); ++i) {
       engine.push_back(make_source(loops[i], vehicle.engine, true));
       exhaust.push_back(make_source(loops[i], vehicle.exhaust, true, buffer_frames(loops[i]) / 2));
@@ -334,6 +418,16 @@ struct SoundComponent::Impl {
       }
       surfaces.push_back(m);
     }
+    // The other cabs roll on the first surface's sound (the road's), or the bank's first.
+    if (!rolling_b.empty()) {
+      remote_rolling_buffer = rolling_b[0];
+      remote_rolling_gain = 1.0;
+      if (!surfaces.empty() && surfaces[0].rolling >= 0) {
+        remote_rolling_buffer = rolling_b[static_cast<std::size_t>(surfaces[0].rolling)];
+        remote_rolling_gain = surfaces[0].rolling_gain;
+        remote_rolling_pitch = surfaces[0].rolling_pitch;
+      }
+    }
     // Every loop starts together, silent; a step only sets gains and pitches.
     std::vector<ALuint> loop_sources;
     for (const ALuint id : all_sources) {
@@ -355,6 +449,13 @@ struct SoundComponent::Impl {
     vz = input(table, "vehicle/vz");
     paused = input(table, "session/paused");
     impulse = input(table, "vehicle/impact_impulse_ns");
+    own_x = optional_input(table, "vehicle/x");
+    own_y = optional_input(table, "vehicle/y");
+    own_z = optional_input(table, "vehicle/z");
+    own_roll = optional_input(table, "vehicle/roll");
+    own_pitch = optional_input(table, "vehicle/pitch");
+    own_yaw = optional_input(table, "vehicle/yaw");
+    this->table = &table;
     levels.squeal.assign(n_wheels, 0.0);
     levels.rolling.assign(n_wheels, 0.0);
     active = true;
@@ -397,21 +498,10 @@ struct SoundComponent::Impl {
       exhaust_level = 0.3 * spin;
     }
     const auto& loops = bank.engine_loops;
-    const std::size_t n = loops.size();
-    std::size_t lo = 0, hi = 0;
-    double x = 0.0;
-    if (r >= loops[n - 1].rpm) {
-      lo = hi = n - 1;
-    } else if (r > loops[0].rpm) {
-      while (lo + 1 < n && loops[lo + 1].rpm <= r) ++lo;
-      hi = lo + 1;
-      x = (r - loops[lo].rpm) / (loops[hi].rpm - loops[lo].rpm);
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      double w = 0.0;
-      if (i == lo) w = lo == hi ? 1.0 : std::cos(0.5 * std::numbers::pi * x);
-      else if (i == hi) w = std::sin(0.5 * std::numbers::pi * x);
-      const float pitch = static_cast<float>(std::clamp(r / loops[i].rpm, 0.25, 3.0));
+    const LoopMix mix = loop_mix(loops, r);
+    for (std::size_t i = 0; i < loops.size(); ++i) {
+      const double w = mix.weight(i);
+      const float pitch = loop_pitch(loops[i], r);
       engine[i].set(static_cast<float>(g.engine * engine_level * w), pitch);
       exhaust[i].set(static_cast<float>(g.exhaust * exhaust_level * w), pitch);
     }
@@ -482,7 +572,136 @@ struct SoundComponent::Impl {
       last_impact_s = ctx.time_s;
       ++levels.impacts;
     }
+    update_remotes();
     if (process_updates != nullptr) process_updates();
+  }
+
+  // The remote vehicles that appeared since the last step: their signals, found once.
+  void pick_up_remotes() {
+    for (std::size_t i = remotes.size(); i < remote_list->size(); ++i) {
+      const std::string p = (*remote_list)[i].signal_prefix + "/";
+      Remote r;
+      r.x = optional_input(*table, p + "x");
+      r.y = optional_input(*table, p + "y");
+      r.z = optional_input(*table, p + "z");
+      r.yaw = optional_input(*table, p + "yaw");
+      r.pitch = optional_input(*table, p + "pitch");
+      r.speed = optional_input(*table, p + "speed");
+      r.rpm = optional_input(*table, p + "engine_rpm");
+      r.throttle = optional_input(*table, p + "throttle");
+      r.present_is_stale = !table->find(p + "in_world");
+      r.present = optional_input(*table, p + (r.present_is_stale ? "stale" : "in_world"));
+      remotes.push_back(r);
+    }
+    levels.remotes.resize(remotes.size());
+  }
+
+  // A voice for a remote vehicle: the engine loops and a rolling noise, started silent.
+  Voice make_voice() {
+    Voice v;
+    std::vector<ALuint> ids;
+    for (const ALuint b : engine_buffers) v.engine.push_back(make_source(b, vehicle.head, true));
+    for (const Source& s : v.engine) ids.push_back(s.id);
+    if (remote_rolling_buffer != 0) {
+      v.rolling = make_source(remote_rolling_buffer, vehicle.head, true);
+      ids.push_back(v.rolling.id);
+    }
+    for (const ALuint id : ids) {
+      alSourcef(id, AL_ROLLOFF_FACTOR, kRemoteRolloff);
+      alSourcef(id, AL_REFERENCE_DISTANCE, kRemoteReferenceM);
+      alSourcef(id, AL_MAX_DISTANCE, kRemoteFarM);
+    }
+    alSourcePlayv(static_cast<ALsizei>(ids.size()), ids.data());
+    return v;
+  }
+
+  void silence(Voice& v) {
+    for (Source& s : v.engine) s.set(0.0f, s.pitch);
+    v.rolling.set(0.0f, v.rolling.pitch);
+  }
+
+  // The other cabs: the nearest kRemoteVoices in the world heard, each at its place around the
+  // driver's head (its centre: engine and tyres together), with its velocity relative to ours.
+  void update_remotes() {
+    if (remote_list == nullptr) return;
+    pick_up_remotes();
+    const double roll = own_roll.get(), pitch = own_pitch.get(), yaw = own_yaw.get();
+    const std::array<double, 3> own = {own_x.get(), own_y.get(), own_z.get()};
+    const std::array<double, 3> own_v = {vx.get(), vy.get(), vz.get()};
+    nearest.clear();
+    for (std::size_t i = 0; i < remotes.size(); ++i) {
+      const Remote& r = remotes[i];
+      const auto d = world_to_body({r.x.get() - own[0], r.y.get() - own[1], r.z.get() - own[2]}, roll, pitch, yaw);
+      const double distance = std::hypot(d[0] - vehicle.head[0], d[1] - vehicle.head[1], d[2] - vehicle.head[2]);
+      levels.remotes[i] = {.distance_m = distance, .attenuation = remote_attenuation(distance)};
+      const bool present = r.present_is_stale ? r.present.get() < 0.5 : r.present.get() > 0.5;
+      if (present) nearest.emplace_back(distance, i);
+    }
+    std::sort(nearest.begin(), nearest.end());  // by distance, then by order of appearance
+    if (nearest.size() > kRemoteVoices) nearest.resize(kRemoteVoices);
+    for (std::size_t v = 0; v < voices.size(); ++v) {  // a voice whose vehicle went away or far
+      Voice& voice = voices[v];
+      if (voice.remote < 0) continue;
+      const auto keep = std::find_if(nearest.begin(), nearest.end(), [&](const auto& n) {
+        return n.second == static_cast<std::size_t>(voice.remote);
+      });
+      if (keep != nearest.end()) continue;
+      silence(voice);
+      remotes[static_cast<std::size_t>(voice.remote)].voice = -1;
+      voice.remote = -1;
+    }
+    for (const auto& n : nearest) {
+      Remote& r = remotes[n.second];
+      if (r.voice < 0) r.voice = free_voice();
+      if (r.voice < 0) continue;
+      voices[static_cast<std::size_t>(r.voice)].remote = static_cast<int>(n.second);
+      place_remote(r, voices[static_cast<std::size_t>(r.voice)], levels.remotes[n.second], own, own_v, roll, pitch, yaw);
+    }
+  }
+
+  int free_voice() {
+    for (std::size_t v = 0; v < voices.size(); ++v)
+      if (voices[v].remote < 0) return static_cast<int>(v);
+    try {
+      voices.push_back(make_voice());
+    } catch (const RuntimeFailure&) {  // OpenAL has no more sources: this one stays unheard
+      return -1;
+    }
+    return static_cast<int>(voices.size() - 1);
+  }
+
+  void place_remote(const Remote& r, Voice& voice, SoundLevels::Remote& level, const std::array<double, 3>& own,
+                    const std::array<double, 3>& own_v, double roll, double pitch, double yaw) {
+    const auto d = world_to_body({r.x.get() - own[0], r.y.get() - own[1], r.z.get() - own[2]}, roll, pitch, yaw);
+    const auto p = to_al(d, vehicle.head);
+    if (p != voice.position) {
+      for (const Source& s : voice.engine) alSource3f(s.id, AL_POSITION, p[0], p[1], p[2]);
+      alSource3f(voice.rolling.id, AL_POSITION, p[0], p[1], p[2]);
+      voice.position = p;
+    }
+    const double v = r.speed.get(), cp = std::cos(r.pitch.get());
+    const std::array<double, 3> rel = {v * std::cos(r.yaw.get()) * cp - own_v[0], v * std::sin(r.yaw.get()) * cp - own_v[1],
+                                       -v * std::sin(r.pitch.get()) - own_v[2]};
+    const auto u = to_al(world_to_body(rel, roll, pitch, yaw), {0.0, 0.0, 0.0});
+    if (u != voice.velocity) {
+      for (const Source& s : voice.engine) alSource3f(s.id, AL_VELOCITY, u[0], u[1], u[2]);
+      alSource3f(voice.rolling.id, AL_VELOCITY, u[0], u[1], u[2]);
+      voice.velocity = u;
+    }
+    // Its engine as the own one runs: the loops crossfaded and pitched by its rpm, gain by throttle.
+    const double rev = std::max(0.0, r.rpm.get());
+    const auto& loops = bank.engine_loops;
+    const double engine_level = rev > 30.0 ? (0.55 + 0.45 * clamp01(r.throttle.get())) * clamp01(rev / loops[0].rpm) : 0.0;
+    const LoopMix mix = loop_mix(loops, rev);
+    for (std::size_t i = 0; i < loops.size(); ++i)
+      voice.engine[i].set(static_cast<float>(settings.gains.engine * engine_level * mix.weight(i)), loop_pitch(loops[i], rev));
+    const double vr = std::min(std::fabs(v) / settings.rolling_full_speed_mps, 1.2);
+    const double rolling = remote_rolling_gain * std::pow(vr, 0.8);
+    voice.rolling.set(static_cast<float>(settings.gains.rolling * rolling),
+                      static_cast<float>(remote_rolling_pitch * (0.7 + 0.5 * vr)));
+    level.engine = engine_level;
+    level.rolling = rolling;
+    level.heard = true;
   }
 
   // Gear whine: the pinion meshes teeth times each propshaft revolution; the propshaft turns
@@ -548,8 +767,10 @@ void prepare_live_sound(SpeakerLayout layout) {
 
 SoundComponent::SoundComponent(const SignalTable& signals, const SoundSettings& settings,
                                const std::filesystem::path& sounds_dir, const SoundOutput& output,
-                               const SoundVehicle& vehicle, const std::vector<std::string>& surface_names)
+                               const SoundVehicle& vehicle, const std::vector<std::string>& surface_names,
+                               const RemoteVehicles* remotes)
     : impl_(std::make_unique<Impl>()) {
+  impl_->remote_list = remotes;
   impl_->settings = settings;
   impl_->vehicle = vehicle;
   impl_->output = output;

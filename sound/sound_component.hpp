@@ -14,6 +14,14 @@
 //            differential, gain with engine torque, faded in over the lowest mesh frequencies.
 //   wind     by airspeed (|vehicle/vx, vy, vz|: still air).
 //   impact   a one-shot by `vehicle/impact_impulse_ns` (the collision impulse of the step).
+//   others   the classroom's other cabs (the RemoteVehicles list given, read on the simulation
+//            thread: new entries picked up each step): each heard from its PREFIX/x, y, z around
+//            the driver's head (the own pose), an engine (the same loops, by PREFIX/engine_rpm,
+//            gain by throttle) and a rolling noise (the road's, by speed), attenuated by OpenAL's
+//            inverse distance clamped (reference 5 m, rolloff 1: 100 m is a twentieth) and
+//            Doppler-shifted by its velocity relative to ours. Silent while not in_world (without
+//            in_world: while stale). Only the 8 nearest are heard (a voice each, kept while it
+//            stays among them), so a classroom of 16 does not exhaust OpenAL's sources.
 //
 // Outputs: a WAV file through ALC_SOFT_loopback — each external step renders exactly the samples
 // of its dt (rounded on the running total, so any dt keeps the file's length true) and appends
@@ -23,7 +31,8 @@
 // named it before the process's first use of the sound library (see there). Paused
 // (session/paused) is silent; an e-stopped session keeps its sound.
 //
-// Every input signal is optional: one the table lacks reads as 0 (input/buttons as "ignition on").
+// The own vehicle's input signals must be declared (an undeclared one is an error naming it); the
+// own pose (vehicle/x..yaw) and a remote vehicle's signals may be absent and read as 0.
 // The signals are resolved once, at construction; each step reads them through their slots.
 #include <array>
 #include <cstdint>
@@ -34,6 +43,7 @@
 
 #include "sound/sound_settings.hpp"
 #include "sim/core/game_manager.hpp"
+#include "sim/core/remote_vehicles.hpp"
 #include "sim/core/signals.hpp"
 
 namespace cabsim::sound {
@@ -52,6 +62,13 @@ struct SoundLevels {
   double whine = 0.0, whine_hz = 0.0;  // level, and the mesh frequency it is pitched to
   std::vector<double> squeal;   // per wheel
   std::vector<double> rolling;  // per wheel
+  struct Remote {               // per remote vehicle, in the order they appeared
+    double engine = 0.0, rolling = 0.0;  // levels before distance attenuation
+    double distance_m = 0.0;             // from the driver's head
+    double attenuation = 1.0;            // OpenAL's inverse distance clamped at that distance
+    bool heard = false;                  // in the world and among the nearest: has a voice
+  };
+  std::vector<Remote> remotes;
   bool paused = false;
   int impacts = 0;              // one-shots triggered so far
   int stalls = 0;
@@ -71,7 +88,7 @@ public:
   // device cannot be made. A missing live device is not an error (see active()).
   SoundComponent(const SignalTable& signals, const SoundSettings& settings, const std::filesystem::path& sounds_dir,
                  const SoundOutput& output, const SoundVehicle& vehicle,
-                 const std::vector<std::string>& surface_names);
+                 const std::vector<std::string>& surface_names, const RemoteVehicles* remotes = nullptr);
   ~SoundComponent() override;
 
   void on_external_step(const StepContext& ctx) override;

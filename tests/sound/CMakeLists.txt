@@ -2,7 +2,7 @@
 # sound card needed.
 set(sound_test_data CABSIM_SOUNDS_DIR="${PROJECT_SOURCE_DIR}/content/sounds"
                     CABSIM_SOUND_SETTINGS="${PROJECT_SOURCE_DIR}/calibration/sound.toml")
-add_executable(sound_tests test_sound.cpp)
+add_executable(sound_tests test_sound.cpp test_sound_peers.cpp)
 target_link_libraries(sound_tests PRIVATE cabsim_sound GTest::gtest_main)
 target_compile_definitions(sound_tests PRIVATE ${sound_test_data})
 gtest_discover_tests(sound_tests DISCOVERY_TIMEOUT 60)
