@@ -2,7 +2,8 @@
 // source busy (engine sweeping, four wheels changing surface and slip, wind, impacts).
 // Prints JSON: sound_update_us (signals -> OpenAL sources: the figure with the 50 us goal),
 // sound_render_us (mixing dt of samples in the loopback device and appending them to the WAV),
-// both the mean over the steps, and the p99 of the update.
+// both the mean over the steps, and the p99 of the update. A second argument N adds N other
+// cabs (the classroom's remote vehicles) circling at 10 to 150 m, engines sweeping.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "sound/sound_component.hpp"
+#include "sim/core/remote_vehicles.hpp"
 #include "sim/core/signals.hpp"
 #include "sim/terrain/surfaces.hpp"
 
@@ -36,9 +38,20 @@ int main(int argc, char** argv) {
     wheels.push_back({t.add_real(w + "omega", "rad/s"), t.add_real(w + "slip", ""), t.add_real(w + "slip_angle", "rad"),
                       t.add_real(w + "fz", "N"), t.add(w + "surface", {.kind = SignalKind::integer})});
   }
+  const int n_remotes = argc > 2 ? std::max(0, std::atoi(argv[2])) : 0;
+  struct Peer { Signal x, y, yaw, speed, rpm, throttle; };
+  std::vector<Peer> peers;
+  RemoteVehicles remotes;
+  for (int i = 0; i < n_remotes; ++i) {
+    const std::string p = "peer/cab" + std::to_string(i) + "/";
+    peers.push_back({t.add_real(p + "x", "m"), t.add_real(p + "y", "m"), t.add_real(p + "yaw", "rad"),
+                     t.add_real(p + "speed", "m/s"), t.add_real(p + "engine_rpm", "rpm"), t.add_real(p + "throttle", "")});
+    t.add(p + "in_world", {.kind = SignalKind::boolean, .initial = 1});
+    remotes.add({.signal_prefix = "peer/cab" + std::to_string(i), .vehicle_kind = ""});
+  }
   const auto wav = std::filesystem::temp_directory_path() / "cabsim_bench_sound.wav";
   SoundComponent sound(t, load_sound_settings(CABSIM_SOUND_SETTINGS), CABSIM_SOUNDS_DIR, SoundOutput::wav_file(wav), {},
-                       terrain::SurfaceTable::load_file(CABSIM_SOUNDS_DIR "/../surfaces.toml").names());
+                       terrain::SurfaceTable::load_file(CABSIM_SOUNDS_DIR "/../surfaces.toml").names(), &remotes);
   std::vector<double> update_us, render_us;
   using clock = std::chrono::steady_clock;
   const double dt = 0.01;
@@ -59,6 +72,15 @@ int main(int argc, char** argv) {
       wheels[i].fz.set(6000.0 + 1000.0 * std::sin(time * 3.0 + i));
       wheels[i].surface.set(static_cast<int>(time / 2.0 + i) % 8);
     }
+    for (int i = 0; i < n_remotes; ++i) {  // circling, each at its own radius: the nearest change
+      const double radius = 10.0 + 140.0 * std::fabs(std::sin(0.1 * time + i)), angle = 0.2 * time + i;
+      peers[i].x.set(radius * std::cos(angle));
+      peers[i].y.set(radius * std::sin(angle));
+      peers[i].yaw.set(angle + 1.5707963);
+      peers[i].speed.set(0.2 * radius);
+      peers[i].rpm.set(900.0 + 1500.0 * std::fmod(phase + 0.1 * i, 1.0));
+      peers[i].throttle.set(std::fmod(phase + 0.1 * i, 1.0));
+    }
     const StepContext ctx{k, time, dt};
     const auto a = clock::now();
     sound.update(ctx);
@@ -77,7 +99,7 @@ int main(int argc, char** argv) {
   std::vector<double> sorted = update_us;
   std::sort(sorted.begin(), sorted.end());
   const double p99 = sorted[static_cast<std::size_t>(0.99 * static_cast<double>(sorted.size() - 1))];
-  std::cout << "{\"steps\": " << steps << ", \"sound_update_us\": " << mean(update_us)
+  std::cout << "{\"steps\": " << steps << ", \"remotes\": " << n_remotes << ", \"sound_update_us\": " << mean(update_us)
             << ", \"sound_update_p99_us\": " << p99 << ", \"sound_render_us\": " << mean(render_us)
             << ", \"realtime_factor\": " << (dt * 1e6) / (mean(update_us) + mean(render_us)) << "}\n";
   std::filesystem::remove(wav);
