@@ -3,16 +3,19 @@
 #include <iostream>
 #include <fstream>
 #include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
 #include "motion/link.hpp"
 #include "motion/offline.hpp"
+#include "motion/perceived.hpp"
 #include "motion/settings.hpp"
 #include "motion/stewart.hpp"
 #include "sim/core/cli_support.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/paths.hpp"
+#include "sim/core/text_file.hpp"
 
 namespace cabsim {
 
@@ -24,7 +27,8 @@ struct Options {
   std::string params = "calibration/washout.toml";
   std::string pose = "0,0,0,0,0,0";
   std::string lengths;
-  std::string in, out, plot, profile = "braking", listen = "udp:127.0.0.1:5600", report;
+  std::string in, out, plot, profile = "braking", listen = "udp:127.0.0.1:5600", report, summary;
+  bool perceived = false;
   double duration = 20.0, dt = 0.01, rate = 100.0;
 };
 
@@ -64,8 +68,10 @@ void washout(const Options& o) {
   const auto samples = o.in.empty() ? synthetic_profile(o.profile, o.duration, o.dt) : read_input_csv(o.in);
   if (!o.plot.empty()) plot_format(o.plot);  // a bad extension is refused before the run
   const OfflineRun run = run_offline(s, samples, o.dt);
+  std::optional<PerceivedComparison> perceived;
+  if (o.perceived) perceived = compare_perceived(run, s, o.dt);
   if (!o.out.empty()) write_output_csv(o.out, run);
-  if (!o.plot.empty()) write_plot(o.plot, run, s);
+  if (!o.plot.empty()) write_plot(o.plot, run, s, perceived ? &*perceived : nullptr);
   // A short summary on stdout, so a run without --out still says something useful.
   double max_tilt_rate = 0, max_stroke = 0, min_stroke = 1;
   const auto& g = s.geometry;
@@ -79,13 +85,18 @@ void washout(const Options& o) {
       min_stroke = std::min(min_stroke, u);
     }
   }
-  std::cout << nlohmann::json{{"steps", run.frames.size()},
-                              {"max_angle_rate_deg_s", max_tilt_rate * 180.0 / 3.14159265358979323846},
-                              {"tilt_rate_limit_deg_s", s.washout.tilt.rate_limit * 180.0 / 3.14159265358979323846},
-                              {"stroke_used", {min_stroke, max_stroke}},
-                              {"final_state", static_cast<int>(run.frames.empty() ? 0 : static_cast<int>(run.frames.back().state))}}
-                   .dump()
-            << "\n";
+  nlohmann::json summary{{"steps", run.frames.size()},
+                         {"max_angle_rate_deg_s", max_tilt_rate * 180.0 / 3.14159265358979323846},
+                         {"tilt_rate_limit_deg_s", s.washout.tilt.rate_limit * 180.0 / 3.14159265358979323846},
+                         {"stroke_used", {min_stroke, max_stroke}},
+                         {"final_state", static_cast<int>(run.frames.empty() ? 0 : static_cast<int>(run.frames.back().state))}};
+  if (perceived) {
+    summary["perceived"] = perceived_json(*perceived);
+    summary["workspace_used"] = perceived->workspace_used;
+  }
+  const std::string text = summary.dump();
+  std::cout << text << "\n";
+  if (!o.summary.empty()) write_text_file_checked(o.summary, text + "\n");
 }
 
 void platform_sim(const Options& o) {
@@ -127,6 +138,9 @@ void register_motion_commands(CLI::App& app) {
   w->add_option("--dt", o->dt, "step, s")->capture_default_str();
   w->add_option("--out", o->out, "output CSV");
   w->add_option("--plot", o->plot, "plot, .svg or .png by the extension (vehicle vs felt force, tilt vs threshold, stroke used)");
+  w->add_flag("--perceived", o->perceived,
+              "judge by the vestibular model: per axis RMSE, correlation and false cues of perceived platform vs vehicle");
+  w->add_option("--summary", o->summary, "also write the JSON summary here");
   w->callback([o]() { washout(*o); });
 
   CLI::App* ps = app.add_subcommand("platform-sim", "motion-computer emulator: listen on a link and check every datagram");

@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include "motion/perceived.hpp"
 #include "motion/png_plot.hpp"
 #include "motion/svg_plot.hpp"
 #include "sim/core/constants.hpp"
@@ -147,6 +148,28 @@ void write_output_csv(const std::filesystem::path& path, const OfflineRun& run) 
 namespace {
 // The three panels of the washout plot: vehicle vs felt specific force; tilt angle and rate
 // against the threshold; each actuator's use of its stroke.
+// Perceived vehicle (dashed) and platform (solid) per axis, forces and rates in two panels.
+void add_perceived_panels(const PerceivedComparison& c, std::vector<PlotPanel>& panels) {
+  constexpr double kDeg = 180.0 / std::numbers::pi;
+  static const char* colours[3] = {"#1f77b4", "#d62728", "#2ca02c"};
+  PlotPanel force{"Perceived specific force (otoliths), vehicle vs platform", "model output, m/s^2 x gain", {}};
+  PlotPanel rate{"Perceived angular velocity (canals), vehicle vs platform", "deg/s", {}};
+  for (std::size_t axis = 0; axis < 6; ++axis) {
+    const std::string name = PerceivedComparison::axis_names[axis];
+    PlotSeries v{"vehicle " + name, {}, colours[axis % 3], true}, p{"platform " + name, {}, colours[axis % 3]};
+    for (std::size_t k = 0; k < c.vehicle.size(); ++k) {
+      const bool f = axis < 3;
+      const auto i = static_cast<Eigen::Index>(axis % 3);
+      v.y.push_back(f ? c.vehicle[k].specific_force[i] : c.vehicle[k].angular_velocity[i] * kDeg);
+      p.y.push_back(f ? c.platform[k].specific_force[i] : c.platform[k].angular_velocity[i] * kDeg);
+    }
+    (axis < 3 ? force : rate).series.push_back(v);
+    (axis < 3 ? force : rate).series.push_back(p);
+  }
+  panels.push_back(force);
+  panels.push_back(rate);
+}
+
 std::vector<PlotPanel> washout_panels(const OfflineRun& run, const MotionSettings& settings, std::vector<double>& t) {
   constexpr double kDeg = 180.0 / std::numbers::pi;
   PlotPanel force{"Specific force, vehicle vs felt", "m/s^2", {}};
@@ -187,24 +210,29 @@ std::vector<PlotPanel> washout_panels(const OfflineRun& run, const MotionSetting
 }
 }  // namespace
 
-void write_plot_svg(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings) {
+void write_plot_svg(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings,
+                    const PerceivedComparison* perceived) {
   std::vector<double> t;
-  const std::vector<PlotPanel> panels = washout_panels(run, settings, t);
+  std::vector<PlotPanel> panels = washout_panels(run, settings, t);
+  if (perceived) add_perceived_panels(*perceived, panels);
   std::ofstream out(path);
   if (!out) throw InputError(path.string(), 0, 0, "cannot write file");
   out << svg_plot("cabsim washout", t, panels);
   if (!out) throw RuntimeFailure("writing " + path.string() + " failed");
 }
 
-void write_plot_png(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings) {
+void write_plot_png(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings,
+                    const PerceivedComparison* perceived) {
   std::vector<double> t;
-  const std::vector<PlotPanel> panels = washout_panels(run, settings, t);
+  std::vector<PlotPanel> panels = washout_panels(run, settings, t);
+  if (perceived) add_perceived_panels(*perceived, panels);
   write_png_plot(path, "cabsim washout", t, panels);
 }
 
-void write_plot(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings) {
-  if (plot_format(path) == PlotFormat::png) write_plot_png(path, run, settings);
-  else write_plot_svg(path, run, settings);
+void write_plot(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings,
+                const PerceivedComparison* perceived) {
+  if (plot_format(path) == PlotFormat::png) write_plot_png(path, run, settings, perceived);
+  else write_plot_svg(path, run, settings, perceived);
 }
 
 PlotFormat plot_format(const std::filesystem::path& path) {

@@ -36,9 +36,15 @@ OfflineRun run_offline(const MotionSettings& settings, const std::vector<InputSa
 void write_output_csv(const std::filesystem::path& path, const OfflineRun& run);
 // The plot as an SVG document or a PNG picture (the same layout); write_plot() picks by the
 // file's extension (.svg, .png; InputError for any other).
-void write_plot_svg(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings);
-void write_plot_png(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings);
-void write_plot(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings);
+// With `perceived` (from motion/perceived.hpp), two panels more: the perceived specific force and
+// angular velocity, vehicle and platform side by side.
+struct PerceivedComparison;
+void write_plot_svg(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings,
+                    const PerceivedComparison* perceived = nullptr);
+void write_plot_png(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings,
+                    const PerceivedComparison* perceived = nullptr);
+void write_plot(const std::filesystem::path& path, const OfflineRun& run, const MotionSettings& settings,
+                const PerceivedComparison* perceived = nullptr);
 enum class PlotFormat { svg, png };
 PlotFormat plot_format(const std::filesystem::path& path);
 

@@ -1,6 +1,6 @@
 # tests of motion/
 add_executable(motion_tests test_stewart.cpp test_washout.cpp test_envelope.cpp test_link.cpp test_moog.cpp test_component.cpp
-  test_plot_png.cpp)
+  test_plot_png.cpp test_vestibular.cpp)
 target_link_libraries(motion_tests PRIVATE cabsim_motion PNG::PNG GTest::gtest_main)
 target_compile_definitions(motion_tests PRIVATE CABSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(motion_tests TEST_PREFIX "motion.")
