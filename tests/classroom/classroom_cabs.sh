@@ -12,7 +12,7 @@ dir=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$dir"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 export CYCLONEDDS_URI='<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces></General></Domain></CycloneDDS>'
-domain=$(( ($$ % 200) + 20 ))  # tests running beside this one (other classrooms) are in other domains
+domain=$(( ($$ % 80) + 20 ))  # a domain of its own: other classroom tests (20..99 here, 100..159 the station's, 160..219 its browser test's) and other runs do not see it
 exercise="$here/../../content/exercises/convoy.toml"
 cab() {  # cab ID SLOT [ARGS...]
   local id=$1 slot=$2; shift 2

@@ -22,7 +22,7 @@ const SHOT = process.env.CABSIM_STATION_SCREENSHOT || join(tmpdir(), 'cabsim_sta
 const SHOT_ESTOP = SHOT.replace(/\.png$/, '_estop.png');
 const TOKEN = 'station-browser-token-42';
 const ROOM = 'station-browser';
-const DOMAIN = '72';  // this test's own DDS domain
+const DOMAIN = String(160 + (process.pid % 60));  // a DDS domain of its own (other tests and runs do not see it)
 
 function skip(why) { console.log('SKIP: ' + why); process.exit(77); }
 if (!existsSync(CHROMIUM)) skip(CHROMIUM + ' not found (apt-get install chromium)');
