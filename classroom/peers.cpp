@@ -48,7 +48,7 @@ struct PeerTable::Peer {
   double last_own_contact_s = -1e9;  // when this cab's physics last touched it
   Vec3 impulse_ns;        // on this cab's body from it, this step so far
   Signal x, y, z, yaw, pitch, roll, speed, age, stale_signal, contact, in_world_signal;
-  Signal engine_rpm, throttle, brake_lamp, indicator_left, indicator_right;
+  Signal engine_rpm, throttle, brake_lamp, indicator_left, indicator_right, headlights;
   struct Wheel {
     Signal steer, spin, travel;
   };
@@ -135,6 +135,7 @@ void PeerTable::add_peer(const std::string& id, const std::string& vehicle_kind,
   p->brake_lamp = signals_.add(n + "lamp/brake", lamp);
   p->indicator_left = signals_.add(n + "lamp/indicator_left", lamp);
   p->indicator_right = signals_.add(n + "lamp/indicator_right", lamp);
+  p->headlights = signals_.add(n + "lamp/headlights", lamp);
   for (std::size_t w = 0; w < body.wheels; ++w) {
     const std::string wn = n + "wheel/" + std::to_string(w) + "/";
     p->wheels.push_back({signals_.add(wn + "steer", {.unit = "rad", .logged = false}), signals_.add(wn + "spin", {.unit = "rad/s", .logged = false}),
@@ -183,6 +184,7 @@ void PeerTable::apply(const nlohmann::json& body, double now_s) {
     p.brake_lamp.set((s.lamps & kLampBrake) ? 1.0 : 0.0);
     p.indicator_left.set((s.lamps & kLampIndicatorLeft) ? 1.0 : 0.0);
     p.indicator_right.set((s.lamps & kLampIndicatorRight) ? 1.0 : 0.0);
+    p.headlights.set((s.lamps & kLampHeadlights) ? 1.0 : 0.0);
     // It touched this cab in its physics; if this cab's did not, this cab takes the opposite
     // impulse itself (at the next tick) and counts the contact.
     if (s.contact_with == def_.own_id && now_s - p.last_own_contact_s > def_.own_contact_memory_s) {

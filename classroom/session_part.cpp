@@ -3,9 +3,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <set>
 #include <thread>
 #include <tuple>
@@ -14,6 +16,7 @@
 
 #include "classroom/dds_link.hpp"
 #include "classroom/peers.hpp"
+#include "sim/core/driver_input.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/paths.hpp"
 #include "sim/session/exercise.hpp"
@@ -35,6 +38,24 @@ constexpr double kStuckBelowMps = 0.3;
 // An impact this hard on the body (objects, another cab) raises the collision alarm for a while.
 constexpr double kCollisionImpulseNs = 500.0;
 constexpr double kCollisionAlarmHoldS = 5.0;
+// Off route: farther than this from the scenario's course (the road the cab should be on).
+constexpr double kOffRouteM = 8.0;
+// An exercise's penalty raises its alarm for this long (speeding, off route, stuck, collision).
+constexpr double kPenaltyAlarmHoldS = 5.0;
+
+// The distance from (x, y) to a polyline (closed: its last point joins its first).
+double distance_to_course(const std::vector<std::array<double, 2>>& c, bool closed, double x, double y) {
+  double best = std::numeric_limits<double>::infinity();
+  const std::size_t n = c.size();
+  for (std::size_t i = 0; i + 1 < n + (closed ? 1 : 0); ++i) {
+    const auto& a = c[i];
+    const auto& b = c[(i + 1) % n];
+    const double dx = b[0] - a[0], dy = b[1] - a[1], len2 = dx * dx + dy * dy;
+    const double u = len2 > 0.0 ? std::clamp(((x - a[0]) * dx + (y - a[1]) * dy) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, std::hypot(x - (a[0] + u * dx), y - (a[1] + u * dy)));
+  }
+  return best;
+}
 // Between the starts of two cabs' slots: a long truck (10 m) and a gap.
 constexpr double kSlotSpacingM = 15.0;
 
@@ -179,7 +200,7 @@ public:
                           "vehicle/vy", "vehicle/vz", "vehicle/p", "vehicle/q", "vehicle/r", "vehicle/speed", "input/brake",
                           "lamp/indicator_left", "lamp/indicator_right", "session/paused", "session/estop",
                           "session/safe_state", "vehicle/impact_impulse_ns", "classroom/collision", "engine/rpm",
-                          "input/throttle"})
+                          "input/throttle", "input/buttons"})
       ids_.push_back(t.resolve(n));
     for (int w = 0;; ++w) {
       const auto steer = t.find("wheel/" + std::to_string(w) + "/steer");
@@ -209,8 +230,15 @@ public:
   void publish_record(const StepContext& ctx, bool force);
 
 private:
-  enum { X, Y, Z, ROLL, PITCH, YAW, VX, VY, VZ, P, Q, R, SPEED, BRAKE, IND_L, IND_R, PAUSED, ESTOP, SAFE, IMPACT, COLLISION, RPM, THROTTLE };
+  enum { X, Y, Z, ROLL, PITCH, YAW, VX, VY, VZ, P, Q, R, SPEED, BRAKE, IND_L, IND_R, PAUSED, ESTOP, SAFE, IMPACT, COLLISION, RPM, THROTTLE, BUTTONS };
   double v(int k) const { return session_.signals().value(ids_[static_cast<std::size_t>(k)]); }
+  // The cab's headlight switch (CONTRACT's button bit 6) is what lights them: the lamps have no
+  // model of their own yet.
+  bool headlights_switched_on() const {
+    DriverInput in;
+    in.buttons = static_cast<std::uint16_t>(std::clamp(v(BUTTONS), 0.0, 65535.0));
+    return in.pressed(CabButton::headlights);
+  }
 
   void take_commands() {
     for (const Received<Command>& r : link_.take_commands()) {
@@ -246,7 +274,7 @@ private:
     const SignalTable& t = session_.signals();
     for (const WheelIds& w : wheels_) s.wheels.push_back({t.value(w.steer), t.value(w.omega), t.value(w.travel)});
     s.lamps = (v(BRAKE) > 0.05 ? kLampBrake : 0u) | (v(IND_L) != 0.0 ? kLampIndicatorLeft : 0u) |
-              (v(IND_R) != 0.0 ? kLampIndicatorRight : 0u);
+              (v(IND_R) != 0.0 ? kLampIndicatorRight : 0u) | (headlights_switched_on() ? kLampHeadlights : 0u);
     s.engine_rpm = std::clamp(v(RPM), 0.0, 20000.0);
     s.throttle = std::clamp(v(THROTTLE), 0.0, 1.0);
     std::tie(s.contact_with, s.contact_impulse_ns) = peers_.take_contact();
@@ -260,12 +288,28 @@ private:
     if (v(IMPACT) > kCollisionImpulseNs || v(COLLISION) != 0.0) last_collision_ = ctx.time_s;
   }
 
+  // What the instructor must look at now. From the cab's own state (stuck, collision, off the
+  // scenario's course, e-stop, link lost) and from the exercise's penalties of the last seconds
+  // (its speed limit: speeding; its lane departure: off route; its stuck and collision criteria).
   std::vector<std::string> alarms(double t) const {
     std::vector<std::string> a;
-    if (t - still_since_ > kStuckAfterS) a.push_back("stuck");
-    if (last_collision_ >= 0.0 && t - last_collision_ < kCollisionAlarmHoldS) a.push_back("collision");
-    if (v(ESTOP) != 0.0) a.push_back("estop");
-    if (v(SAFE) != 0.0 && v(ESTOP) == 0.0) a.push_back("link_lost");
+    auto add = [&a](const char* name) {
+      if (std::find(a.begin(), a.end(), name) == a.end()) a.push_back(name);
+    };
+    if (t - still_since_ > kStuckAfterS) add("stuck");
+    if (last_collision_ >= 0.0 && t - last_collision_ < kCollisionAlarmHoldS) add("collision");
+    const auto& course = session_.scenario().course;
+    if (course.size() >= 2 && distance_to_course(course, session_.scenario().course_closed, v(X), v(Y)) > kOffRouteM)
+      add("off_route");
+    if (const session::ExerciseComponent* e = session_.exercise())
+      for (auto it = e->scoring_events().rbegin(); it != e->scoring_events().rend() && t - it->t < kPenaltyAlarmHoldS; ++it) {
+        if (it->criterion == "speed_limit") add("speeding");
+        if (it->criterion == "lane_departure") add("off_route");
+        if (it->criterion == "stuck") add("stuck");
+        if (it->criterion == "collision") add("collision");
+      }
+    if (v(ESTOP) != 0.0) add("estop");
+    if (v(SAFE) != 0.0 && v(ESTOP) == 0.0) add("link_lost");
     return a;
   }
 

@@ -9,7 +9,7 @@
 set -u
 CABSIM=$1
 DIR=$(mktemp -d)
-DOMAIN=71  # this test's own DDS domain: parallel classroom tests do not see it
+DOMAIN=$(( 100 + $$ % 60 ))  # a DDS domain of its own: other classroom tests (and other runs of this one) do not see it
 ROOM=station-cli
 TOKEN=station-cli-token-0123
 export CABSIM_CONSOLE_TOKEN=$TOKEN
@@ -169,6 +169,18 @@ GONE_AFTER=$(echo "$(date +%s.%N) - $KILLED" | bc)
 awk "BEGIN { exit !($GONE_AFTER >= 4.9 && $GONE_AFTER <= 7.0) }" || fail "gone after $GONE_AFTER s (5 s expected)"
 echo "$R" | jq -e '.cabs | map(.id) == ["a"]' >/dev/null || fail "cab a left with b: $R"
 echo "killed cab b: stale after $STALE_AFTER s, gone after $GONE_AFTER s"
+
+# A cab that leaves the road (scripted: full left from the start) shows the off_route alarm.
+run_cab c --classroom-slot 2 --inputs "$(dirname "$0")/data/off_route.csv"
+ok=0
+for _ in $(seq 150); do
+  R=$(api /api/classroom)
+  echo "$R" | jq -e '.cabs[] | select(.id == "c") | .alarms | index("off_route")' >/dev/null && ok=1 && break
+  sleep 0.1
+done
+[ $ok = 1 ] || fail "cab c off the road has no off_route alarm: $R"
+echo "$R" | jq -e '.cabs[] | select(.id == "a") | (.alarms | index("off_route")) == null' >/dev/null || fail "cab a on the road is off route: $R"
+echo "cab c off the road: off_route on the station"
 
 # The station ends cleanly on SIGTERM; cab a's own session too (its summary written).
 kill -TERM $STATION

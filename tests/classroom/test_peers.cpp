@@ -83,3 +83,24 @@ TEST(PeerTable, MalformedBodiesThrowJsonErrorsAndChangeNothing) {
   EXPECT_NO_THROW(peers.apply({{"states", {state_at("unknown", 0, 0, 0, 0)}}}, 0.0)) << "never announced: ignored";
   EXPECT_EQ(peers.samples_applied(), 0u);
 }
+
+// What another cab shows and sounds like reaches its signals: the lamps (brake, indicators,
+// headlights), the engine's speed and load, so the render and the sound can find them.
+TEST(PeerTable, ACabsLampsAndEngineReachItsSignals) {
+  session::Session s(fast(1.0));
+  auto& peers = s.manager().add_game_actor<PeerTable>(PeerTableDef{}, s.physics(), s.vehicle().chassis(), s.signals(),
+                                                             s.manager().remote_vehicles());
+  nlohmann::json st = state_at("t2", 50.0, 50.0, 0.0, 0.0);
+  st["lamps"] = kLampBrake | kLampHeadlights;
+  st["rpm"] = 1800.0;
+  st["throttle"] = 0.4;
+  peers.apply({{"new", {announce("t2")}}, {"states", {st}}}, 0.0);
+  s.manager().step_external();
+  const SignalTable& t = s.signals();
+  EXPECT_EQ(t.value(t.resolve("peer/t2/lamp/brake")), 1.0);
+  EXPECT_EQ(t.value(t.resolve("peer/t2/lamp/headlights")), 1.0);
+  EXPECT_EQ(t.value(t.resolve("peer/t2/lamp/indicator_left")), 0.0);
+  EXPECT_EQ(t.value(t.resolve("peer/t2/lamp/indicator_right")), 0.0);
+  EXPECT_EQ(t.value(t.resolve("peer/t2/engine_rpm")), 1800.0);
+  EXPECT_NEAR(t.value(t.resolve("peer/t2/throttle")), 0.4, 1e-6);
+}
