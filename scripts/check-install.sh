@@ -1,7 +1,8 @@
 #!/bin/bash
 # Checks that cabsim is installable and self-contained (used by CI after the tests):
 # 1. `cmake --install` into a temporary prefix, copied to a second folder and the first removed,
-#    so nothing can be found through the source or build tree; from a third folder, the default
+#    so nothing can be found through the build tree; from a third folder, with the source tree
+#    hidden under an empty mount where the machine allows a mount namespace, the default
 #    session (`run --fast --duration 5`, its log byte-identical to the build tree's) and `list`.
 # 2. `cpack -G DEB`: the package's control data (name, declared library dependencies) and contents;
 #    with CABSIM_CHECK_DEB_INSTALL=1 (root or sudo) it is also installed with apt-get, runs the default
@@ -24,14 +25,25 @@ for d in content/scenarios content/console shaders calibration; do
 done
 ! grep -qF "$src" "$cabsim" || fail "the installed cabsim still holds the source path $src"
 mkdir "$work/elsewhere"
-(cd "$work/elsewhere" && "$cabsim" run --fast --duration 5 --log installed.csv --summary s.json >out 2>err) ||
+# The source tree (and the build folder in it) out of the way while the installed cabsim runs: an
+# empty file system mounted over it in a mount namespace of its own, where the machine allows one
+# (root, or unprivileged user namespaces); elsewhere only the moved prefix proves it.
+hide=()
+if unshare -m --map-root-user true 2>/dev/null || unshare -m true 2>/dev/null; then
+  [ "$(id -u)" = 0 ] && hide=(unshare -m) || hide=(unshare -m --map-root-user)
+  hide+=(bash -c 'mount -t tmpfs tmpfs "$0" && exec "$@"' "$src")
+  "${hide[@]}" test ! -e "$src/CMakeLists.txt" || fail "could not hide the source tree $src"
+else
+  echo "check-install: note: no mount namespace here, the source tree stays visible"
+fi
+(cd "$work/elsewhere" && "${hide[@]}" "$cabsim" run --fast --duration 5 --log installed.csv --summary s.json >out 2>err) ||
   fail "installed run: $(cat "$work/elsewhere/err")"
 (cd "$work" && "$build/cabsim" run --fast --duration 5 --log built.csv --summary b.json >/dev/null 2>&1) ||
   fail "build-tree run failed"
 cmp "$work/elsewhere/installed.csv" "$work/built.csv" || fail "the installed session's log differs from the build tree's"
-(cd "$work/elsewhere" && "$cabsim" list vehicles >vehicles.json) || fail "installed list vehicles"
+(cd "$work/elsewhere" && "${hide[@]}" "$cabsim" list vehicles >vehicles.json) || fail "installed list vehicles"
 grep -q '"light_utility_4x4"' "$work/elsewhere/vehicles.json" || fail "list vehicles: $(cat "$work/elsewhere/vehicles.json")"
-echo "check-install: prefix moved to $work/moved: default session (log as the build tree's) and list vehicles passed"
+echo "check-install: prefix moved to $work/moved${hide:+, the source tree hidden}: default session (log as the build tree's) and list vehicles passed"
 
 (cd "$build" && cpack -G DEB -B "$work/deb" >"$work/cpack.out") || fail "cpack: $(cat "$work/cpack.out")"
 deb=$(ls "$work"/deb/cabsim_*.deb)
@@ -52,7 +64,7 @@ if [ "${CABSIM_CHECK_DEB_INSTALL:-0}" = 1 ]; then
   sudo=""
   [ "$(id -u)" = 0 ] || sudo=sudo
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q "$deb" >"$work/apt.out" || fail "apt-get install: $(tail -5 "$work/apt.out")"
-  (cd "$work/elsewhere" && /usr/bin/cabsim run --fast --duration 5 --log packaged.csv >/dev/null 2>"$work/deb.err") ||
+  (cd "$work/elsewhere" && "${hide[@]}" /usr/bin/cabsim run --fast --duration 5 --log packaged.csv >/dev/null 2>"$work/deb.err") ||
     fail "packaged run: $(cat "$work/deb.err")"
   cmp "$work/elsewhere/packaged.csv" "$work/built.csv" || fail "the packaged session's log differs from the build tree's"
   $sudo apt-get remove -y -q cabsim >/dev/null
