@@ -52,7 +52,7 @@ file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/cabsim-data-root.txt CONTENT "${PROJ
 # where it adds to a session a cabsim_<room>_part (sim/app/rooms.cpp lists the parts in run
 # order); the app links what the build has, tests/<room> goes with its room, and so do its
 # options on `cabsim run` and `replay`.
-set(CABSIM_OPTIONAL_ROOMS motion cab_io calibration render sound console classroom)
+set(CABSIM_OPTIONAL_ROOMS motion cab_io calibration render sound console classroom dis)
 set(CABSIM_ROOM_DIR_console sim/console)
 set(CABSIM_SKIP_ROOMS "" CACHE STRING "Rooms to leave out of this build (of: ${CABSIM_OPTIONAL_ROOMS})")
 foreach(room IN LISTS CABSIM_SKIP_ROOMS)

@@ -18,7 +18,7 @@ cmake --build "$build" -j"$(nproc)"
 # The parsing and core rooms' unit tests, built with the same sanitizers, first.
 "$build/tests/fuzz/sanitized_parser_tests" --gtest_brief=1
 
-targets=(tir rdf crg vrml png toml recording motion_link console classroom cab_protocol)
+targets=(tir rdf crg vrml png toml recording motion_link console classroom dis cab_protocol)
 mkdir -p "$build/crashes"
 failed=()
 for t in "${targets[@]}"; do

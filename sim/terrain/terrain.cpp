@@ -26,6 +26,13 @@ TerrainDef load_terrain_def(const TomlDocument& doc) {
     def.materials.push_back({{static_cast<int>(c[0]), static_cast<int>(c[1]), static_cast<int>(c[2])}, m.string("surface")});
     m.finish();
   }
+  if (auto geo = root.table_if("georeference")) {
+    // A land vehicle's ground: from the Dead Sea shore (-430 m) to above any pass, on the ellipsoid.
+    def.georeference.lat_deg = geo->real("lat_deg", Range::between(-90.0, 90.0));
+    def.georeference.lon_deg = geo->real("lon_deg", Range::between(-180.0, 180.0));
+    def.georeference.alt_m = geo->real("alt_m", Range::between(-500.0, 9000.0), 0.0);
+    geo->finish();
+  }
   root.finish();
   return def;
 }

@@ -23,6 +23,15 @@ struct MaterialColour {
   int surface = 0;
 };
 
+// Where the map is on the Earth (`[georeference]`, CONTRACT "DIS"): WGS-84 latitude, longitude
+// and ellipsoidal height of the map origin, whose local tangent plane is the world's x east,
+// y north, z up. Without one the origin is 0 deg, 0 deg, 0 m.
+struct GeoReference {
+  double lat_deg = 0.0;
+  double lon_deg = 0.0;
+  double alt_m = 0.0;
+};
+
 struct TerrainDef {
   std::filesystem::path heightmap_png;
   std::filesystem::path mask_png;      // empty: the whole terrain is `default_surface`
@@ -30,6 +39,7 @@ struct TerrainDef {
   std::vector<std::pair<std::array<int, 3>, std::string>> materials;  // colour -> surface name
   std::string default_surface = "grass";
   int colour_tolerance = 24;  // max per-channel distance for a mask colour to match
+  GeoReference georeference;
 };
 
 // Reads a terrain TOML file (see content/terrains/training_ground.toml).

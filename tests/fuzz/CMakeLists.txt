@@ -27,13 +27,14 @@ add_library(cabsim_parsers STATIC
   ${root}/calibration/cab.cpp
   ${root}/cab_io/cab_protocol.cpp ${root}/cab_io/input_calibration.cpp
   ${root}/motion/link_protocol.cpp ${root}/motion/moog.cpp ${root}/motion/settings.cpp ${root}/motion/stewart.cpp
-  ${root}/classroom/samples.cpp)
+  ${root}/classroom/samples.cpp
+  ${root}/dis/pdu.cpp ${root}/dis/geodesy.cpp ${root}/dis/dead_reckoning.cpp ${root}/dis/sender.cpp)
 target_include_directories(cabsim_parsers PUBLIC ${root} ${BULLET_INCLUDE_DIRS})
 target_compile_definitions(cabsim_parsers PUBLIC CABSIM_SOURCE_DIR="${root}")
 target_link_libraries(cabsim_parsers PUBLIC tomlplusplus::tomlplusplus Eigen3::Eigen Boost::headers Boost::system
   nlohmann_json::nlohmann_json PNG::PNG ZLIB::ZLIB OpenSSL::Crypto Threads::Threads)
 
-set(targets tir rdf crg vrml png toml recording motion_link console classroom)
+set(targets tir rdf crg vrml png toml recording motion_link console classroom dis)
 foreach(t ${targets})
   add_executable(fuzz_${t} fuzz_${t}.cpp)
   target_link_libraries(fuzz_${t} PRIVATE cabsim_parsers)

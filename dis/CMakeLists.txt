@@ -1,0 +1,7 @@
+# dis: DIS (IEEE 1278.1-2012, protocol version 7) for a cab: Entity State PDUs encoded and decoded
+# (pdu.*), the terrain's geo-reference to geocentric coordinates (geodesy.*), dead reckoning
+# (dead_reckoning.*), when to send (sender.*), the other simulators' entities in a session
+# (entities.*). cabsim_dis needs sim/core only; its session part (session_part.*, the UDP socket on
+# Boost.Asio) is cabsim_dis_part.
+add_library(cabsim_dis pdu.cpp geodesy.cpp dead_reckoning.cpp entity_types.cpp sender.cpp entities.cpp)
+target_link_libraries(cabsim_dis PUBLIC cabsim_core)
