@@ -5,3 +5,6 @@
 # Boost.Asio) is cabsim_dis_part.
 add_library(cabsim_dis pdu.cpp geodesy.cpp dead_reckoning.cpp entity_types.cpp sender.cpp entities.cpp)
 target_link_libraries(cabsim_dis PUBLIC cabsim_core)
+
+add_library(cabsim_dis_part session_part.cpp)
+target_link_libraries(cabsim_dis_part PUBLIC cabsim_session PRIVATE cabsim_dis CLI11::CLI11 Boost::system)

@@ -14,6 +14,8 @@ std::string signal_key(const EntityId& id) {
 
 struct EntityTable::Entity {
   EntityId id;
+  std::string kind, marking;
+  std::uint64_t pdus = 0;
   KinematicState state;  // of its latest PDU
   double received_s = 0.0;
   bool stale = false, in_world = true;
@@ -38,6 +40,7 @@ EntityTable::Entity& EntityTable::entity(const EntityStatePdu& pdu) {
   auto e = std::make_unique<Entity>();
   e->id = pdu.id;
   const std::string kind = vehicle_kind_of(pdu.type);
+  e->kind = kind;
   const std::string n = "dis/" + signal_key(pdu.id) + "/";
   const SignalSpec metres{.unit = "m", .logged = false};
   e->x = signals_.add(n + "x", metres);
@@ -84,6 +87,8 @@ void EntityTable::apply_datagram(const std::uint8_t* data, std::size_t size, dou
   }
   Entity& e = entity(*d.pdu);
   e.state = kinematics_of(*d.pdu);
+  e.marking = d.pdu->marking;
+  ++e.pdus;
   e.received_s = now_s;
   ++applied_;
   received_.set(static_cast<double>(applied_));
@@ -123,6 +128,12 @@ void EntityTable::publish(Entity& e, double now_s) {
 }
 
 std::array<double, 6> EntityTable::pose(const EntityId& id) const { return entities_.at(index_.at(id))->pose; }
+
+std::vector<EntityReport> EntityTable::report() const {
+  std::vector<EntityReport> out;
+  for (const auto& e : entities_) out.push_back({e->id, e->kind, e->marking, e->pose, e->in_world, e->pdus});
+  return out;
+}
 
 bool EntityTable::in_world(const EntityId& id) const {
   const auto at = index_.find(id);

@@ -12,6 +12,7 @@
 //
 // Fed only through apply() with the datagrams the DIS part recorded as the step's arrivals, so a
 // replay, fed the same bytes at the same steps, moves it identically without a network.
+#include <array>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -32,6 +33,16 @@ struct EntityTableDef {
   std::uint8_t exercise = 1;    // PDUs of other exercises are ignored
   double stale_after_s = 6.0;   // a heartbeat (5 s) missed
   double remove_after_s = 12.0;
+};
+
+// One entity as the summary gives it.
+struct EntityReport {
+  EntityId id;
+  std::string vehicle_kind;  // the shipped kind drawn for its type ("" none: the default body)
+  std::string marking;
+  std::array<double, 6> pose{};  // x, y, z (m), roll, pitch, yaw (rad) in the session's world, last published
+  bool in_world = false;
+  std::uint64_t pdus = 0;
 };
 
 // How many datagrams were dropped, by reason (describe(Rejection) names them).
@@ -57,6 +68,7 @@ public:
   // The entity's pose in the session's world at its last publish: (x, y, z, roll, pitch, yaw).
   std::array<double, 6> pose(const EntityId& id) const;
   bool in_world(const EntityId& id) const;
+  std::vector<EntityReport> report() const;
 
 private:
   struct Entity;

@@ -16,6 +16,7 @@ packages=(cmake g++ make pkg-config
   libssl-dev openssl  # the console over HTTPS (Boost.Beast over OpenSSL); openssl makes the tests' certificates
   cyclonedds-dev cyclonedds-tools  # the classroom (classroom/): Cyclone DDS, idlc for its IDL types
   curl jq bc  # the station's command-line test reads its HTTP API and times it (tests/classroom/station_cli.sh)
+  tshark  # the DIS test (tests/dis/dis_cli.sh): Wireshark's DIS dissector reads the PDUs cabsim sent
   dpkg-dev)  # cpack -G DEB finds the package's library dependencies with dpkg-shlibdeps
 if [ "${CABSIM_WITH_BROWSER:-1}" = 1 ]; then
   packages+=(chromium)

@@ -27,6 +27,9 @@
 #include "classroom/cli.hpp"
 #include "classroom/session_part.hpp"
 #endif
+#ifdef CABSIM_WITH_DIS
+#include "dis/session_part.hpp"
+#endif
 #ifdef CABSIM_WITH_CONSOLE
 #include "sim/console/session_part.hpp"
 #endif
@@ -79,6 +82,11 @@ const Room kRooms[] = {
     // Before the exercise, whose conditions read its signals (gap_to, classroom/collision); it
     // declares nothing without --classroom, so the logs of other sessions keep their columns.
     {register_classroom_commands, classroom::make_session_part},  // the other cabs of the classroom; this cab's state out; the station
+#endif
+#ifdef CABSIM_WITH_DIS
+    // Like the classroom: the other simulators' entities before the exercise; nothing declared
+    // without --dis.
+    {nullptr, dis::make_session_part},  // Entity State PDUs out and in (IEEE 1278.1, UDP)
 #endif
     {nullptr, session::make_exercise_part},
 #ifdef CABSIM_WITH_CONSOLE
