@@ -105,21 +105,33 @@ void EntityTable::advance(const TickContext& ctx) {
   live_.set(live);
 }
 
+std::array<double, 6> EntityTable::local_pose(const Entity& e, double now_s) const {
+  // A stale entity is held where its dead reckoning had it when it went stale.
+  const Extrapolated at = dead_reckon(e.state, std::clamp(now_s - e.received_s, 0.0, def_.stale_after_s));
+  const Eigen::Vector3d p = frame_.to_local(at.position_m);
+  const Eigen::Vector3d rpy = frame_.attitude_from_dis(euler_of(at.body_to_world));
+  return {p.x(), p.y(), p.z(), rpy.x(), rpy.y(), rpy.z()};
+}
+
+const std::string& EntityTable::vehicle_kind(std::size_t i) const { return entities_.at(i)->kind; }
+
+std::optional<std::array<double, 6>> EntityTable::pose_at(std::size_t i, double t_s) const {
+  const Entity& e = *entities_.at(i);
+  if (t_s - e.received_s > def_.remove_after_s) return std::nullopt;
+  return local_pose(e, t_s);
+}
+
 void EntityTable::publish(Entity& e, double now_s) {
   const double age = now_s - e.received_s;
   e.stale = age > def_.stale_after_s;
   e.in_world = age <= def_.remove_after_s;
-  // A stale entity is held where its dead reckoning had it when it went stale.
-  const Extrapolated at = dead_reckon(e.state, std::min(age, def_.stale_after_s));
-  const Eigen::Vector3d p = frame_.to_local(at.position_m);
-  const Eigen::Vector3d rpy = frame_.attitude_from_dis(euler_of(at.body_to_world));
-  e.pose = {p.x(), p.y(), p.z(), rpy.x(), rpy.y(), rpy.z()};
-  e.x.set(p.x());
-  e.y.set(p.y());
-  e.z.set(p.z());
-  e.roll.set(rpy.x());
-  e.pitch.set(rpy.y());
-  e.yaw.set(rpy.z());
+  e.pose = local_pose(e, now_s);
+  e.x.set(e.pose[0]);
+  e.y.set(e.pose[1]);
+  e.z.set(e.pose[2]);
+  e.roll.set(e.pose[3]);
+  e.pitch.set(e.pose[4]);
+  e.yaw.set(e.pose[5]);
   const Eigen::Vector3d v = frame_.vector_to_local(e.state.velocity_mps);
   e.speed.set(e.stale ? 0.0 : std::hypot(v.x(), v.y()));
   e.age.set(age);

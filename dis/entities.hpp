@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -69,10 +70,17 @@ public:
   std::array<double, 6> pose(const EntityId& id) const;
   bool in_world(const EntityId& id) const;
   std::vector<EntityReport> report() const;
+  // The entities by index (the order they were first seen), for the part that gives them bodies:
+  // how many, each one's kind, and its pose (x, y, z, roll, pitch, yaw) in the session's world at
+  // `t_s` by its dead reckoning, or nullopt when it is out of the world then.
+  std::size_t size() const { return entities_.size(); }
+  const std::string& vehicle_kind(std::size_t i) const;
+  std::optional<std::array<double, 6>> pose_at(std::size_t i, double t_s) const;
 
 private:
   struct Entity;
   Entity& entity(const EntityStatePdu& pdu);
+  std::array<double, 6> local_pose(const Entity& e, double now_s) const;
   void publish(Entity& e, double now_s);
 
   EntityTableDef def_;

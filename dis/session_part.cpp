@@ -9,11 +9,13 @@
 #include <CLI/CLI.hpp>
 
 #include "dis/entities.hpp"
+#include "dis/entity_bodies.hpp"
 #include "dis/entity_types.hpp"
 #include "dis/sender.hpp"
 #include "sim/core/error.hpp"
 #include "sim/session/recording.hpp"
 #include "sim/session/session.hpp"
+#include "sim/vehicle/vehicle.hpp"
 
 namespace cabsim::dis {
 
@@ -306,6 +308,7 @@ private:
     def.own = {static_cast<std::uint16_t>(o_.site), static_cast<std::uint16_t>(o_.application), static_cast<std::uint16_t>(o_.entity)};
     def.exercise = static_cast<std::uint8_t>(o_.exercise);
     table_ = &s.manager().add_game_actor<EntityTable>(def, frame, s.signals(), s.manager().remote_vehicles());
+    s.manager().add_game_actor<EntityBodies>(*table_, s.physics(), s.vehicle().chassis());
   }
 
   nlohmann::json poll() {

@@ -97,6 +97,36 @@ for k in ("entities_seen", "pdus_received", "pdus_dropped", "dropped", "pdus_ign
 assert "pdus_sent" not in replay, "a replay sends nothing"
 print("dis: %d PDUs captured and dissected; received %d, dropped %s" % (len(rows), run["pdus_received"], run["dropped"]))
 PY
+# A truck standing 30 m ahead on the cab's road (another simulator's static entity): the cab's
+# body hits its kinematic body and stops short of it (without the body it would drive through).
+python3 "$here/dis_peer.py" --port $port --pcap "$dir/hit.pcap" --seconds 7 --exercise 3 --report "$dir/hit_peer.json" \
+  --obstacle-ahead 30 >"$dir/hit_peer.out" 2>&1 &
+peer=$!
+sleep 0.3
+timeout 60 "$cabsim" run --duration 9 --display none --dis udp:127.0.0.1:$port --dis-exercise 3 --log "$dir/hit.csv" \
+  --record "$dir/hit.cbrec" --summary "$dir/hit.json" >"$dir/hit.out" 2>&1 || fail "cabsim run (the truck ahead): $(tail -5 "$dir/hit.out")"
+wait $peer || fail "dis_peer.py --obstacle-ahead: $(tail -5 "$dir/hit_peer.out")"
+"$cabsim" replay "$dir/hit.cbrec" --log "$dir/hit_replay.csv" >"$dir/hit_replay.out" 2>&1 || fail "replay: $(tail -3 "$dir/hit_replay.out")"
+cmp -s "$dir/hit.csv" "$dir/hit_replay.csv" || fail "the replay of the hit differs from its run"
+python3 - "$dir" <<'PY' || exit 1
+import csv, json, sys
+d = sys.argv[1]
+peer = json.load(open(f"{d}/hit_peer.json"))
+run = json.load(open(f"{d}/hit.json"))["dis"]
+assert run["entities"][0]["vehicle"] == "truck_6x6" and run["entities"][0]["in_world"], run["entities"]
+log = list(csv.DictReader(open(f"{d}/hit.csv")))
+xs = [float(r["vehicle/x"]) for r in log]
+impulse = max(float(r["vehicle/impact_impulse_ns"]) for r in log)
+# The truck's box (content/vehicles/truck_6x6.toml: 6.9 m long, 0.2 m forward) ends 3.25 m
+# behind its centre: the cab's CG stays behind that, and it drove on at 12 m/s until then.
+assert max(xs) < peer["x"] - 3.25, f"the cab reached x = {max(xs):.1f} m, the truck stands at {peer['x']:.1f} m"
+assert max(float(r["vehicle/speed"]) for r in log) > 8.0
+assert abs(float(log[-1]["vehicle/speed"])) < 0.5, log[-1]["vehicle/speed"]
+assert max(xs) > peer["x"] - 12.0, f"the cab stopped at {max(xs):.1f} m, far before the truck at {peer['x']:.1f} m"
+assert impulse > 100.0, f"no hit felt: impact impulse at most {impulse:.1f} N s"
+print("dis: the cab hit the DIS truck at x = %.1f m (truck at %.1f m), impulse %.0f N s" % (max(xs), peer["x"], impulse))
+PY
+
 # Bad options: one line naming the option and what it takes.
 for bad in "--dis tcp:127.0.0.1:3000" "--dis udp:127.0.0.1:0" "--dis udp:nohost:3000" "--dis udp:127.0.0.1" \
            "--dis udp:127.0.0.1:3000 --dis-exercise 0" "--dis udp:127.0.0.1:3000 --dis-site 70000" \

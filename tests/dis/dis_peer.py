@@ -52,6 +52,8 @@ def main():
     ap.add_argument("--seconds", type=float, required=True, help="how long to listen after the first PDU")
     ap.add_argument("--exercise", type=int, required=True)
     ap.add_argument("--report", required=True, help="JSON: what was sent")
+    ap.add_argument("--obstacle-ahead", type=float, default=None,
+                    help="instead: a standing truck (DRM 1) this far east of the cab's first position, every 0.5 s")
     a = ap.parse_args()
 
     rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -71,6 +73,9 @@ def main():
     rx.settimeout(0.02)
     tx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     cab = ("127.0.0.2", a.port)
+    if a.obstacle_ahead is not None:
+        obstacle(a, data, rx, tx, cab, record)
+        return
     # The other entity: 5:6:7 of the same exercise, 30 m east and 40 m north of the map origin
     # (the default geo-reference 0 N 0 E 0 m: east is ECEF +y, north +z, up +x), going east at 5 m/s.
     x0 = (A + 1.0, 30.0, 40.0)
@@ -114,6 +119,29 @@ def main():
             pass
     pcap.close()
     json.dump({"good": good, "bad": bad, "other_exercise": 1}, open(a.report, "w"))
+
+
+def obstacle(a, first, rx, tx, cab, record):
+    """A truck standing on the cab's road: at the default geo-reference (0 N 0 E 0 m) the map's
+    east, north, up are ECEF y, z and x - 6378137 m."""
+    ex, ey, ez = struct.unpack(">ddd", first[48:72])
+    east, north, up = ey, ez, ex - A
+    where = (A + up, east + a.obstacle_ahead, north)
+    pdu = bytearray(entity_state(a.exercise, 5, 6, 8, where, (0.0, 0.0, 0.0)))
+    pdu[88] = 1  # DRM 1: static
+    start = next_send = time.time()
+    sent = 0
+    while time.time() - start < a.seconds:
+        if time.time() >= next_send:
+            tx.sendto(bytes(pdu), cab)
+            sent += 1
+            next_send += 0.5
+        try:
+            data, src = rx.recvfrom(65536)
+            record(data, src[1])
+        except socket.timeout:
+            pass
+    json.dump({"good": sent, "x": east + a.obstacle_ahead, "y": north, "z": up}, open(a.report, "w"))
 
 
 if __name__ == "__main__":

@@ -381,6 +381,12 @@ TEST_F(DisEntityTableTest, AnEntityIsDeadReckonedStaleAndRemoved) {
   EXPECT_EQ(value("dis/5_6_7/in_world"), 1.0);
   EXPECT_EQ(remote.size(), 1u);
   EXPECT_EQ(table.pdus_applied(), 2u);
+  // The pose the bodies are put at, by tick: in the world until 12 s after the last PDU.
+  ASSERT_EQ(table.size(), 1u);
+  EXPECT_EQ(table.vehicle_kind(0), "truck_6x6");
+  ASSERT_TRUE(table.pose_at(0, 13.0));
+  EXPECT_NEAR((*table.pose_at(0, 13.0))[0], 0.0, 1e-3);
+  EXPECT_FALSE(table.pose_at(0, 24.6));
 }
 
 TEST_F(DisEntityTableTest, OwnAndOtherExercisesAreIgnoredBadOnesCounted) {
