@@ -7,7 +7,9 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/core/error.hpp"
+#include "sim/core/text_file.hpp"
 #include "sim/vehicle/maneuver.hpp"
+#include "sim/vehicle/tyre_eval.hpp"
 
 namespace cabsim {
 
@@ -62,6 +64,18 @@ void register_vehicle_commands(CLI::App& app) {
   m->add_option("--log", a->log, "CSV log of every signal per external step");
   m->add_option("--summary", a->summary, "Write the summary JSON to this file too");
   m->callback([a] { maneuver_command(*a); });
+
+  CLI::App* tyre = app.add_subcommand("tyre", "A tyre file on its own");
+  tyre->require_subcommand(1);
+  struct EvalArgs {
+    std::string tir, cases, out;
+  };
+  auto e = std::make_shared<EvalArgs>();
+  CLI::App* ev = tyre->add_subcommand("eval", "Steady-state forces and moments of a Magic Formula .tir file for each row of a CSV");
+  ev->add_option("FILE", e->tir, "The .tir file")->required();
+  ev->add_option("--cases", e->cases, "CSV: fz,kappa,alpha,gamma,phit,vx[,pressure] (N, -, rad, rad, 1/m, m/s, Pa; ISO-W)")->required();
+  ev->add_option("--out", e->out, "CSV written: the inputs but fz, then fx,fy,fz,mx,my,mz (N, N m)")->required();
+  ev->callback([e] { write_text_file_checked(e->out, vehicle::evaluate_tyre_cases(e->tir, e->cases)); });
 }
 
 }  // namespace cabsim

@@ -1,5 +1,5 @@
 #pragma once
-// sim/vehicle's subcommands: `cabsim maneuver NAME` and `cabsim bench` (CONTRACT).
+// sim/vehicle's subcommands: `cabsim maneuver NAME` and `cabsim tyre eval` (CONTRACT).
 #include <CLI/CLI.hpp>
 
 namespace cabsim {

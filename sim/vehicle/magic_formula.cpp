@@ -45,7 +45,7 @@ struct Key {
 const std::vector<Key> kScaling = {K(LFZO), K(LCX), K(LMUX), K(LEX), K(LKX), K(LHX), K(LVX), K(LGAX),
                                    K(LCY), K(LMUY), K(LEY), K(LKY), K(LHY), K(LVY), K(LGAY), K(LKYC),
                                    K(LTR), K(LRES), K(LGAZ), K(LKZC), K(LXAL), K(LYKA), K(LVYKA), K(LS),
-                                   K(LSGKP), K(LSGAL), K(LCZ)};
+                                   K(LSGKP), K(LSGAL), K(LCZ), K(LMX), K(LVMX), K(LMY)};
 const std::vector<Key> kLongitudinal = {
     K(PCX1), K(PDX1), K(PDX2), K(PDX3), K(PEX1), K(PEX2), K(PEX3), K(PEX4), K(PKX1), K(PKX2), K(PKX3),
     K(PHX1), K(PHX2), K(PVX1), K(PVX2), K(PPX1), K(PPX2), K(PPX3), K(PPX4), K(RBX1), K(RBX2), K(RBX3),
@@ -61,12 +61,15 @@ const std::vector<Key> kAligning = {
     K(QDZ3), K(QDZ4), K(QDZ6), K(QDZ7), K(QDZ8), K(QDZ9), K(QDZ10), K(QDZ11), K(QEZ1), K(QEZ2),
     K(QEZ3), K(QEZ4), K(QEZ5), K(QHZ1), K(QHZ2), K(QHZ3), K(QHZ4), K(PPZ1), K(PPZ2), K(SSZ1),
     K(SSZ2), K(SSZ3), K(SSZ4)};
+const std::vector<Key> kOverturning = {K(QSX1), K(QSX2), K(QSX3), K(QSX4), K(QSX5), K(QSX6), K(QSX7), K(QSX8),
+                                       K(QSX9), K(QSX10), K(QSX11), K(QSX12), K(QSX13), K(QSX14), K(PPMX1)};
+const std::vector<Key> kRolling = {K(QSY1), K(QSY2), K(QSY3), K(QSY4), K(QSY5), K(QSY6), K(QSY7), K(QSY8)};
 #undef K
 
 // Keys of the four coefficient sections that MF 5.2 ... 6.2 files carry but this model does not
-// use (Mx, My, turn slip, speed effects, gyroscopic torque): known, so not refused as typos.
+// use (turn slip, speed effects, gyroscopic torque, MF-Tyre's QPX1): known, so not refused as typos.
 const std::set<std::string> kKnownUnused = {
-    "LFZ0", "LMX", "LVMX", "LMY", "LMP", "LKG", "LGYR", "LIP", "LMUV", "LKXC", "PTX4", "PTY3",
+    "LFZ0", "LMP", "QPX1", "LKG", "LGYR", "LIP", "LMUV", "LKXC", "PTX4", "PTY3",
     "QBZ6", "QBZ7", "QBZ8", "QDZ5", "QPZ1", "QPZ2", "QTZ1", "MBELT"};
 
 std::set<std::string> known_names(const std::vector<Key>& keys) {
@@ -175,12 +178,15 @@ MagicFormulaTyre::MagicFormulaTyre(const TirFile& tir) : file_(tir.file()) {
   const struct {
     const char* section;
     const std::vector<Key>* keys;
-  } groups[] = {{"SCALING_COEFFICIENTS", &kScaling},
-                {"LONGITUDINAL_COEFFICIENTS", &kLongitudinal},
-                {"LATERAL_COEFFICIENTS", &kLateral},
-                {"ALIGNING_COEFFICIENTS", &kAligning}};
+    bool required;
+  } groups[] = {{"SCALING_COEFFICIENTS", &kScaling, false},
+                {"LONGITUDINAL_COEFFICIENTS", &kLongitudinal, true},
+                {"LATERAL_COEFFICIENTS", &kLateral, true},
+                {"ALIGNING_COEFFICIENTS", &kAligning, true},
+                {"OVERTURNING_COEFFICIENTS", &kOverturning, false},  // without them Mx and My are 0
+                {"ROLLING_COEFFICIENTS", &kRolling, false}};
   for (const auto& g : groups) {
-    if (g.keys != &kScaling && tir.section(g.section) == nullptr)
+    if (g.required && tir.section(g.section) == nullptr)
       tir.fail(g.section, "", "missing section (file truncated?)");
     tir.check_known_keys(g.section, known_names(*g.keys));
     for (const auto& k : *g.keys) c_.*k.member = tir.number(g.section, k.name, g.keys == &kScaling ? any : plausible(k.name), c_.*k.member);
@@ -215,8 +221,36 @@ MagicFormulaTyre::MagicFormulaTyre(const TirFile& tir) : file_(tir.file()) {
                                           : Relaxation::fallback;
 }
 
-double MagicFormulaTyre::pressure_increment() const {
-  return (equations_ != MfEquations::mf52 && c_.NOMPRES > 0.0) ? (c_.INFLPRES - c_.NOMPRES) / c_.NOMPRES : 0.0;
+double MagicFormulaTyre::pressure_increment(double pressure_pa) const {
+  return (equations_ != MfEquations::mf52 && c_.NOMPRES > 0.0) ? (pressure_or_file(pressure_pa) - c_.NOMPRES) / c_.NOMPRES : 0.0;
+}
+
+// Mx, the MF 6.2 equation manual's form (the QSX12..QSX14 set is the motorcycle alternative,
+// zero in car and truck files; both sets add). The Fz terms' trigonometry is in radians.
+double MagicFormulaTyre::overturning_moment(double fz, double fy, double gamma, double dpi) const {
+  const MfCoefficients& c = c_;
+  const double fz0 = c.FNOMIN, r0 = c.UNLOADED_RADIUS;
+  const double fzn = fz / fz0, fyn = fy / fz0;
+  const double general = c.QSX1 * c.LVMX - c.QSX2 * gamma * (1.0 + c.PPMX1 * dpi) + c.QSX3 * fyn +
+                         c.QSX4 * std::cos(c.QSX5 * std::atan((c.QSX6 * fzn) * (c.QSX6 * fzn))) *
+                             std::sin(c.QSX7 * gamma + c.QSX8 * std::atan(c.QSX9 * fyn)) +
+                         c.QSX10 * std::atan(c.QSX11 * fzn) * gamma;
+  return r0 * fz * c.LMX * general + r0 * c.LMX * (fy * (c.QSX13 + c.QSX14 * std::fabs(gamma)) - fz * c.QSX12 * gamma * std::fabs(gamma));
+}
+
+// My, Besselink et al. 2010 (A48), as TNO's solver: -R0 Fz0 LMY (QSY1 + QSY2 Fx/Fz0 + QSY3 |vx/V0|
+// + QSY4 (vx/V0)^4 + (QSY5 + QSY6 Fz/Fz0) gamma^2) (Fz/Fz0)^QSY7 (p/p0)^QSY8, against the rolling
+// direction (sgn vx) and faded below VXLOW like the shifts (no rolling, no rolling resistance).
+// MF 5.2 (PAC2002) has neither QSY5..QSY8 nor pressure: its My is R0 Fz LMY (QSY1 + ... + QSY4 ...).
+double MagicFormulaTyre::rolling_moment(double fz, double fx, double gamma, double vx, double pressure, double low) const {
+  const MfCoefficients& c = c_;
+  const double fz0 = c.FNOMIN, v0 = c.LONGVL;
+  const double vn = vx / v0;
+  const double shape = c.QSY1 + c.QSY2 * (fx / fz0) + c.QSY3 * std::fabs(vn) + c.QSY4 * vn * vn * vn * vn +
+                       (c.QSY5 + c.QSY6 * (fz / fz0)) * gamma * gamma;
+  if (equations_ == MfEquations::mf52) return -c.UNLOADED_RADIUS * fz * c.LMY * shape * sgn(vx) * low;
+  const double inflation = (c.NOMPRES > 0.0 && pressure > 0.0) ? std::pow(pressure / c.NOMPRES, c.QSY8) : 1.0;
+  return -c.UNLOADED_RADIUS * fz0 * c.LMY * shape * std::pow(fz / fz0, c.QSY7) * inflation * sgn(vx) * low;
 }
 
 double MagicFormulaTyre::clamp_load(double fz_n) const {
@@ -270,7 +304,7 @@ MagicFormulaTyre::LoadTerms MagicFormulaTyre::load_terms(const TyreInput& in) co
   t.load_scale = in.fz_n / t.fz;
   t.fz0p = c.FNOMIN * c.LFZO;
   t.dfz = (t.fz - t.fz0p) / t.fz0p;
-  t.dpi = pressure_increment();
+  t.dpi = pressure_increment(in.pressure_pa);
   const double speed = std::fabs(in.vx_mps);
   t.low = speed >= c.VXLOW ? 1.0 : 0.5 * (1.0 - std::cos(std::numbers::pi * speed / c.VXLOW));
   const double gamma = in.camber_rad;
@@ -343,9 +377,12 @@ MfDetail MagicFormulaTyre::evaluate(const TyreInput& in) const {
   double fx = 0.0, fy = 0.0, fy_prime = 0.0;
   double gxa = 1.0, gyk = 1.0, svyk = 0.0;
   if (friction_ellipse_) {
-    // Friction ellipse: the force points along the slip force of the linear tyre (Kxk kappa,
-    // Kya alpha*); each pure force is scaled so that, fully saturated, (Fx/Dx)^2 + (Fy/Dy)^2 = 1.
-    const double sx = std::fabs(kxk * kappa), sy = std::fabs(lat.kya * alpha_s);
+    // Friction ellipse: the force points along the force of the linear tyre at the shifted slips
+    // (Kxk (kappa + SHx) + SVx, Kya (alpha* + SHy) + SVy); each pure force is scaled so that, fully
+    // saturated, (Fx/Dx)^2 + (Fy/Dy)^2 = 1. With the shifts in, the direction turns smoothly
+    // through zero slip: taken from the bare slips (Kxk kappa, Kya alpha*) it jumped there, and so
+    // did the forces (the truck file's Fy at zero slip angle: -661 N at kappa = 0, 0 at 1e-9).
+    const double sx = std::fabs(kxk * kx + svx), sy = std::fabs(lat.kya * (alpha_s + lat.shy) + lat.svy);
     const double s = std::hypot(sx, sy);
     if (s > 0.0) {
       const double cb = sx / s, sb = sy / s;
@@ -418,6 +455,8 @@ MfDetail MagicFormulaTyre::evaluate(const TyreInput& in) const {
   d.out.fx_n = fx * load_scale;
   d.out.fy_n = fy * load_scale;
   d.out.mz_nm = mz * load_scale;
+  d.out.mx_nm = overturning_moment(fz, fy, gamma, dpi) * load_scale;
+  d.out.my_nm = rolling_moment(fz, fx, gamma, in.vx_mps, pressure_or_file(in.pressure_pa), low) * load_scale;
   d.fx0 = fx0 * load_scale;
   d.fy0 = fy0 * load_scale;
   d.mux = mux;

@@ -13,9 +13,14 @@
 // slip by the weighting functions Gxa, Gyk and the kappa-induced side force SVyk, or by a friction
 // ellipse when the file says FE_METHOD = 'YES' (its combined coefficients are then unused, as in
 // MF-Tyre 5.x); Mz = -t*Fy' + Mzr + s*Fx with the equivalent slip angles of combined slip.
-// Not evaluated: Mx, My, turn slip, the file's USE_MODE switch (always combined, steady state),
-// the KPUMIN/ALPMIN validity ranges (slips are not clamped). Loads above FZMAX are evaluated at
-// FZMAX and scaled linearly, so the load polynomials are never extrapolated.
+// The overturning moment Mx (QSX1..QSX14, PPMX1) and the rolling-resistance moment My (QSY1..QSY8)
+// by the MF 6.2 equation manual's forms (the ones TNO's solver and MFeval match; MF 5.2 files use
+// the same with their absent terms 0); My changes sign with vx and fades below VXLOW like the
+// shifts. The inflation pressure is an input (TyreInput::pressure_pa, the file's INFLPRES when 0)
+// for the MF 6.x pressure terms and My's (p/p0)^QSY8. Not evaluated: turn slip, the file's USE_MODE
+// switch (always combined, steady state), the KPUMIN/ALPMIN validity ranges (slips are not
+// clamped). Loads above FZMAX are evaluated at FZMAX and scaled linearly, so the load polynomials
+// are never extrapolated. Mx and My are the tyre's: the wheel does not apply them to the chassis.
 //
 // Sign conventions are those of tyre.hpp (ISO, as the MF's own): kappa > 0 drives (Fx > 0),
 // alpha > 0 gives Fy < 0 and, below the peak, Mz > 0. The wheel passes alpha = atan(vy/|vx|) and
@@ -28,7 +33,7 @@
 // Low speed: below VXLOW (from the file, default 1 m/s) the shifts that make a force at zero slip
 // (SHx, SVx, SHy, SVy with the camber thrust, SVyk, the residual torque Dr) fade out with
 // 0.5*(1 - cos(pi*|vx|/VXLOW)), as MFeval's smooth low-speed reduction does. At standstill with
-// zero slip every output is exactly zero; slip still gives force (the wheel's relaxed slip holds
+// zero slip every output but Mx (whose QSX1 offset stands at rest) is exactly zero; slip still gives force (the wheel's relaxed slip holds
 // the vehicle on a slope). No division depends on vx; B factors divide by C*D + eps.
 #include <filesystem>
 #include <string>
@@ -49,13 +54,17 @@ struct MfCoefficients {
   double WIDTH = 0.3, RIM_RADIUS = 0;  // optional in a .tir (RIM_RADIUS 0: not given)
   double FZMAX = 0;  // 0: none given
   double INFLPRES = 0, NOMPRES = 0;
+  // [OVERTURNING_COEFFICIENTS], [ROLLING_COEFFICIENTS] (absent: 0)
+  double QSX1 = 0, QSX2 = 0, QSX3 = 0, QSX4 = 0, QSX5 = 0, QSX6 = 0, QSX7 = 0, QSX8 = 0, QSX9 = 0, QSX10 = 0;
+  double QSX11 = 0, QSX12 = 0, QSX13 = 0, QSX14 = 0, PPMX1 = 0;
+  double QSY1 = 0, QSY2 = 0, QSY3 = 0, QSY4 = 0, QSY5 = 0, QSY6 = 0, QSY7 = 0, QSY8 = 0;
   double LONGITUDINAL_STIFFNESS = 0, LATERAL_STIFFNESS = 0;
   double PCFX1 = 0, PCFX2 = 0, PCFX3 = 0, PCFY1 = 0, PCFY2 = 0, PCFY3 = 0;
   // [SCALING_COEFFICIENTS]
   double LFZO = 1, LCX = 1, LMUX = 1, LEX = 1, LKX = 1, LHX = 1, LVX = 1, LGAX = 1;
   double LCY = 1, LMUY = 1, LEY = 1, LKY = 1, LHY = 1, LVY = 1, LGAY = 1, LKYC = 1;
   double LTR = 1, LRES = 1, LGAZ = 1, LKZC = 1, LXAL = 1, LYKA = 1, LVYKA = 1, LS = 1;
-  double LSGKP = 1, LSGAL = 1, LCZ = 1;
+  double LSGKP = 1, LSGAL = 1, LCZ = 1, LMX = 1, LVMX = 1, LMY = 1;
   // [LONGITUDINAL_COEFFICIENTS]
   double PCX1 = 0, PDX1 = 0, PDX2 = 0, PDX3 = 0, PEX1 = 0, PEX2 = 0, PEX3 = 0, PEX4 = 0;
   double PKX1 = 0, PKX2 = 0, PKX3 = 0, PHX1 = 0, PHX2 = 0, PVX1 = 0, PVX2 = 0;
@@ -153,7 +162,11 @@ private:
   double longitudinal_relaxation(double fz_n, const ZeroSlip* at_load) const;
   double lateral_relaxation(double fz_n, const ZeroSlip* at_load) const;
   double clamp_load(double fz_n) const;
-  double pressure_increment() const;  // dpi = (INFLPRES - NOMPRES) / NOMPRES, MF 6.x only
+  // dpi = (p - NOMPRES) / NOMPRES for the pressure p (the file's INFLPRES when 0), MF 6.x only.
+  double pressure_increment(double pressure_pa = 0.0) const;
+  double pressure_or_file(double pressure_pa) const { return pressure_pa > 0.0 ? pressure_pa : c_.INFLPRES; }
+  double overturning_moment(double fz, double fy, double gamma, double dpi) const;
+  double rolling_moment(double fz, double fx, double gamma, double vx, double pressure, double low) const;
 
   MfCoefficients c_;
   MfEquations equations_ = MfEquations::mf52;

@@ -18,6 +18,7 @@ struct TyreInput {
   double camber_rad = 0.0;      // gamma, positive top leaning out to the left side of the wheel
   double vx_mps = 0.0;          // longitudinal speed of the wheel centre in the wheel frame
   double mu_scale = 1.0;        // surface friction scaling (surface table), 1 = the tyre file's road
+  double pressure_pa = 0.0;     // inflation pressure; 0: the tyre file's own (INFLPRES)
 };
 
 // The load-dependent properties the wheel asks for every tick, all at one load.
@@ -38,6 +39,8 @@ struct TyreOutput {
   double fx_n = 0.0;   // longitudinal force
   double fy_n = 0.0;   // lateral force
   double mz_nm = 0.0;  // self-aligning moment about the contact normal
+  double mx_nm = 0.0;  // overturning moment about the contact frame's x (the Magic Formula's; 0 elsewhere)
+  double my_nm = 0.0;  // rolling-resistance moment about its y (negative against forward rolling)
 };
 
 class TyreModel {

@@ -1,4 +1,4 @@
-add_executable(vehicle_tests test_tir_file.cpp test_magic_formula.cpp test_maneuvers.cpp test_impact.cpp
+add_executable(vehicle_tests test_tir_file.cpp test_magic_formula.cpp test_tyre_moments.cpp test_maneuvers.cpp test_impact.cpp
   test_driveline.cpp test_physics_world.cpp test_puncture.cpp test_wheel_layout.cpp)
 target_link_libraries(vehicle_tests PRIVATE cabsim_vehicle GTest::gtest_main)
 target_compile_definitions(vehicle_tests PRIVATE CABSIM_SAMPLE_DATA="${CABSIM_SAMPLE_DATA}")
@@ -19,3 +19,5 @@ target_link_libraries(test_c_api PRIVATE cabsim_vehicle_c m)
 target_compile_definitions(test_c_api PRIVATE CABSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME vehicle.c_api COMMAND test_c_api)
 set_tests_properties(vehicle.c_api PROPERTIES TIMEOUT 120)
+
+add_test(NAME cli.tyre_eval COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tyre_eval_cli.sh $<TARGET_FILE:cabsim> ${CABSIM_SAMPLE_DATA}/tyres)
