@@ -33,8 +33,8 @@
 // Low speed: below VXLOW (from the file, default 1 m/s) the shifts that make a force at zero slip
 // (SHx, SVx, SHy, SVy with the camber thrust, SVyk, the residual torque Dr) fade out with
 // 0.5*(1 - cos(pi*|vx|/VXLOW)), as MFeval's smooth low-speed reduction does. At standstill with
-// zero slip every output but Mx (whose QSX1 offset stands at rest) is exactly zero; slip still gives force (the wheel's relaxed slip holds
-// the vehicle on a slope). No division depends on vx; B factors divide by C*D + eps.
+// zero slip every output but Mx (whose QSX1 offset stands at rest) is exactly zero; slip still
+// gives force (the wheel's relaxed slip holds the vehicle on a slope). No division depends on vx; B factors divide by C*D + eps.
 #include <filesystem>
 #include <string>
 
