@@ -13,6 +13,7 @@
 #include "sim/session/csv_logger.hpp"
 #include "sim/session/recording.hpp"
 #include "sim/session/session.hpp"
+#include "tests/session/session_fixtures.hpp"
 
 using namespace cabsim;
 using namespace cabsim::session;
@@ -45,13 +46,7 @@ void declare_cab_signals(SignalTable& t) {
 }
 
 SessionOptions fast(double duration_s, const fs::path& log, const fs::path& record = {}) {
-  SessionOptions o;
-  o.duration_s = duration_s;
-  o.fast = true;
-  o.quiet = true;
-  o.log_csv = log;
-  o.record_file = record;
-  return o;
+  return test::fast_options(duration_s, log, record);
 }
 }  // namespace
 

@@ -16,6 +16,7 @@
 #include "sim/core/output_file.hpp"
 #include "sim/session/recording.hpp"
 #include "sim/session/session.hpp"
+#include "tests/session/session_fixtures.hpp"
 
 using namespace cabsim;
 using namespace cabsim::session;
@@ -29,15 +30,7 @@ std::string slurp(const fs::path& p) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-SessionOptions fast_options(double duration, const fs::path& log, const fs::path& record = {}) {
-  SessionOptions o;
-  o.duration_s = duration;
-  o.fast = true;
-  o.quiet = true;
-  o.log_csv = log;
-  o.record_file = record;
-  return o;
-}
+using cabsim::test::fast_options;
 
 SessionOptions realtime_options(double duration) {
   SessionOptions o = fast_options(duration, {});

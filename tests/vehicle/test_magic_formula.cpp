@@ -12,7 +12,9 @@
 #include "sim/core/error.hpp"
 #include "sim/vehicle/magic_formula.hpp"
 #include "tests/support/test_support.hpp"
+#include "tests/vehicle/tyre_inputs.hpp"
 
+using cabsim::test::at;
 using cabsim::test::error_of;
 
 using cabsim::InputError;
@@ -31,17 +33,6 @@ std::string slurp(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-TyreInput at(double fz, double kappa, double alpha, double vx = 16.0, double mu = 1.0, double gamma = 0.0) {
-  TyreInput in;
-  in.fz_n = fz;
-  in.slip_ratio = kappa;
-  in.slip_angle_rad = alpha;
-  in.camber_rad = gamma;
-  in.vx_mps = vx;
-  in.mu_scale = mu;
-  return in;
 }
 
 struct Peak {

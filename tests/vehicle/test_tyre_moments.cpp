@@ -18,6 +18,7 @@
 #include "sim/vehicle/magic_formula.hpp"
 #include "sim/vehicle/tyre_eval.hpp"
 #include "tests/support/test_support.hpp"
+#include "tests/vehicle/tyre_inputs.hpp"
 
 using cabsim::InputError;
 using cabsim::test::error_of;
@@ -29,13 +30,9 @@ namespace {
 
 const std::string kTyres = std::string(CABSIM_SAMPLE_DATA) + "/tyres/";
 
+// The point at a camber and an inflation pressure (0: the file's).
 TyreInput at(double fz, double kappa, double alpha, double vx = 16.0, double gamma = 0.0, double pressure = 0.0) {
-  TyreInput in;
-  in.fz_n = fz;
-  in.slip_ratio = kappa;
-  in.slip_angle_rad = alpha;
-  in.camber_rad = gamma;
-  in.vx_mps = vx;
+  TyreInput in = cabsim::test::at(fz, kappa, alpha, vx, 1.0, gamma);
   in.pressure_pa = pressure;
   return in;
 }
