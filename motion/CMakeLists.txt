@@ -8,7 +8,7 @@ target_link_libraries(cabsim_motion_plot PUBLIC cabsim_core PRIVATE PkgConfig::P
 
 add_library(cabsim_motion
   settings.cpp stewart.cpp filters.cpp washout.cpp envelope.cpp cueing.cpp
-  link_protocol.cpp link.cpp moog.cpp motion_component.cpp outsim_component.cpp offline.cpp vestibular.cpp perceived.cpp cli.cpp bench_figures.cpp)
+  link_protocol.cpp link.cpp moog.cpp motion_component.cpp outsim_component.cpp offline.cpp vestibular.cpp perceived.cpp qp.cpp mpc.cpp cli.cpp bench_figures.cpp)
 target_link_libraries(cabsim_motion PUBLIC cabsim_core Eigen3::Eigen Boost::headers Boost::system
   nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads PRIVATE cabsim_motion_plot)
 

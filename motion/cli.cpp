@@ -1,5 +1,7 @@
 #include "motion/cli.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <fstream>
 #include <memory>
@@ -13,6 +15,7 @@
 #include "motion/settings.hpp"
 #include "motion/stewart.hpp"
 #include "sim/core/cli_support.hpp"
+#include "sim/core/config.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/paths.hpp"
 #include "sim/core/text_file.hpp"
@@ -28,6 +31,7 @@ struct Options {
   std::string pose = "0,0,0,0,0,0";
   std::string lengths;
   std::string in, out, plot, profile = "braking", listen = "udp:127.0.0.1:5600", report, summary;
+  std::string algorithm;  // empty: washout.toml's [cueing] algorithm
   bool perceived = false;
   double duration = 20.0, dt = 0.01, rate = 100.0;
 };
@@ -59,10 +63,43 @@ void stewart_fk(const Options& o) {
             << "\n";
 }
 
+// The MPC's solves: how many fell back, and the distribution of their wall time.
+nlohmann::json mpc_json(const MpcStats& m) {
+  std::vector<double> t = m.solve_s;
+  std::sort(t.begin(), t.end());
+  const auto q = [&](double share) {
+    return t.empty() ? 0.0 : 1000.0 * t[std::min(t.size() - 1, static_cast<std::size_t>(share * static_cast<double>(t.size())))];
+  };
+  return {{"solves", m.solves}, {"fallbacks", m.fallbacks}, {"late", m.late}, {"max_iterations", m.max_iterations},
+          {"solve_ms", {{"p50", q(0.5)}, {"p90", q(0.9)}, {"p99", q(0.99)}, {"max", t.empty() ? 0.0 : 1000.0 * t.back()}}}};
+}
+
+// What the safety envelope had to do: breaches (a leg outside the usable stroke or faster than its
+// limit, or the platform e-stopped or faulted: none should ever happen) and the steps on which a leg
+// was in the soft zone, where the envelope bends the command.
+nlohmann::json envelope_json(const OfflineRun& run, const MotionSettings& s) {
+  const auto& g = s.geometry;
+  const double lo = g.min_length + s.safety.end_margin, hi = g.max_length - s.safety.end_margin;
+  long breaches = 0, soft = 0;
+  for (const MotionFrame& f : run.frames) {
+    bool breach = f.state == PlatformState::estop || f.state == PlatformState::fault, bent = false;
+    for (std::size_t i = 0; i < 6; ++i) {
+      breach = breach || f.lengths[i] < lo - 1e-9 || f.lengths[i] > hi + 1e-9 || std::abs(f.velocities[i]) > g.max_speed + 1e-9;
+      bent = bent || f.lengths[i] < lo + s.safety.soft_zone || f.lengths[i] > hi - s.safety.soft_zone;
+    }
+    breaches += breach ? 1 : 0;
+    soft += bent ? 1 : 0;
+  }
+  return {{"breaches", breaches}, {"soft_zone_steps", soft}};
+}
+
 void washout(const Options& o) {
   MotionSettings s;
   s.geometry = load_platform_geometry(resolve_content_path(o.geometry), &s.safety);
-  s.washout = load_washout_params(resolve_content_path(o.params));
+  s.washout = read_washout_params(read_toml_file(resolve_content_path(o.params)), &s.cueing);
+  if (o.algorithm == "mpc") s.cueing.algorithm = CueingAlgorithm::mpc;
+  else if (o.algorithm == "classical") s.cueing.algorithm = CueingAlgorithm::classical;
+  else if (!o.algorithm.empty()) throw InputError("--algorithm: '" + o.algorithm + "' is not one of: classical, mpc");
   if (!(o.dt > 0.0005 && o.dt <= 0.1)) throw InputError("--dt: allowed range [0.0005, 0.1] s");
   if (!(o.duration > 0 && o.duration <= 36000)) throw InputError("--duration: allowed range (0, 36000] s");
   const auto samples = o.in.empty() ? synthetic_profile(o.profile, o.duration, o.dt) : read_input_csv(o.in);
@@ -90,6 +127,9 @@ void washout(const Options& o) {
                          {"tilt_rate_limit_deg_s", s.washout.tilt.rate_limit * 180.0 / 3.14159265358979323846},
                          {"stroke_used", {min_stroke, max_stroke}},
                          {"final_state", static_cast<int>(run.frames.empty() ? 0 : static_cast<int>(run.frames.back().state))}};
+  summary["algorithm"] = algorithm_name(s.cueing.algorithm);
+  summary["envelope"] = envelope_json(run, s);
+  if (run.mpc) summary["mpc"] = mpc_json(*run.mpc);
   if (perceived) {
     summary["perceived"] = perceived_json(*perceived);
     summary["workspace_used"] = perceived->workspace_used;
@@ -138,6 +178,7 @@ void register_motion_commands(CLI::App& app) {
   w->add_option("--dt", o->dt, "step, s")->capture_default_str();
   w->add_option("--out", o->out, "output CSV");
   w->add_option("--plot", o->plot, "plot, .svg or .png by the extension (vehicle vs felt force, tilt vs threshold, stroke used)");
+  w->add_option("--algorithm", o->algorithm, "classical or mpc (default: washout.toml's [cueing] algorithm)");
   w->add_flag("--perceived", o->perceived,
               "judge by the vestibular model: per axis RMSE, correlation and false cues of perceived platform vs vehicle");
   w->add_option("--summary", o->summary, "also write the JSON summary here");

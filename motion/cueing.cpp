@@ -1,5 +1,6 @@
 #include "motion/cueing.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "sim/core/constants.hpp"
@@ -18,7 +19,7 @@ bool same_platform(const MotionSettings& a, const MotionSettings& b) {
   return ga.neutral_z == gb.neutral_z && ga.min_length == gb.min_length && ga.max_length == gb.max_length &&
          ga.max_speed == gb.max_speed && ga.max_accel == gb.max_accel && sa.end_margin == sb.end_margin &&
          sa.soft_zone == sb.soft_zone && sa.park_length == sb.park_length && sa.ramp_speed == sb.ramp_speed &&
-         sa.blend_s == sb.blend_s && sa.estop_speed_scale == sb.estop_speed_scale;
+         sa.blend_s == sb.blend_s && sa.estop_speed_scale == sb.estop_speed_scale && a.cueing == b.cueing;
 }
 }  // namespace
 
@@ -48,6 +49,29 @@ MotionCueing::MotionCueing(const MotionSettings& settings, double dt)
       felt_(dt, standard_gravity_mps2) {
   frame_.lengths = envelope_.output().lengths;
   frame_.pose = envelope_.output().pose;
+  make_mpc();
+}
+
+void MotionCueing::make_mpc() {
+  mpc_.reset();
+  if (settings_.cueing.algorithm == CueingAlgorithm::mpc)
+    mpc_.emplace(settings_.cueing.mpc, VestibularDef{}, HeadDef{}, settings_.geometry, settings_.safety, dt_);
+  mpc_share_ = 1.0;
+}
+
+Pose MotionCueing::command(const WashoutInput& in) {
+  const WashoutOutput w = washout_.step(in);
+  if (!mpc_) return w.pose;
+  const MpcStep m = mpc_->step(in);
+  ++mpc_stats_.solves;
+  if (!m.solved) ++mpc_stats_.fallbacks;
+  if (m.late) ++mpc_stats_.late;
+  mpc_stats_.max_iterations = std::max(mpc_stats_.max_iterations, m.iterations);
+  if (mpc_stats_.solve_s.size() < 1000000) mpc_stats_.solve_s.push_back(m.solve_s);
+  const double rate = dt_ / settings_.cueing.mpc.fallback_blend_s;
+  mpc_share_ = std::clamp(mpc_share_ + (m.solved ? rate : -rate), 0.0, 1.0);
+  const Eigen::Matrix<double, 6, 1> blended = mpc_share_ * m.pose.vector() + (1.0 - mpc_share_) * w.pose.vector();
+  return Pose::from(blended);
 }
 
 bool MotionCueing::reload(const MotionSettings& settings) {
@@ -66,15 +90,19 @@ const MotionFrame& MotionCueing::step(double time_s, const WashoutInput& in) {
     settings_ = *pending_;
     pending_.reset();
     envelope_ = SafetyEnvelope(settings_.geometry, settings_.safety, dt_);
+    make_mpc();
   }
   const bool valid = finite(in.specific_force) && finite(in.angular_velocity);
   const PlatformState state = envelope_.state();
   const bool cueing = state == PlatformState::engaged || state == PlatformState::parking;
   // The filters start from rest when the cue is faded in, so no stale state jolts the driver.
-  if (state == PlatformState::engaging) washout_.reset();
+  if (state == PlatformState::engaging) {
+    washout_.reset();
+    if (mpc_) mpc_->reset();
+  }
   if (valid && cueing) {
-    const WashoutOutput w = washout_.step(in);
-    envelope_.step(&w.pose);
+    const Pose c = command(in);
+    envelope_.step(&c);
   } else if (!valid) {
     const Pose bad{std::nan(""), 0, 0, 0, 0, 0};
     envelope_.step(&bad);

@@ -4,8 +4,10 @@
 // tool (`cabsim washout`) and the benchmark, so all three compute the same numbers.
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "motion/envelope.hpp"
+#include "motion/mpc.hpp"
 #include "motion/settings.hpp"
 #include "motion/washout.hpp"
 #include "sim/core/constants.hpp"
@@ -36,6 +38,15 @@ private:
   Pose p1_{}, p2_{};
 };
 
+// How the model-predictive cueing fared: every solve counted, a fallback being a solve that did not
+// converge within its iterations or (with a deadline) came late; the wall times kept for the
+// distribution (the first million).
+struct MpcStats {
+  long solves = 0, fallbacks = 0, late = 0;
+  int max_iterations = 0;
+  std::vector<double> solve_s;
+};
+
 class MotionCueing {
 public:
   MotionCueing(const MotionSettings& settings, double dt);
@@ -48,14 +59,24 @@ public:
 
   SafetyEnvelope& envelope() { return envelope_; }
   const ClassicalWashout& washout() const { return washout_; }
+  // Null unless [cueing] algorithm = "mpc".
+  const MpcStats* mpc_stats() const { return mpc_ ? &mpc_stats_ : nullptr; }
   const MotionFrame& frame() const { return frame_; }
   const MotionSettings& settings() const { return settings_; }
 
 private:
+  void make_mpc();
+  Pose command(const WashoutInput& in);
+
   MotionSettings settings_;
   std::optional<MotionSettings> pending_;
   double dt_;
   ClassicalWashout washout_;
+  // With MPC the classical filter runs beside it, so that a fallback finds it warm; the command is
+  // the two blended by `mpc_share_`, moving toward the MPC while it solves and away when it fails.
+  std::optional<MpcCueing> mpc_;
+  MpcStats mpc_stats_;
+  double mpc_share_ = 1.0;
   SafetyEnvelope envelope_;
   FeltMotion felt_;
   MotionFrame frame_{};

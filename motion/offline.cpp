@@ -126,6 +126,7 @@ OfflineRun run_offline(const MotionSettings& settings, const std::vector<InputSa
     run.input.push_back(applied);
     run.frames.push_back(f);
   }
+  if (const MpcStats* m = cue.mpc_stats()) run.mpc = *m;
   return run;
 }
 

@@ -2,6 +2,7 @@
 // `cabsim washout`: the filters run offline on a recorded input or a synthetic profile, the
 // same MotionCueing as a session, written as CSV and plotted.
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,7 @@ const std::vector<std::string>& profile_names();
 struct OfflineRun {
   std::vector<InputSample> input;     // as applied at each step
   std::vector<MotionFrame> frames;
+  std::optional<MpcStats> mpc;        // with [cueing] algorithm = "mpc"
 };
 
 // Engages the platform (not recorded), then applies the samples step by step (each held until

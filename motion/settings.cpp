@@ -189,8 +189,41 @@ PlatformGeometry read_platform_geometry(const TomlDocument& doc, SafetyDef* safe
 
 WashoutParams load_washout_params(const std::filesystem::path& path) { return read_washout_params(read_toml_file(path)); }
 
-WashoutParams read_washout_params(const TomlDocument& doc) {
+const char* algorithm_name(CueingAlgorithm a) { return a == CueingAlgorithm::mpc ? "mpc" : "classical"; }
+
+namespace {
+CueingDef read_cueing(const ConfigTable& root) {
+  CueingDef c;
+  const auto t = root.table_if("cueing");
+  if (!t) return c;
+  const std::string algorithm = t->string("algorithm", "classical");
+  if (algorithm == "mpc") c.algorithm = CueingAlgorithm::mpc;
+  else if (algorithm != "classical") t->fail("algorithm", "'" + algorithm + "' is not one of: classical, mpc");
+  if (const auto m = t->table_if("mpc")) {
+    MpcDef& d = c.mpc;
+    d.horizon_s = m->real("horizon_s", Range::between(0.8, 5.0), d.horizon_s);
+    d.blocks = static_cast<int>(m->integer("blocks", 2, 40, d.blocks));
+    d.weight_specific_force = m->real("weight_specific_force", Range::between(0.0, 1e6), d.weight_specific_force);
+    d.weight_angular_velocity = m->real("weight_angular_velocity", Range::between(0.0, 1e6), d.weight_angular_velocity);
+    d.weight_position = m->real("weight_position", Range::between(0.0, 1e6), d.weight_position);
+    d.weight_tilt = m->real("weight_tilt", Range::between(0.0, 1e6), d.weight_tilt);
+    d.weight_velocity = m->real("weight_velocity", Range::between(0.0, 1e6), d.weight_velocity);
+    d.weight_acceleration = m->real("weight_acceleration", Range::between(1e-9, 1e6), d.weight_acceleration);
+    d.limit_share = m->real("limit_share", Range::between(0.1, 1.0), d.limit_share);
+    d.max_iterations = static_cast<int>(m->integer("max_iterations", 10, 100000, d.max_iterations));
+    d.deadline_ms = m->real("deadline_ms", Range::between(0.0, 1000.0), d.deadline_ms);
+    d.fallback_blend_s = m->real("fallback_blend_s", Range::between(0.01, 10.0), d.fallback_blend_s);
+    m->finish();
+  }
+  t->finish();
+  return c;
+}
+}  // namespace
+
+WashoutParams read_washout_params(const TomlDocument& doc, CueingDef* cueing) {
   const ConfigTable root = ConfigTable::root(doc);
+  const CueingDef c = read_cueing(root);
+  if (cueing) *cueing = c;
   WashoutParams p = make_default_washout();
   const std::vector<WashoutField>& fields = washout_fields();
   // Table by table in the list's order, each finished (unknown keys refused) before the next.
@@ -217,7 +250,7 @@ MotionSettings load_motion_settings(const std::filesystem::path& platform_path,
 MotionSettings read_motion_settings(const TomlDocument& platform, const TomlDocument& washout) {
   MotionSettings s;
   s.geometry = read_platform_geometry(platform, &s.safety);
-  s.washout = read_washout_params(washout);
+  s.washout = read_washout_params(washout, &s.cueing);
   return s;
 }
 

@@ -98,10 +98,40 @@ struct WashoutField {
 };
 const std::vector<WashoutField>& washout_fields();
 
+// Model-predictive cueing (washout.toml [cueing.mpc]): over a horizon the platform's accelerations
+// are chosen, in blocks of equal steps, to bring the driver's perceived motion on the platform (the
+// vestibular model of motion/vestibular.hpp) closest to the perceived motion in the vehicle, within
+// linearised leg-length, leg-speed and leg-acceleration limits. See motion/mpc.hpp.
+struct MpcDef {
+  double horizon_s = 0.8;
+  int blocks = 8;                          // move blocking: the horizon in this many equal blocks
+  double weight_specific_force = 1.0;      // per (m/s²)² of perceived specific-force error
+  double weight_angular_velocity = 10.0;   // per (rad/s)² of perceived angular-velocity error
+  double weight_position = 10.0;           // per m² of displacement (and rad² of yaw): pulls to neutral
+  double weight_tilt = 0.01;               // per rad² of roll and pitch: small, the tilt carries sustained cues
+  double weight_velocity = 1.0;            // per (m/s)² of platform velocity
+  double weight_acceleration = 1e-3;       // per (m/s²)² of platform acceleration
+  double limit_share = 0.9;                // of each leg's speed and acceleration limit the plan may use
+  int max_iterations = 300;                // of the QP solver; an unsolved plan falls back
+  double deadline_ms = 0.0;                // a solve taking longer falls back too; 0: no wall-clock check
+  double fallback_blend_s = 0.5;           // the cue moves to the classical filter and back over this
+  bool operator==(const MpcDef&) const = default;
+};
+
+enum class CueingAlgorithm { classical, mpc };
+
+struct CueingDef {
+  CueingAlgorithm algorithm = CueingAlgorithm::classical;
+  MpcDef mpc{};
+  bool operator==(const CueingDef&) const = default;
+};
+const char* algorithm_name(CueingAlgorithm a);
+
 struct MotionSettings {
   PlatformGeometry geometry{};
   SafetyDef safety{};
   WashoutParams washout{};
+  CueingDef cueing{};
   MotionSettings();
 };
 
@@ -115,7 +145,8 @@ MotionSettings load_motion_settings(const std::filesystem::path& platform_path,
 // The same from texts already read (a recording holds them, so a replay uses the tuning the
 // session used, not the files as they are now).
 PlatformGeometry read_platform_geometry(const TomlDocument& doc, SafetyDef* safety = nullptr);
-WashoutParams read_washout_params(const TomlDocument& doc);
+// `cueing`, when given, receives washout.toml's [cueing] table (checked either way).
+WashoutParams read_washout_params(const TomlDocument& doc, CueingDef* cueing = nullptr);
 MotionSettings read_motion_settings(const TomlDocument& platform, const TomlDocument& washout);
 
 }  // namespace cabsim::motion

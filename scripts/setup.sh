@@ -10,6 +10,7 @@ packages=(cmake g++ make pkg-config
   libegl-dev libopengl-dev libgl1-mesa-dri libegl-mesa0 libgtest-dev libgmock-dev libbenchmark-dev
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libpng-dev zlib1g-dev socat sox
   librsvg2-dev libcairo2-dev  # the PNG plots (motion/png_plot.cpp)
+  coinor-libipopt-dev  # the reference solver the MPC cueing's QP solver is tested against (tests/motion/test_mpc.cpp)
   libsndfile1-dev libsdl2-dev libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
   libx11-dev xvfb  # the live display's windows (X11); its tests run them on an Xvfb of their own
   clang libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes (scripts/fuzz.sh)

@@ -5,6 +5,13 @@ target_link_libraries(motion_tests PRIVATE cabsim_motion PNG::PNG GTest::gtest_m
 target_compile_definitions(motion_tests PRIVATE CABSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(motion_tests TEST_PREFIX "motion.")
 
+# The MPC cueing's QP solver against Ipopt (coinor-libipopt-dev, scripts/setup.sh).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+add_executable(motion_mpc_tests test_mpc.cpp)
+target_link_libraries(motion_mpc_tests PRIVATE cabsim_motion PkgConfig::IPOPT GTest::gtest_main)
+gtest_discover_tests(motion_mpc_tests TEST_PREFIX "motion.")
+
 # Benchmark (not a test): prints JSON with washout_step_us.
 add_executable(bench_motion bench_motion.cpp)
 target_link_libraries(bench_motion PRIVATE cabsim_motion Boost::system)
