@@ -74,6 +74,10 @@ foreach(room IN LISTS CABSIM_OPTIONAL_ROOMS)
     endif()
   endif()
 endforeach()
+# The image generator (ig/) links the classroom and the render room; built when both are.
+if(TARGET cabsim_classroom AND TARGET cabsim_render_part)
+  add_subdirectory(ig)
+endif()
 add_subdirectory(content)
 add_subdirectory(sim/app)
 

@@ -108,7 +108,7 @@ ClassroomLink::ClassroomLink(const LinkOptions& options) : options_(options), dd
     dds_entity_t* reader;
   };
   const Topic topics[] = {
-      {&cabsim_dds_EntityState_desc, "cabsim_EntityState", false, false, 1, &d.state_writer, &d.state_reader},
+      {&cabsim_dds_EntityState_desc, "cabsim_EntityState", false, false, options.state_history, &d.state_writer, &d.state_reader},
       {&cabsim_dds_SessionRecord_desc, "cabsim_SessionRecord", true, true, 1, &d.record_writer, &d.record_reader},
       {&cabsim_dds_ScoringEvent_desc, "cabsim_ScoringEvent", true, false, 64, &d.score_writer, &d.score_reader},
       {&cabsim_dds_Command_desc, "cabsim_Command", true, false, 16, &d.command_writer, &d.command_reader},
@@ -160,6 +160,8 @@ void ClassroomLink::publish(const EntityState& s) {
   out.throttle = static_cast<float>(s.throttle);
   put(out.contact_with, s.contact_with);
   out.contact_impulse_ns = put(s.contact_impulse_ns);
+  out.visibility_m = static_cast<float>(s.visibility_m);
+  out.time_of_day_h = static_cast<float>(s.time_of_day_h);
   write(dds_->state_writer, out, write_errors_);
 }
 
@@ -184,6 +186,7 @@ void ClassroomLink::publish(const SessionRecord& r) {
   out.alarms._length = out.alarms._maximum = static_cast<uint32_t>(n);
   out.alarms._release = false;
   put(out.console_url, r.console_url);
+  put(out.scenario, r.scenario);
   write(dds_->record_writer, out, write_errors_);
 }
 
@@ -233,6 +236,8 @@ std::vector<Received<EntityState>> ClassroomLink::take_entity_states() {
         s.throttle = in.throttle;
         s.contact_with = get(in.contact_with);
         s.contact_impulse_ns = get(in.contact_impulse_ns);
+        s.visibility_m = in.visibility_m;
+        s.time_of_day_h = in.time_of_day_h;
         got.push_back({std::move(s), writer, now});
       },
       [](const cabsim_dds_EntityState&, std::uint64_t) {});
@@ -259,6 +264,7 @@ std::vector<Received<SessionRecord>> ClassroomLink::take_session_records() {
         r.score = in.score;
         for (uint32_t i = 0; i < in.alarms._length && i < 8; ++i) r.alarms.push_back(get(in.alarms._buffer[i]));
         r.console_url = get(in.console_url);
+        r.scenario = get(in.scenario);
         got.push_back({std::move(r), writer, now});
       },
       [&](const cabsim_dds_SessionRecord& in, std::uint64_t writer) { departures_.push_back({get(in.cab_id), writer}); });

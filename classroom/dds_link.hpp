@@ -28,6 +28,9 @@ public:
 struct LinkOptions {
   std::string classroom;    // the DDS partition
   std::uint32_t domain = 0; // the DDS domain id (0 .. 232)
+  // Entity states kept per cab until taken: a cab needs only the latest (1); an image generator
+  // that draws every Nth sample keeps more, so none is overwritten while it draws a frame.
+  std::int32_t state_history = 1;
 };
 
 // A cab's session record that is gone: its writer left (the cab's process ended or was killed

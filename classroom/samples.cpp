@@ -59,6 +59,8 @@ std::string check(const EntityState& s) {
     if (std::string id = check_cab_id(s.contact_with); !id.empty()) return "contact_with: " + id;
   const Vec3& j = s.contact_impulse_ns;
   if (std::abs(j.x) > 1e6 || std::abs(j.y) > 1e6 || std::abs(j.z) > 1e6) return "a contact impulse over 1e6 N s";
+  if (!(s.visibility_m >= 1.0 && s.visibility_m <= 100000.0)) return "a visibility out of 1 to 100000 m";
+  if (!(s.time_of_day_h >= 0.0 && s.time_of_day_h <= 24.0)) return "a time of day out of 0 to 24 h";
   return "";
 }
 

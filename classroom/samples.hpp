@@ -13,7 +13,7 @@
 namespace cabsim::classroom {
 
 // The version of the topics' types this build speaks (classroom.idl's kTypeVersion).
-inline constexpr std::uint32_t kTypeVersion = 1;
+inline constexpr std::uint32_t kTypeVersion = 2;
 // The longest cab id (the IDL's string<32>).
 inline constexpr std::size_t kMaxCabIdLength = 32;
 // A pose farther than this from the map's origin is out of any training ground (a garbled sample).
@@ -49,6 +49,10 @@ struct EntityState {
   // physics did not see the contact (DIS's Collision PDU, in the state).
   std::string contact_with;
   Vec3 contact_impulse_ns;
+  // The conditions the cab draws (weather/visibility_m, weather/time_of_day_h): an image
+  // generator draws the same fog and sun. Not in the recording's form (the peers do not use them).
+  double visibility_m = 3000.0;  // 1 .. 100000
+  double time_of_day_h = 12.0;   // 0 .. 24
 };
 
 // One cab's session, as the instructor station lists it.
@@ -61,6 +65,7 @@ struct SessionRecord {
   double score = 0.0;
   std::vector<std::string> alarms;  // stuck, off_route, speeding, collision, estop, link_lost
   std::string console_url;          // the cab's own console, without its token; "" when none
+  std::string scenario;             // the scenario file the cab runs, as it named it ("" unknown)
 };
 
 struct ScoringEvent {

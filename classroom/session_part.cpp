@@ -200,7 +200,7 @@ public:
                           "vehicle/vy", "vehicle/vz", "vehicle/p", "vehicle/q", "vehicle/r", "vehicle/speed", "input/brake",
                           "lamp/indicator_left", "lamp/indicator_right", "session/paused", "session/estop",
                           "session/safe_state", "vehicle/impact_impulse_ns", "classroom/collision", "engine/rpm",
-                          "input/throttle", "input/buttons"})
+                          "input/throttle", "input/buttons", "weather/visibility_m", "weather/time_of_day_h"})
       ids_.push_back(t.resolve(n));
     for (int w = 0;; ++w) {
       const auto steer = t.find("wheel/" + std::to_string(w) + "/steer");
@@ -230,7 +230,7 @@ public:
   void publish_record(const StepContext& ctx, bool force);
 
 private:
-  enum { X, Y, Z, ROLL, PITCH, YAW, VX, VY, VZ, P, Q, R, SPEED, BRAKE, IND_L, IND_R, PAUSED, ESTOP, SAFE, IMPACT, COLLISION, RPM, THROTTLE, BUTTONS };
+  enum { X, Y, Z, ROLL, PITCH, YAW, VX, VY, VZ, P, Q, R, SPEED, BRAKE, IND_L, IND_R, PAUSED, ESTOP, SAFE, IMPACT, COLLISION, RPM, THROTTLE, BUTTONS, VISIBILITY, TIME_OF_DAY };
   double v(int k) const { return session_.signals().value(ids_[static_cast<std::size_t>(k)]); }
   // The cab's headlight switch (CONTRACT's button bit 6) is what lights them: the lamps have no
   // model of their own yet.
@@ -277,6 +277,8 @@ private:
               (v(IND_R) != 0.0 ? kLampIndicatorRight : 0u) | (headlights_switched_on() ? kLampHeadlights : 0u);
     s.engine_rpm = std::clamp(v(RPM), 0.0, 20000.0);
     s.throttle = std::clamp(v(THROTTLE), 0.0, 1.0);
+    s.visibility_m = v(VISIBILITY);
+    s.time_of_day_h = v(TIME_OF_DAY);
     std::tie(s.contact_with, s.contact_impulse_ns) = peers_.take_contact();
     s.sent_unix_ns = unix_now_ns();
     if (check(s).empty()) link_.publish(s);  // a diverged vehicle's NaN never leaves the cab
@@ -369,6 +371,7 @@ void CabPublisher::publish_record(const StepContext& ctx, bool force) {
   r.score = session_.exercise() ? session_.exercise()->score() : 0.0;
   r.alarms = alarms(ctx.time_s);
   r.console_url = h_value("console_url");
+  r.scenario = h.at("scenario").value("file", std::string());
   const auto now = std::chrono::steady_clock::now();
   const bool changed = r.state != last_.state || r.alarms != last_.alarms || r.score != last_.score;
   if (!force && !changed && now - last_sent_ < std::chrono::duration<double>(kRecordEveryS)) return;

@@ -17,5 +17,5 @@ target_link_libraries(cabsim_render
 
 # What the render room adds to a session (sim/app/session_parts.cpp lists it): the glue that
 # hands the session's state to the renderer, apart from cabsim_render, which reads no session.
-add_library(cabsim_render_part session_part.cpp)
+add_library(cabsim_render_part session_part.cpp session_scene.cpp)
 target_link_libraries(cabsim_render_part PUBLIC cabsim_session PRIVATE cabsim_render cabsim_calibration CLI11::CLI11)

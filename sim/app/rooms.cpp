@@ -30,6 +30,9 @@
 #ifdef CABSIM_WITH_DIS
 #include "dis/session_part.hpp"
 #endif
+#ifdef CABSIM_WITH_IG
+#include "ig/cli.hpp"
+#endif
 #ifdef CABSIM_WITH_CONSOLE
 #include "sim/console/session_part.hpp"
 #endif
@@ -87,6 +90,9 @@ const Room kRooms[] = {
     // Like the classroom: the other simulators' entities before the exercise; nothing declared
     // without --dis.
     {nullptr, dis::make_session_part},  // Entity State PDUs out and in (IEEE 1278.1, UDP)
+#endif
+#ifdef CABSIM_WITH_IG
+    {register_ig_commands, nullptr},  // `cabsim ig`: a classroom cab's screens drawn on a PC of their own
 #endif
     {nullptr, session::make_exercise_part},
 #ifdef CABSIM_WITH_CONSOLE

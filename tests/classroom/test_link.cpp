@@ -38,6 +38,7 @@ TEST(ClassroomLink, TwoParticipantsExchangeEveryTopic) {
   SessionRecord record;
   record.cab_id = "a";
   record.trainee = "Pte. Jan Novák";
+  record.scenario = "content/scenarios/road_loop.toml";
   record.alarms = {"stuck", "collision"};
   a.publish(record);
 
@@ -45,12 +46,15 @@ TEST(ClassroomLink, TwoParticipantsExchangeEveryTopic) {
   const auto records = wait_for([&] { return b.take_session_records(); });
   ASSERT_EQ(records.size(), 1u) << "the late joiner gets the record written before it joined";
   EXPECT_EQ(records[0].sample.trainee, "Pte. Jan Novák");
+  EXPECT_EQ(records[0].sample.scenario, "content/scenarios/road_loop.toml") << "an image generator loads its terrain";
   EXPECT_EQ(records[0].sample.alarms, (std::vector<std::string>{"stuck", "collision"}));
 
   EntityState s;
   s.cab_id = "a";
   s.position_m = {1.0, 2.0, 3.0};
   s.wheels = {{0.25, 10.0, 0.1}, {0.0, 10.0, 0.1}};
+  s.visibility_m = 150.0;
+  s.time_of_day_h = 21.5;
   auto states = wait_for([&] {
     s.sent_unix_ns = unix_now_ns();
     a.publish(s);  // best effort: sent until one arrives (discovery takes a moment)
@@ -61,6 +65,8 @@ TEST(ClassroomLink, TwoParticipantsExchangeEveryTopic) {
   ASSERT_EQ(states.back().sample.wheels.size(), 2u);
   EXPECT_FLOAT_EQ(static_cast<float>(states.back().sample.wheels[0].steer_rad), 0.25f);
   EXPECT_GE(states.back().received_unix_ns, states.back().sample.sent_unix_ns);
+  EXPECT_EQ(states.back().sample.visibility_m, 150.0) << "the weather an image generator draws";
+  EXPECT_EQ(states.back().sample.time_of_day_h, 21.5);
   EXPECT_TRUE(a.take_entity_states().empty()) << "a does not read its own samples";
 
   b.publish(Command{"a", kTypeVersion, 1, "pause"});

@@ -37,7 +37,7 @@ TEST(ClassroomSamples, AGoodStatePassesAndRoundTripsThroughTheRecordingsJson) {
 TEST(ClassroomSamples, BadStatesAreNamedNotUsed) {
   EntityState s = good();
   s.type_version = 7;
-  EXPECT_EQ(check(s), "type version 7 (this build reads version 1)");
+  EXPECT_EQ(check(s), "type version 7 (this build reads version 2)");
   s = good();
   s.position_m.x = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(check(s), "a non-finite number in the pose or its rates");
@@ -53,6 +53,12 @@ TEST(ClassroomSamples, BadStatesAreNamedNotUsed) {
   s = good();
   s.velocity_mps.x = 1e4;
   EXPECT_EQ(check(s), "a velocity over 200 m/s");
+  s = good();
+  s.visibility_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(check(s), "a visibility out of 1 to 100000 m");
+  s = good();
+  s.time_of_day_h = 25.0;
+  EXPECT_EQ(check(s), "a time of day out of 0 to 24 h");
 }
 
 TEST(ClassroomSamples, CabIdsAndCommands) {

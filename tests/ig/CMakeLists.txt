@@ -1,0 +1,4 @@
+# tests of ig/: a host cab and four image generators (one per screen) offscreen on loopback DDS,
+# each IG's frames compared with the host's own frames of the same simulation time.
+add_test(NAME cli.ig_frames COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ig_frames.sh $<TARGET_FILE:cabsim>)
+set_tests_properties(cli.ig_frames PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)

@@ -1,0 +1,80 @@
+#!/bin/bash
+# A host cab in real time on loopback DDS writing its own frames (run --frames), and four image
+# generators (cabsim ig), one per screen of calibration/cab.toml, offscreen with --frames: every
+# IG writes the same simulation times (frame-synchronous), and each IG's frame of a time is the
+# host's frame of that screen and time to within a mean absolute difference of 2.0 (of 255) with
+# under 0.1 % of pixels off by more than 32 (measured: mean 0.02 to 1.49, pixels off 0 to 0.013 %;
+# what differs is the terrain LOD, which ROAM refines for the IG's one channel rather than the
+# host's four: shading over the whole ground, no edge moved). A frame against the host's frame
+# 1 s earlier fails that (mean 2.3, 0.4 to 2.4 % of pixels off), so the comparison can fail.
+# Then bad options: one clear error each.
+set -u
+cabsim="$1"
+here="$(cd "$(dirname "$0")" && pwd)"
+dir=$(mktemp -d)
+trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$dir"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+export CYCLONEDDS_URI='<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces></General></Domain></CycloneDDS>'
+domain=$(( ($$ % 13) + 220 ))  # a domain of its own (the classroom tests use 20..219)
+every=25
+screens="left front_left front_right right"
+for s in $screens; do
+  timeout 120 "$cabsim" ig --classroom ig-test --dds-domain $domain --cab host --screen "$s" --frames "$dir/ig_$s" \
+    --frame-every $every >"$dir/ig_$s.out" 2>&1 &
+done
+sleep 3  # the IGs join first; a late one would still get the cab's session record (transient local)
+timeout 120 "$cabsim" run --classroom ig-test --dds-domain $domain --cab-id host --duration 4 --display none \
+  --frames "$dir/host" --frame-every $every --summary "$dir/host.json" >"$dir/host.out" 2>&1 ||
+  fail "host: $(tail -3 "$dir/host.out")"
+wait
+for s in $screens; do
+  grep -q "frames of cab 'host'" "$dir/ig_$s.out" || fail "ig $s: $(tail -3 "$dir/ig_$s.out")"
+done
+python3 - "$dir" "$here/pngdiff.py" $every $screens <<'PY' || exit 1
+import importlib.util, os, sys
+d, tool, every, screens = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4:]
+spec = importlib.util.spec_from_file_location("pngdiff", tool)
+pngdiff = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(pngdiff)
+host = sorted(f for f in os.listdir(f"{d}/host") if f.endswith(".png"))
+frames = len(host) // len(screens)
+assert frames == 4 * 100 // every, f"host wrote {frames} frames"
+times = {}
+for s in screens:
+    names = sorted(f for f in os.listdir(f"{d}/ig_{s}"))
+    times[s] = [n[len("frame_t"):-len("_" + s + ".png")] for n in names]
+    # From its first sample on, every Nth up to the host's last: none skipped (an IG still starting
+    # when the host began misses the first ones: the entity states are volatile).
+    steps = [round(float(t) * 100) for t in times[s]]
+    assert steps and steps == list(range(steps[0], 4 * 100 + 1, every)), (s, times[s])
+common = set.intersection(*(set(t) for t in times.values()))
+assert len(common) >= frames // 2, f"the IGs wrote too few common instants: {times}"
+worst, apart = 0.0, 1e9
+same = lambda r: r["mean_abs"] < 2.0 and r["over_32"] < 0.001
+for s in screens:
+    for t in sorted(common):
+        k = round(float(t) * 100) // every - 1  # the host's frame k is its step (k+1) * every
+        ig = f"{d}/ig_{s}/frame_t{t}_{s}.png"
+        r = pngdiff.diff(f"{d}/host/frame_{k:06d}_{s}.png", ig)
+        print(s, t, r) if os.environ.get("IG_DEBUG") else None
+        assert same(r), (s, t, r)
+        worst = max(worst, r["mean_abs"])
+    t = sorted(common)[-1]
+    k = round(float(t) * 100) // every - 1 - 4  # 1 s earlier: the cab was 5 m back
+    r = pngdiff.diff(f"{d}/host/frame_{k:06d}_{s}.png", f"{d}/ig_{s}/frame_t{t}_{s}.png")
+    print("apart", s, r) if os.environ.get("IG_DEBUG") else None
+    assert not same(r), ("a frame 1 s apart should differ", s, r)
+    apart = min(apart, r["over_32"])
+print(f"{len(common)} instants on {len(screens)} IGs; worst mean |difference| {worst:.3f} of 255 "
+      f"(1 s apart: at least {100 * apart:.1f} % of pixels off by more than 32)")
+PY
+out=$("$cabsim" ig --classroom ig-test --dds-domain $domain --cab host --screen roof --wait 1 2>&1)
+rc=$?
+[ $rc -eq 2 ] || fail "an unknown screen: exit $rc, not 2"
+echo "$out" | grep -q "cabsim: error: --screen 'roof' is not a screen of .*; allowed left, front_left, front_right, right" ||
+  fail "unknown screen: $out"
+out=$("$cabsim" ig --classroom ig-test --dds-domain $domain --cab nobody --screen left --wait 1 2>&1)
+rc=$?
+[ $rc -eq 2 ] || fail "an absent cab: exit $rc, not 2"
+echo "$out" | grep -q "cabsim: error: no cab 'nobody' in classroom 'ig-test'" || fail "absent cab: $out"
+echo "ok"
