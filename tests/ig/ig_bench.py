@@ -5,10 +5,10 @@ seconds. Prints, median and p99:
   age_ms   the age of what an IG draws: its frame's wall clock less the send clock of the newest
            host sample the frame was drawn from (host step published -> IG frame done);
   skew_ms  the skew between IGs: at each frame of the first IG, the simulation time each other IG
-           was showing then (its frames interpolated), the largest difference among them (ms of
-           simulation time; real time, so ms of the wall too).
+           was showing then (its latest frame done by that wall clock), the largest difference
+           among them (ms of simulation time; real time, so ms of the wall too).
 Usage: tests/ig/ig_bench.py build/cabsim [--igs 4] [--duration 20] [--display-fps 60]"""
-import argparse, bisect, csv, json, os, statistics, subprocess, sys, tempfile, time
+import argparse, bisect, csv, json, os, statistics, subprocess, tempfile, time
 
 SCREENS = ["left", "front_left", "front_right", "right"]
 
@@ -54,8 +54,7 @@ def main():
             i = bisect.bisect_right(wl, w) - 1
             if i < 0 or i + 1 >= len(log):
                 break
-            (wa, ta, _), (wb, tb, _) = log[i], log[i + 1]
-            shown.append(ta + (tb - ta) * (w - wa) / (wb - wa))  # what it showed then, between its frames
+            shown.append(log[i][1])  # what it was showing then: its latest frame done
         else:
             skews.append((max(shown) - min(shown)) * 1e3)
     frames = [len(log) for log in logs]
