@@ -4,9 +4,10 @@
 # IG writes the same simulation times (frame-synchronous), and each IG's frame of a time is the
 # host's frame of that screen and time to within a mean absolute difference of 2.0 (of 255) with
 # under 0.1 % of pixels off by more than 32 (measured: mean 0.02 to 1.49, pixels off 0 to 0.013 %;
-# what differs is the terrain LOD, which ROAM refines for the IG's one channel rather than the
-# host's four: shading over the whole ground, no edge moved). A frame against the host's frame
+# not traced to its cause: the likely one is the terrain's ROAM refinement, made for the IG's one
+# channel and from the frames that IG drew rather than the host's four; no edge moves). A frame against the host's frame
 # 1 s earlier fails that (mean 2.3, 0.4 to 2.4 % of pixels off), so the comparison can fail.
+# Then the weather: the cab's exercise turns night fog into clear noon and the IG follows.
 # Then bad options: one clear error each.
 set -u
 cabsim="$1"
@@ -67,6 +68,28 @@ for s in screens:
     apart = min(apart, r["over_32"])
 print(f"{len(common)} instants on {len(screens)} IGs; worst mean |difference| {worst:.3f} of 255 "
       f"(1 s apart: at least {100 * apart:.1f} % of pixels off by more than 32)")
+PY
+# The weather: the cab's exercise clears the night fog at 1.5 s (tests/data/ig/weather_change.toml);
+# the IG, which starts from the scenario's night, draws what the cab's samples carry.
+timeout 120 "$cabsim" ig --classroom ig-weather --dds-domain $domain --cab host --screen front_left \
+  --frames "$dir/igw" --frame-every 50 >"$dir/igw.out" 2>&1 &
+sleep 3
+timeout 120 "$cabsim" run --classroom ig-weather --dds-domain $domain --cab-id host --duration 3 --display none \
+  --exercise "$here/../data/ig/weather_change.toml" --frames "$dir/hostw" --frame-every 50 >"$dir/hostw.out" 2>&1 ||
+  fail "weather host: $(tail -3 "$dir/hostw.out")"
+wait
+python3 - "$dir" "$here/pngdiff.py" <<'PY' || exit 1
+import importlib.util, sys
+d, tool = sys.argv[1], sys.argv[2]
+spec = importlib.util.spec_from_file_location("pngdiff", tool)
+pngdiff = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(pngdiff)
+night = pngdiff.diff(f"{d}/hostw/frame_000001_front_left.png", f"{d}/hostw/frame_000005_front_left.png")
+assert night["mean_abs"] > 50, ("night and noon should differ", night)
+for k in (1, 3, 5):  # 1.0 s (night), 2.0 s and 3.0 s (noon)
+    r = pngdiff.diff(f"{d}/hostw/frame_{k:06d}_front_left.png", f"{d}/igw/frame_t{(k + 1) * 0.5:010.4f}_front_left.png")
+    assert r["mean_abs"] < 2.0 and r["over_32"] < 0.001, ("weather", k, r)
+print(f"weather: the IG's night and noon frames match the host's (night to noon: mean {night['mean_abs']:.0f})")
 PY
 out=$("$cabsim" ig --classroom ig-test --dds-domain $domain --cab host --screen roof --wait 1 2>&1)
 rc=$?
