@@ -10,6 +10,8 @@ const state = {
   wsOpen: false, pausedRequested: false, history: [], map: null, mapImage: null, track: [],
   surfaceNames: [], nextId: 1, pending: {}, rpmMax: 3000, lastTableUpdate: 0,
   hello: null, session: null, thumbs: [], review: null,
+  // The running exercise's events by their index (the server's "n"): penalties and messages.
+  ex: { session: -1, events: [] }, ended: null,
 };
 
 function api(path) {
@@ -39,13 +41,19 @@ function connect() {
   const proto = location.protocol === 'https:' ? 'wss' : 'ws';
   ws = new WebSocket(proto + '://' + location.host + '/ws?token=' + encodeURIComponent(TOKEN));
   ws.onopen = () => { state.wsOpen = true; updateHealth(); };
-  ws.onclose = () => { state.wsOpen = false; updateHealth(); setTimeout(connect, 1000); };
+  ws.onclose = () => {
+    state.wsOpen = false;
+    updateHealth();
+    if (!state.ended) setTimeout(connect, 1000);  // a lost link is retried; an ended session is not
+  };
   ws.onerror = () => {};
   ws.onmessage = (ev) => {
     let m;
     try { m = JSON.parse(ev.data); } catch (e) { return; }
     if (m.type === 'telemetry') onTelemetry(m);
     else if (m.type === 'hello') onHello(m);
+    else if (m.type === 'exercise') onExerciseEvent(m.session, m.n, m.event);
+    else if (m.type === 'ended') onEnded(m);
     else if (m.type === 'ack' || m.type === 'error') onReply(m);
   };
 }
@@ -128,13 +136,15 @@ function loadCatalog(generation) {
 function pill(el, text, kind) { el.textContent = text; el.className = 'pill' + (kind ? ' ' + kind : ''); }
 
 function updateHealth() {
-  pill($('ws-state'), state.wsOpen ? 'console: live' : 'console: reconnecting', state.wsOpen ? 'ok' : 'bad');
+  if (state.ended) pill($('ws-state'), 'console: session ended', 'warn');
+  else pill($('ws-state'), state.wsOpen ? 'console: live' : 'console: reconnecting', state.wsOpen ? 'ok' : 'bad');
   const v = state.values;
   if ('cab/link_ok' in v) pill($('cab-link'), v['cab/link_ok'] ? 'cab link: ok' : 'cab link: LOST', v['cab/link_ok'] ? 'ok' : 'bad');
   else pill($('cab-link'), 'cab link: none (desk driver)', '');
   const stalled = state.ageS > 0.4;
   let sim = 'running', kind = 'ok';
-  if (!state.wsOpen) { sim = '—'; kind = ''; }
+  if (state.ended) { sim = 'ended'; kind = 'warn'; }
+  else if (!state.wsOpen) { sim = '—'; kind = ''; }
   else if (v['session/paused']) { sim = 'paused'; kind = 'warn'; }
   else if (stalled && state.pausedRequested) { sim = 'paused'; kind = 'warn'; }
   else if (stalled) { sim = 'no steps for ' + state.ageS.toFixed(1) + ' s'; kind = 'bad'; }
@@ -176,6 +186,14 @@ function drawChart(canvas, series, lo, hi, unit) {
   const tEnd = hist[hist.length - 1].t, tStart = tEnd - CHART_SPAN_S;
   const X = (t) => (t - tStart) / CHART_SPAN_S * w;
   const Y = (v) => h - 4 - (v - lo) / (hi - lo) * (h - 8);
+  // The exercise's events at their time: messages blue, penalties red over them (a penalty and
+  // its message often come in the same step).
+  const marks = state.ex.events.filter((e) => e && e.t >= tStart);
+  for (const e of marks.filter((m) => m.kind !== 'penalty').concat(marks.filter((m) => m.kind === 'penalty'))) {
+    g.strokeStyle = e.kind === 'penalty' ? '#ff4d4d' : '#4fb3ff'; g.lineWidth = 2;
+    const x = Math.round(X(e.t));  // on the pixel grid: a crisp line, not a smear
+    g.beginPath(); g.moveTo(x, 0); g.lineTo(x, h); g.stroke();
+  }
   for (const s of series) {
     g.strokeStyle = s.colour; g.lineWidth = 1.5; g.beginPath();
     hist.forEach((p, i) => { const x = X(p.t), y = Y(p[s.key]); if (i) g.lineTo(x, y); else g.moveTo(x, y); });
@@ -269,7 +287,8 @@ function paintMap(canvas, view) {
 function drawMap() {
   const v = state.values;
   const pose = v['vehicle/x'] === undefined ? null : { x: v['vehicle/x'], y: v['vehicle/y'], yaw: v['vehicle/yaw'] };
-  paintMap($('map'), { pose, track: state.track, others: otherCabs(v), follow: $('map-follow').checked });
+  const marks = state.ex.events.filter((e) => e && e.kind === 'penalty').map((e) => ({ x: e.x, y: e.y, colour: '#ff4d4d' }));
+  paintMap($('map'), { pose, track: state.track, marks, others: otherCabs(v), follow: $('map-follow').checked });
 }
 
 // The classroom's other cabs in this cab's world, from their signals (peer/ID/x, y, yaw,
@@ -455,6 +474,7 @@ function render() {
   renderWheels();
   renderPlatform();
   renderPanels();
+  renderExercise();
   updateHealth();
   for (const r of document.querySelectorAll('#friction input[type=range]')) {
     if (document.activeElement !== r && r.dataset.signal in v) {
@@ -476,23 +496,115 @@ function loadSession() {
     state.session = info;
     $('trainee').textContent = info.trainee ? 'trainee: ' + info.trainee : '';
     $('trainee').hidden = !info.trainee;
-    $('scenario-current').textContent = 'running: ' + info.title + ' (' + info.scenario + ', ' + info.vehicle + ')';
-    if (info.scenario && [...$('scenario-select').options].some((o) => o.value === info.scenario)) $('scenario-select').value = info.scenario;
+    $('scenario-current').textContent = 'running: ' + (info.exercise ? 'exercise ' + info.exercise.title + ' on ' : '') +
+      info.title + ' (' + info.scenario + ', ' + info.vehicle + ')';
+    selectRunning();
+    showExerciseCard();
+    loadExerciseEvents();
   }).catch(() => { $('scenario-current').textContent = ''; });
+}
+
+// The choice that runs now: the exercise when one scores the session, else the scenario.
+function selectRunning() {
+  const info = state.session, sel = $('scenario-select');
+  if (!info) return;
+  const want = info.exercise ? 'exercise:' + info.exercise.name : 'scenario:' + info.scenario;
+  if ([...sel.options].some((o) => o.value === want)) sel.value = want;
+}
+
+// ---- the exercise, live ------------------------------------------------------------------------
+function showExerciseCard() {
+  const ex = state.session && state.session.exercise;
+  $('ex-none').hidden = !!ex;
+  $('ex-body').hidden = !ex;
+  $('ex-title').textContent = ex ? ex.title : '—';
+  if (ex) $('ex-of').textContent = 'of ' + fmt(ex.start_score, 0) + ', pass mark ' + fmt(ex.pass_mark, 0);
+  renderExercise();
+}
+
+// The session's events so far (after a reload of the page or a new session), then the live ones.
+function loadExerciseEvents() {
+  api('/api/exercise').then((r) => {
+    if (r.session < state.ex.session) return;
+    if (r.session !== state.ex.session) state.ex = { session: r.session, events: [] };
+    r.events.forEach((e, n) => { state.ex.events[n] = e; });
+    renderExercise();
+  }).catch((e) => message(e.message, 'error'));
+}
+
+function onExerciseEvent(session, n, e) {
+  if (session < state.ex.session) return;  // the last session's, late
+  if (session !== state.ex.session) state.ex = { session, events: [] };
+  if (state.ex.events[n]) return;
+  state.ex.events[n] = e;
+  if (e.kind === 'penalty') message('exercise: penalty ' + fmt(e.penalty, 0) + ' at t = ' + fmt(e.t, 1) + ' s: ' + e.what, 'error');
+  renderExercise();
+}
+
+function renderExercise() {
+  const ex = state.session && state.session.exercise;
+  const v = state.values;
+  $('ex-score').textContent = 'exercise/score' in v ? fmt(v['exercise/score'], 0) : '—';
+  const events = state.ex.events.filter((e) => e);
+  const penalties = events.filter((e) => e.kind === 'penalty'), messages = events.filter((e) => e.kind === 'message');
+  $('ex-count').textContent = penalties.length ? '(' + penalties.length + ', −' + fmt(penalties.reduce((a, e) => a + e.penalty, 0), 0) + ')' : '';
+  const verdict = $('ex-verdict');
+  if (ex && 'exercise/score' in v) {
+    const above = v['exercise/score'] >= ex.pass_mark;
+    verdict.textContent = above ? 'above the pass mark' : 'below the pass mark';
+    verdict.className = 'pill ' + (above ? 'ok' : 'bad');
+  } else { verdict.textContent = ''; verdict.className = 'pill'; }
+  const list = (ul, items, text) => {
+    const key = state.ex.session + ':' + items.length;
+    if (ul.dataset.key === key) return;  // nothing new
+    ul.dataset.key = key;
+    ul.innerHTML = '';
+    for (const e of items.slice().reverse()) {  // the newest first
+      const li = document.createElement('li'), b = document.createElement('b');
+      b.textContent = 't = ' + fmt(e.t, 1) + ' s';
+      li.append(b, document.createTextNode(text(e)));
+      ul.appendChild(li);
+    }
+    if (!items.length) ul.innerHTML = '<li class="hint">none yet</li>';
+  };
+  list($('ex-penalties'), penalties, (e) => '−' + fmt(e.penalty, 0) + ' ' + e.what + ' (score ' + fmt(e.score, 0) + ')');
+  list($('ex-messages'), messages, (e) => e.text);
+}
+
+// ---- an ended session: the server's last word before it closes ---------------------------------
+function onEnded(m) {
+  state.ended = m;
+  document.body.classList.add('session-ended');
+  const box = $('ended');
+  box.hidden = false;
+  box.textContent = 'Session ended' + (m.why ? ': ' + m.why : '') + (m.time_s === null || m.time_s === undefined ? '' : ' at t = ' + fmt(m.time_s, 1) + ' s') +
+    '. The values below are its last; start cabsim again for a new session.';
+  for (const el of document.querySelectorAll('button, input, select, textarea')) el.disabled = true;
+  updateHealth();
 }
 
 function loadScenarios() {
   api('/api/scenarios').then((r) => {
     const sel = $('scenario-select');
     sel.innerHTML = '';
-    for (const sc of r.scenarios) {
-      const o = document.createElement('option');
-      o.value = sc.name; o.textContent = sc.name + (sc.title ? ' — ' + sc.title : ' (does not load)');
-      o.disabled = !!sc.error; o.title = sc.error || sc.file;
-      sel.appendChild(o);
-    }
-    if (state.session) sel.value = state.session.scenario;
-    sel.disabled = $('btn-scenario').disabled = !r.available || !r.scenarios.length;
+    // Exercises first (scored: the exercise's events and penalties), then the scenarios alone.
+    const group = (label, kind, list, text) => {
+      if (!list || !list.length) return;
+      const g = document.createElement('optgroup');
+      g.label = label;
+      for (const it of list) {
+        const o = document.createElement('option');
+        o.value = kind + ':' + it.name; o.dataset.kind = kind; o.dataset.name = it.name;
+        o.textContent = it.error ? it.name + ' (does not load)' : text(it);
+        o.disabled = !!it.error; o.title = it.error || it.file;
+        g.appendChild(o);
+      }
+      sel.appendChild(g);
+    };
+    if (r.exercises_available) group('Exercises (scored)', 'exercise', r.exercises, (e) => e.title + ' — exercise ' + e.name + ' on ' + e.scenario);
+    group('Scenarios (free driving, not scored)', 'scenario', r.scenarios, (sc) => sc.name + ' — ' + sc.title);
+    selectRunning();
+    sel.disabled = $('btn-scenario').disabled = state.ended || !r.available || !sel.options.length;
     if (!r.available) $('btn-scenario').title = 'choosing a scenario is not available in this session';
   }).catch((e) => message(e.message, 'error'));
 }
@@ -815,8 +927,10 @@ $('btn-log').onclick = () => send({ cmd: 'set', signal: 'log/enabled', value: st
 $('btn-stop').onclick = () => { if (confirm('End the session?')) send({ cmd: 'stop' }); };
 $('set-signal').onchange = updateSetInfo;
 $('btn-scenario').onclick = () => {
-  const name = $('scenario-select').value;
-  if (name) send({ cmd: 'scenario', name }, (r) => { if (r.type === 'ack') message('starting scenario ' + name); });
+  const o = $('scenario-select').selectedOptions[0];
+  if (!o) return;
+  const kind = o.dataset.kind, name = o.dataset.name;
+  send({ cmd: kind, name }, (r) => { if (r.type === 'ack') message('starting ' + kind + ' ' + name); });
 };
 $('rec-refresh').onclick = loadRecordings;
 $('review-play').onclick = reviewPlay;
@@ -844,8 +958,18 @@ $('set-form').onsubmit = (e) => {
   if (!signal || $('set-value').value === '' || !Number.isFinite(value)) { message('set: enter a number', 'error'); return; }
   send({ cmd: 'set', signal, value });
 };
-document.addEventListener('keydown', (e) => {  // the e-stop key: Escape, anywhere on the page
-  if (e.key === 'Escape') send({ cmd: 'estop' });
+// The e-stop key: Escape anywhere on the page except while typing (a text field's own Escape,
+// closing a select's list or undoing an edit, is no emergency).
+function typingIn(el) {
+  if (!el || el === document.body) return false;
+  if (el.isContentEditable) return true;
+  const tag = el.tagName;
+  if (tag === 'TEXTAREA' || tag === 'SELECT') return true;
+  if (tag !== 'INPUT') return false;
+  return !['button', 'checkbox', 'radio', 'range', 'submit', 'reset', 'color', 'file', 'image'].includes((el.type || 'text').toLowerCase());
+}
+document.addEventListener('keydown', (e) => {
+  if (e.key === 'Escape' && !typingIn(document.activeElement) && !state.ended) send({ cmd: 'estop' });
 });
 window.addEventListener('error', (e) => message('page error: ' + e.message, 'error'));
 

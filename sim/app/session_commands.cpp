@@ -194,9 +194,10 @@ void run_command(const RunOptions& r, Parts& parts) {
     print_outputs(summary, o);
     for (const auto& e : summary.value("output_lost", nlohmann::json::array())) lost.push_back(e);
     if (!next || (!lost.empty() && base.on_write_error == session::OnWriteError::stop)) break;
-    if (next->scenario) {  // a scenario chosen in the console: its own, no exercise
+    if (next->scenario) {  // a scenario chosen in the console: its own, no exercise unless one was chosen
       base.scenario_file = *next->scenario;
-      std::cout << "cabsim: scenario from the console: " << next->scenario->string() << "\n";
+      if (next->exercise) std::cout << "cabsim: exercise from the console: " << next->exercise->string() << "\n";
+      else std::cout << "cabsim: scenario from the console: " << next->scenario->string() << "\n";
     } else {
       std::cout << "cabsim: reset from the console: the scenario starts again\n";
     }

@@ -16,6 +16,7 @@
 #include "sim/core/error.hpp"
 #include "sim/core/error_text.hpp"
 #include "sim/core/input_file.hpp"
+#include "sim/session/exercise_def.hpp"
 #include "sim/session/scenario.hpp"
 #include "sim/terrain/surfaces.hpp"
 #include "sim/terrain/terrain.hpp"
@@ -63,14 +64,15 @@ std::size_t nesting_depth(std::string_view text) {
   return deepest;
 }
 
-constexpr std::array<std::string_view, 10> kCommands = {"pause", "resume", "reset", "estop", "engage",
-                                                        "stop",  "set",    "scenario", "config", "classroom"};
+constexpr std::array<std::string_view, 11> kCommands = {"pause", "resume",   "reset",  "estop",    "engage",   "stop",
+                                                        "set",   "scenario", "config", "classroom", "exercise"};
+constexpr const char* kCommandList = "pause, resume, reset, estop, engage, stop, set, scenario, exercise, config, classroom";
 
 // The keys each command takes besides "cmd" and "id".
 bool key_allowed(const std::string& cmd, const std::string& key) {
   if (key == "cmd" || key == "id") return true;
   if (cmd == "set") return key == "signal" || key == "value";
-  if (cmd == "scenario") return key == "name";
+  if (cmd == "scenario" || cmd == "exercise") return key == "name";
   if (cmd == "config") return key == "name" || key == "text";
   if (cmd == "classroom") return key == "action" || key == "cab";
   return false;
@@ -131,6 +133,22 @@ json choose_scenario(const Reply& reply, const CommandSink& sink, const std::str
   }
   sink.scenario(file);
   json r = reply.ack("scenario");
+  r["name"] = name;
+  return r;
+}
+
+json choose_exercise(const Reply& reply, const CommandSink& sink, const std::string& name) {
+  if (!sink.exercise) return reply.error("choosing an exercise is not available in this session");
+  ChosenExercise chosen;
+  try {
+    chosen = validated_exercise(sink.exercises_dir, name);
+  } catch (const InputError& e) {
+    json r = reply.error(std::string("exercise '") + name.substr(0, 64) + "' refused: " + e.what());
+    add_position(r, e);
+    return r;
+  }
+  sink.exercise(chosen.exercise_file, chosen.scenario_file);
+  json r = reply.ack("exercise");
   r["name"] = name;
   return r;
 }
@@ -205,13 +223,13 @@ json run_command(const json& msg, const SignalCatalog* catalog, const CommandSin
   if (!known) {
     return reply.error("unknown command '" + cmd.substr(0, 64) + "'" +
                        did_you_mean(cmd, kCommands) +
-                       "; commands: pause, resume, reset, estop, engage, stop, set, scenario, config, classroom");
+                       "; commands: " + kCommandList);
   }
   for (const auto& [key, value] : msg.items()) {
     if (!key_allowed(cmd, key)) return reply.error("unknown key '" + key.substr(0, 64) + "' in command '" + cmd + "'");
   }
   if (cmd == "classroom") return classroom_command(reply, msg, sink);  // the station has no signal table
-  if (!catalog && cmd != "scenario" && cmd != "config")
+  if (!catalog && cmd != "scenario" && cmd != "exercise" && cmd != "config")
     return reply.error("no simulation state yet; try again in a moment");
 
   auto set_signal = [&](const std::string& name, double value) -> json {
@@ -238,11 +256,12 @@ json run_command(const json& msg, const SignalCatalog* catalog, const CommandSin
     sink.stop();
     return reply.ack(cmd);
   }
-  if (cmd == "scenario" || cmd == "config") {
+  if (cmd == "scenario" || cmd == "exercise" || cmd == "config") {
     const auto name_it = msg.find("name");
     if (name_it == msg.end() || !name_it->is_string()) return reply.error("\"" + cmd + "\" needs \"name\", a string");
     const std::string name = name_it->get<std::string>();
     if (cmd == "scenario") return choose_scenario(reply, sink, name);
+    if (cmd == "exercise") return choose_exercise(reply, sink, name);
     const auto text = msg.find("text");
     if (text == msg.end() || !text->is_string()) return reply.error("\"config\" needs \"text\", the file's TOML text");
     return apply_config(reply, sink, name, text->get<std::string>());
@@ -340,25 +359,73 @@ json scenarios_json(const std::filesystem::path& dir) {
   return out;
 }
 
-std::filesystem::path validated_scenario(const std::filesystem::path& dir, const std::string& name) {
+namespace {
+// The file `name` stands for in `dir` (what: "scenario", "exercise"); an InputError listing the
+// known names when it is not plain or not there.
+std::filesystem::path named_file(const std::filesystem::path& dir, const std::string& name, const char* what,
+                                 json (*known_list)(const std::filesystem::path&)) {
   namespace fs = std::filesystem;
-  if (dir.empty()) throw InputError("this session has no scenario folder");
+  if (dir.empty()) throw InputError(std::string("this session has no ") + what + " folder");
   const bool plain = !name.empty() && name.size() <= 100 && name.front() != '.' &&
                      name.find_first_of(std::string_view("/\\\0:", 4)) == std::string::npos;
   const fs::path file = dir / (name + ".toml");
   std::error_code ec;
   if (!plain || !fs::is_regular_file(file, ec)) {
     std::string known;
-    for (const auto& s : scenarios_json(dir)) known += (known.empty() ? "" : ", ") + s["name"].get<std::string>();
-    throw InputError("unknown scenario (known: " + known + ")");
+    for (const auto& s : known_list(dir)) known += (known.empty() ? "" : ", ") + s["name"].get<std::string>();
+    throw InputError(std::string("unknown ") + what + " (known: " + known + ")");
   }
+  return file;
+}
+
+// Loads a scenario file and everything it names (vehicle, terrain, surfaces, images).
+void check_scenario_loads(const std::filesystem::path& file) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
   const session::ScenarioDef def = session::load_scenario_def(read_toml_file(file));
   (void)vehicle::load_vehicle_def(read_toml_file(def.vehicle_file));
   const terrain::TerrainDef terrain = terrain::load_terrain_def(read_toml_file(def.terrain_file));
   (void)terrain::SurfaceTable::load_file(def.surfaces_file);
   for (const fs::path& image : {terrain.heightmap_png, terrain.mask_png})
     if (!image.empty() && !fs::is_regular_file(image, ec)) throw InputError(image.string(), 0, 0, "terrain image missing");
+}
+}  // namespace
+
+std::filesystem::path validated_scenario(const std::filesystem::path& dir, const std::string& name) {
+  const std::filesystem::path file = named_file(dir, name, "scenario", scenarios_json);
+  check_scenario_loads(file);
   return file;
+}
+
+json exercises_json(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  json out = json::array();
+  std::error_code ec;
+  if (dir.empty() || !fs::is_directory(dir, ec)) return out;
+  std::vector<fs::path> files;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().extension() == ".toml" && it->is_regular_file(ec) && it->path().filename().string().front() != '.')
+      files.push_back(it->path());
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    json item = {{"name", f.stem().string()}, {"file", f.string()}};
+    try {
+      const session::ExerciseDef def = session::load_exercise_file(f);
+      item["title"] = def.title;
+      item["scenario"] = def.scenario_file.stem().string();
+    } catch (const InputError& e) {
+      item["error"] = e.what();
+    }
+    out.push_back(std::move(item));
+  }
+  return out;
+}
+
+ChosenExercise validated_exercise(const std::filesystem::path& dir, const std::string& name) {
+  const std::filesystem::path file = named_file(dir, name, "exercise", exercises_json);
+  ChosenExercise chosen{file, session::load_exercise_file(file).scenario_file};
+  check_scenario_loads(chosen.scenario_file);
+  return chosen;
 }
 
 std::string make_token() {

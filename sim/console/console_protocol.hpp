@@ -60,6 +60,10 @@ struct CommandSink {
   // it names load). Looked up by name in scenarios_dir (*.toml).
   std::function<void(const std::filesystem::path& scenario_file)> scenario;
   std::filesystem::path scenarios_dir;
+  // Restarts the session with a scored exercise ({"cmd": "exercise", "name"}): the exercise file
+  // and the scenario it names, both validated. Looked up by name in exercises_dir (*.toml).
+  std::function<void(const std::filesystem::path& exercise_file, const std::filesystem::path& scenario_file)> exercise;
+  std::filesystem::path exercises_dir;
   std::vector<EditableConfig> configs;
   // The classroom station's {"cmd": "classroom", "action": "pause"|"resume"|"estop", "cab": ID|"*"}:
   // `classroom_cabs` lists the cab ids the station knows now (a command to another is refused),
@@ -83,6 +87,15 @@ nlohmann::json scenarios_json(const std::filesystem::path& dir);
 // terrain, surfaces, the terrain's images present). Throws InputError: an unknown name (listing
 // the known ones), a name that is not plain, or the loader's error.
 std::filesystem::path validated_scenario(const std::filesystem::path& dir, const std::string& name);
+// [{"name", "title", "scenario", "file"}] of the exercises (*.toml) in `dir`, by name (what
+// `cabsim list exercises` lists); one that does not load is listed with "error" instead.
+nlohmann::json exercises_json(const std::filesystem::path& dir);
+// The exercise file a name stands for and its scenario, both checked to load (the scenario as
+// validated_scenario checks it). Throws InputError like validated_scenario.
+struct ChosenExercise {
+  std::filesystem::path exercise_file, scenario_file;
+};
+ChosenExercise validated_exercise(const std::filesystem::path& dir, const std::string& name);
 
 // {"step", "time_s", "signals": {name: value}} (non-finite values as null).
 nlohmann::json state_json(const Snapshot& s);

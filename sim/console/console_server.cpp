@@ -14,6 +14,7 @@
 #include <thread>
 
 #include <boost/asio/dispatch.hpp>
+#include <boost/asio/post.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/ssl.hpp>
 #include <boost/asio/steady_timer.hpp>
@@ -63,6 +64,8 @@ class WsClient {
 public:
   virtual ~WsClient() = default;
   virtual void send(std::shared_ptr<const std::string> msg, bool droppable) = 0;
+  // Sends what is queued, then closes the WebSocket (1000, normal).
+  virtual void close_after_queue() = 0;
 };
 
 // Wrong-token attempts per client address, a token bucket each: a guesser gets kTokenTriesBurst
@@ -126,10 +129,35 @@ struct ConsoleServer::Hub {
     return map_json;
   }
 
+  // The running session's exercise events, each as the message it is sent as; writer: the
+  // simulation thread (post_event), reader: the I/O thread.
+  mutable std::mutex events_mutex;
+  std::vector<std::shared_ptr<const std::string>> events;
+  std::vector<json> event_bodies;
+  std::uint64_t events_session = 0;  // counts set_session_info calls
+  std::string end_reason = "the session ended";
+  std::vector<std::shared_ptr<const std::string>> events_since(std::size_t& sent, std::uint64_t& session) const {
+    std::lock_guard<std::mutex> lock(events_mutex);
+    if (session != events_session) session = events_session, sent = 0;
+    std::vector<std::shared_ptr<const std::string>> out(events.begin() + static_cast<std::ptrdiff_t>(std::min(sent, events.size())),
+                                                        events.end());
+    sent = events.size();
+    return out;
+  }
+  // The first `n` events of `session` (what the open clients have been sent), for a new client.
+  std::vector<std::shared_ptr<const std::string>> events_upto(std::size_t n, std::uint64_t session) const {
+    std::lock_guard<std::mutex> lock(events_mutex);
+    if (session != events_session) return {};  // the next broadcast sends the new session's to all
+    return {events.begin(), events.begin() + static_cast<std::ptrdiff_t>(std::min(n, events.size()))};
+  }
+  void send_ended();
+
   // I/O thread only.
   Snapshot latest;
   Clock::time_point latest_at{};
   std::vector<std::weak_ptr<WsClient>> sessions;
+  std::size_t events_broadcast = 0;        // the events every open client has been sent
+  std::uint64_t events_broadcast_session = ~std::uint64_t{0};
   TokenTries token_tries;
   std::map<std::string, std::size_t> connections_from;  // open connections per client address
   std::unique_ptr<net::ssl::context> tls;                 // set: HTTPS and WSS only
@@ -411,10 +439,20 @@ http::response<http::string_body> handle_request(Hub& hub, const http::request<h
   if (path == "/api/scenarios")
     return json_response(req, http::status::ok,
                          json{{"available", static_cast<bool>(hub.sink.scenario)},
-                              {"scenarios", scenarios_json(hub.sink.scenarios_dir)}});
+                              {"scenarios", scenarios_json(hub.sink.scenarios_dir)},
+                              {"exercises_available", static_cast<bool>(hub.sink.exercise)},
+                              {"exercises", hub.sink.exercise ? exercises_json(hub.sink.exercises_dir) : json::array()}});
   if (path == "/api/recordings" || path.substr(0, 16) == "/api/recordings/") return recordings_request(hub, req, path, query, address);
   if (path == "/api/configs" || path.substr(0, 13) == "/api/configs/") return configs_request(hub, req, path);
   if (path == "/api/thumbnails" || path.substr(0, 15) == "/api/thumbnail/") return thumbnail_request(hub, req, path);
+  if (path == "/api/exercise") {
+    json j;
+    {
+      std::lock_guard<std::mutex> lock(hub.events_mutex);
+      j = {{"session", hub.events_session}, {"events", hub.event_bodies}};
+    }
+    return json_response(req, http::status::ok, j);
+  }
   if (path == "/api/track") {
     hub.refresh();
     return json_response(req, http::status::ok, json{{"points", hub.track}});
@@ -501,7 +539,18 @@ public:
     if (queue_.size() == 1) do_write();
   }
 
+  void close_after_queue() override {
+    if (!open_ || closing_) return;
+    closing_ = true;
+    if (queue_.empty()) do_close();
+  }
+
 private:
+  void do_close() {
+    open_ = false;
+    ws_.async_close(websocket::close_code::normal, [self = this->shared_from_this()](beast::error_code) {});
+  }
+
   void on_accept(beast::error_code ec) {
     if (ec) return;
     open_ = true;
@@ -510,16 +559,18 @@ private:
     json hello = {{"type", "hello"},
                   {"telemetry_hz", hub_->options.telemetry_hz},
                   {"max_message_bytes", kMaxMessageBytes},
-                  {"commands", {"pause", "resume", "reset", "estop", "engage", "stop", "set", "scenario", "config", "classroom"}},
+                  {"commands", {"pause", "resume", "reset", "estop", "engage", "stop", "set", "scenario", "exercise", "config", "classroom"}},
                   {"classroom_available", static_cast<bool>(hub_->sink.classroom)},
                   {"reset_available", static_cast<bool>(hub_->sink.reset)},
                   {"stop_available", static_cast<bool>(hub_->sink.stop)},
                   {"scenario_available", static_cast<bool>(hub_->sink.scenario)},
+                  {"exercise_available", static_cast<bool>(hub_->sink.exercise)},
                   {"configs", hub_->sink.configs.size()},
                   {"thumbnails", hub_->options.thumbnails.channels.size()},
                   {"recordings", static_cast<bool>(hub_->reviews)},
                   {"map", static_cast<bool>(hub_->map())}};
     send(std::make_shared<const std::string>(hello.dump()), false);
+    for (auto& e : hub_->events_upto(hub_->events_broadcast, hub_->events_broadcast_session)) send(std::move(e), false);
     do_read();
   }
 
@@ -586,6 +637,7 @@ private:
     }
     queue_.pop_front();
     if (!queue_.empty()) do_write();
+    else if (closing_) return do_close();
     if (reading_paused_ && queue_.size() <= kReadPauseBacklog / 2) {
       reading_paused_ = false;
       do_read();
@@ -600,6 +652,7 @@ private:
   bool open_ = false;
   bool counted_ = false;
   bool reading_paused_ = false;
+  bool closing_ = false;  // the final message is queued: close once it is written
   std::size_t message_bytes_ = 0;
   double tokens_ = kCommandsPerSecond;
   Clock::time_point last_refill_{};
@@ -741,6 +794,10 @@ void ConsoleServer::Hub::broadcast_telemetry() {
   const bool fresh = refresh();
   // Forget closed sessions.
   sessions.erase(std::remove_if(sessions.begin(), sessions.end(), [](const auto& w) { return w.expired(); }), sessions.end());
+  // Exercise events first, never skipped: a penalty seen once is in the page's list for good.
+  for (const auto& e : events_since(events_broadcast, events_broadcast_session))
+    for (const auto& w : sessions)
+      if (auto s = w.lock()) s->send(e, false);
   if (sessions.empty() || latest.step < 0) return;
   json j = state_json(latest);
   j["type"] = "telemetry";
@@ -752,6 +809,24 @@ void ConsoleServer::Hub::broadcast_telemetry() {
   auto msg = std::make_shared<const std::string>(j.dump(-1, ' ', false, json::error_handler_t::replace));
   for (const auto& w : sessions)
     if (auto s = w.lock()) s->send(msg, true);
+}
+
+// The last word to every client before the server stops: the page then says the session ended
+// instead of reconnecting to a server that is gone.
+void ConsoleServer::Hub::send_ended() {
+  std::string why;
+  {
+    std::lock_guard<std::mutex> lock(events_mutex);
+    why = end_reason;
+  }
+  refresh();
+  const json j = {{"type", "ended"}, {"why", why}, {"time_s", latest.step < 0 ? json(nullptr) : json(latest.time_s)}};
+  auto msg = std::make_shared<const std::string>(j.dump(-1, ' ', false, json::error_handler_t::replace));
+  for (const auto& w : sessions)
+    if (auto s = w.lock()) {
+      s->send(msg, false);
+      s->close_after_queue();
+    }
 }
 
 namespace {
@@ -893,6 +968,10 @@ void ConsoleServer::start() {
 
 void ConsoleServer::stop() {
   if (!runner_) return;
+  // The final message and a clean close, given a second at most (a client that does not read
+  // is not waited for).
+  net::post(runner_->ioc, [hub = hub_] { hub->send_ended(); });
+  for (int i = 0; i < 100 && hub_->clients.load() > 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   runner_->ioc.stop();
   if (runner_->thread.joinable()) runner_->thread.join();
   runner_.reset();  // destroys pending handlers and with them the sessions
@@ -914,9 +993,27 @@ void ConsoleServer::publish(const Snapshot& snapshot) { hub_->mailbox.publish(sn
 void ConsoleServer::set_session_info(json info) {
   json trainee = info.is_object() ? info.value("trainee", json(nullptr)) : json(nullptr);
   auto text = std::make_shared<const std::string>(info.dump(-1, ' ', false, json::error_handler_t::replace));
+  {
+    std::lock_guard<std::mutex> lock(hub_->events_mutex);
+    hub_->events.clear();
+    hub_->event_bodies.clear();
+    ++hub_->events_session;
+  }
   std::lock_guard<std::mutex> lock(hub_->map_mutex);
   hub_->session_info = std::move(text);
   hub_->trainee = std::move(trainee);
+}
+
+void ConsoleServer::post_event(json event) {
+  std::lock_guard<std::mutex> lock(hub_->events_mutex);
+  const json msg = {{"type", "exercise"}, {"session", hub_->events_session}, {"n", hub_->events.size()}, {"event", event}};
+  hub_->events.push_back(std::make_shared<const std::string>(msg.dump(-1, ' ', false, json::error_handler_t::replace)));
+  hub_->event_bodies.push_back(std::move(event));
+}
+
+void ConsoleServer::set_end_reason(std::string why) {
+  std::lock_guard<std::mutex> lock(hub_->events_mutex);
+  hub_->end_reason = std::move(why);
 }
 
 void ConsoleServer::set_map_json(std::string map_json) {

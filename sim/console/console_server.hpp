@@ -8,8 +8,12 @@
 //   GET /api/signals    [{"name", "unit", "kind", "writable", "min", "max", "description"}]
 //   GET /api/map        the terrain map (console_map.hpp); 404 without a terrain
 //   GET /api/track      {"points": [[x, y], ...]} the vehicle's path so far (vehicle/x, vehicle/y)
-//   GET /api/session    {"scenario", "title", "vehicle"} of the running session (404 before one)
-//   GET /api/scenarios  {"available", "scenarios": [{"name", "title", "file"}]} (console_protocol.hpp)
+//   GET /api/session    {"scenario", "title", "vehicle", "trainee", "exercise": null or {"name",
+//                       "title", "start_score", "pass_mark"}} of the running session (404 before one)
+//   GET /api/exercise   {"session": N, "events": [...]} the running session's exercise events so far
+//                       (post_event; N counts the sessions this server has described)
+//   GET /api/scenarios  {"available", "scenarios": [{"name", "title", "file"}], "exercises_available",
+//                       "exercises": [{"name", "title", "scenario", "file"}]} (console_protocol.hpp)
 //   GET /api/recordings {"dir", "recordings": [{"name", "bytes", "modified_unix_s"}]}
 //   GET /api/recordings/NAME/review[?speed_limit_kmh=V]  the review (console_review.hpp): 202
 //                       {"status": "running", "progress"} while the replay runs, then 200
@@ -19,7 +23,12 @@
 //                       own routes: the classroom station's /api/classroom); else 404
 //   GET /ws             WebSocket: {"type": "hello"} first, then {"type": "telemetry", ...} at
 //                       telemetry_hz; takes commands (console_protocol.hpp), answers each with
-//                       one {"type": "ack"} or {"type": "error"}.
+//                       one {"type": "ack"} or {"type": "error"}. Each exercise event as it
+//                       happens: {"type": "exercise", "session": N, "n": its index, "event": {...}} (a client that
+//                       connects later gets the session's events so far after its hello). When
+//                       the server stops (the last session has ended): {"type": "ended", "why"},
+//                       then the WebSocket closes (code 1000), so that a page tells an ended
+//                       session from a lost connection.
 // Limits: requests of at most 8 KiB of headers and no body; a WebSocket message over 64 KiB is
 // discarded as it arrives and answered with an error (over 16 MiB the connection is closed with
 // code 1009, too big); at most max_clients WebSockets (else 503);
@@ -109,6 +118,13 @@ public:
   // What GET /api/session answers (the running scenario's name and title), thread-safe. Its
   // "trainee" (a name, or null) is also given in every state (GET /api/state, telemetry).
   void set_session_info(nlohmann::json info);
+  // One exercise event of the running session (ConsoleComponent::forward_exercise), from the
+  // simulation thread: kept for the clients that connect later and sent to every client once.
+  // set_session_info (a new session) forgets them. Takes a lock the I/O thread holds briefly;
+  // events are rare (a penalty, a message), so this never slows a step.
+  void post_event(nlohmann::json event);
+  // What the final message says when the server stops ("ended from the console", ...).
+  void set_end_reason(std::string why);
 
   struct Hub;
 

@@ -2,17 +2,19 @@
 
 #include "sim/console/console_component.hpp"
 #include "sim/console/console_map.hpp"
+#include "sim/session/exercise.hpp"
 #include "sim/session/session.hpp"
 
 namespace cabsim::console {
 
 SessionConsole::SessionConsole(ConsoleOptions options, std::filesystem::path scenarios_dir,
-                               std::vector<EditableConfig> extra_configs) {
+                               std::vector<EditableConfig> extra_configs, std::filesystem::path exercises_dir) {
   CommandSink sink;
   sink.set = [this](const std::string& name, double v) {
     if (auto* s = current_.load()) s->request_set(name, v);
   };
   sink.stop = [this] {
+    server_->set_end_reason("ended from the console");
     if (auto* s = current_.load()) s->request_stop("stopped from the console");
   };
   sink.reset = [this] {
@@ -23,11 +25,24 @@ SessionConsole::SessionConsole(ConsoleOptions options, std::filesystem::path sce
     {
       std::lock_guard<std::mutex> lock(mutex_);
       next_scenario_ = file;
+      next_exercise_.reset();
     }
     reset_.store(true);
     if (auto* s = current_.load()) s->request_stop("scenario changed from the console");
   };
   sink.scenarios_dir = std::move(scenarios_dir);
+  if (!exercises_dir.empty()) {
+    sink.exercise = [this](const std::filesystem::path& exercise, const std::filesystem::path& scenario) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        next_scenario_ = scenario;
+        next_exercise_ = exercise;
+      }
+      reset_.store(true);
+      if (auto* s = current_.load()) s->request_stop("exercise chosen from the console");
+    };
+    sink.exercises_dir = std::move(exercises_dir);
+  }
   sink.configs.push_back(vehicle_config([this] { return vehicle_file(); }, [this] { request_reload(); }));
   for (EditableConfig& c : extra_configs) {
     auto apply = std::move(c.apply);
@@ -53,11 +68,16 @@ void SessionConsole::attach(session::Session& s) {
   }
   server_->set_map_json(terrain_map_json(s.terrain()).dump());
   const std::string file = s.recording_header()["scenario"].value("file", std::string());
-  server_->set_session_info({{"scenario", std::filesystem::path(file).stem().string()},
-                             {"title", s.scenario().title},
-                             {"vehicle", s.vehicle().def().name},
-                             {"trainee", s.options().trainee.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.options().trainee)}});
-  s.manager().add_component<ConsoleComponent>(s.signals(), *server_);
+  nlohmann::json info = {{"scenario", std::filesystem::path(file).stem().string()},
+                         {"title", s.scenario().title},
+                         {"vehicle", s.vehicle().def().name},
+                         {"trainee", s.options().trainee.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.options().trainee)},
+                         {"exercise", nullptr}};
+  if (const session::ExerciseComponent* e = s.exercise())
+    info["exercise"] = {{"name", std::filesystem::path(e->def().file).stem().string()}, {"title", e->def().title},
+                        {"start_score", e->def().start_score}, {"pass_mark", e->def().pass_mark}};
+  server_->set_session_info(std::move(info));  // also forgets the last session's exercise events
+  s.manager().add_component<ConsoleComponent>(s.signals(), *server_).follow_exercise(s.exercise());
   current_.store(&s);
 }
 
@@ -67,6 +87,13 @@ std::optional<std::filesystem::path> SessionConsole::take_scenario() {
   std::lock_guard<std::mutex> lock(mutex_);
   auto next = std::move(next_scenario_);
   next_scenario_.reset();
+  return next;
+}
+
+std::optional<std::filesystem::path> SessionConsole::take_exercise() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto next = std::move(next_exercise_);
+  next_exercise_.reset();
   return next;
 }
 

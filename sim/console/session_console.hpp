@@ -25,7 +25,9 @@ public:
   // Starts the server (throws as ConsoleServer::start). `extra_configs` (e.g. the washout, made
   // by toml_file_config) are applied by requesting a reload of the running session after the
   // file is written, like the vehicle's.
-  SessionConsole(ConsoleOptions options, std::filesystem::path scenarios_dir, std::vector<EditableConfig> extra_configs = {});
+  // `exercises_dir`: the exercises the console offers (empty: none).
+  SessionConsole(ConsoleOptions options, std::filesystem::path scenarios_dir, std::vector<EditableConfig> extra_configs = {},
+                 std::filesystem::path exercises_dir = {});
   ~SessionConsole();
 
   // Call before the session runs; detach after it has ended.
@@ -33,8 +35,10 @@ public:
   void detach();
   // True once if a reset or a scenario choice ended the session.
   bool take_reset() { return reset_.exchange(false); }
-  // The scenario chosen in the console, once.
+  // The scenario chosen in the console, once (an exercise's, when an exercise was chosen).
   std::optional<std::filesystem::path> take_scenario();
+  // The exercise file chosen in the console, once; none when a scenario alone was chosen.
+  std::optional<std::filesystem::path> take_exercise();
 
   ConsoleServer& server() { return *server_; }
 
@@ -45,7 +49,7 @@ private:
   std::atomic<session::Session*> current_{nullptr};
   std::atomic<bool> reset_{false};
   mutable std::mutex mutex_;  // the two paths below, written by attach and the I/O thread
-  std::optional<std::filesystem::path> next_scenario_;
+  std::optional<std::filesystem::path> next_scenario_, next_exercise_;
   std::filesystem::path vehicle_file_;
   std::unique_ptr<ConsoleServer> server_;
 };

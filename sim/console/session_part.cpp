@@ -49,7 +49,8 @@ public:
 
   std::optional<session::NextSession> next_session() override {
     if (!console_ || !console_->take_reset()) return std::nullopt;
-    return session::NextSession{console_->take_scenario()};
+    auto scenario = console_->take_scenario();
+    return session::NextSession{std::move(scenario), console_->take_exercise()};
   }
 
 private:
@@ -76,7 +77,8 @@ private:
                    "give it in a file (--console-token-file) or in CABSIM_CONSOLE_TOKEN\n";
     if (!token_file_.empty() && readable_by_others(token_file_))
       std::cerr << "cabsim: note: " << token_file_ << " can be read by other users of this machine: chmod 600 it\n";
-    console_ = std::make_unique<SessionConsole>(co, resolve_content_path("content/scenarios"), std::move(configs));
+    console_ = std::make_unique<SessionConsole>(co, resolve_content_path("content/scenarios"), std::move(configs),
+                                                resolve_content_path("content/exercises"));
     // A token the user gave is never printed (the terminal's output may be kept in a log); one
     // made here is, once: the instructor has no other way to learn it.
     if (token.from.empty()) std::cout << "cabsim: console at " << console_->server().url() << "\n" << std::flush;

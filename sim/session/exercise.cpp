@@ -45,7 +45,7 @@ void ExerciseComponent::bind_collision(CriterionDef& c) {
   }
 }
 
-ExerciseComponent::ExerciseComponent(ExerciseDef def, const SignalTable& signals, SetSignalFn set,
+ExerciseComponent::ExerciseComponent(ExerciseDef def, SignalTable& signals, SetSignalFn set,
                                      std::function<void()> stop, std::ostream* out,
                                      std::vector<std::string> object_names)
     : def_(std::move(def)), signals_(signals), set_(std::move(set)), stop_(std::move(stop)), out_(out),
@@ -86,6 +86,18 @@ ExerciseComponent::ExerciseComponent(ExerciseDef def, const SignalTable& signals
   criterion_triggers_.resize(def_.criteria.size());
   goal_reached_.assign(def_.criteria.size(), 0);
   criterion_done_.assign(def_.criteria.size(), 0);
+  declare_signals(signals);
+}
+
+// Declared last, when every name above has resolved: a file that does not bind declares nothing.
+void ExerciseComponent::declare_signals(SignalTable& signals) {
+  score_signal_ = signals.add("exercise/score", {.min = 0.0, .initial = score(),
+                                                 .description = "the exercise's score so far (its start score less the penalties, not below 0)",
+                                                 .logged = false});
+  penalties_signal_ = signals.add("exercise/penalties", {.unit = "count", .kind = SignalKind::integer, .min = 0.0,
+                                                         .description = "scoring events (penalties) so far", .logged = false});
+  messages_signal_ = signals.add("exercise/messages", {.unit = "count", .kind = SignalKind::integer, .min = 0.0,
+                                                       .description = "messages to the trainee so far", .logged = false});
 }
 
 void ExerciseComponent::say(double t, const std::string& text) {
@@ -106,6 +118,8 @@ void ExerciseComponent::penalise(const CriterionDef& c, double t, const std::str
   e.penalty = c.penalty;
   scoring_.push_back(e);
   say(t, "penalty " + number_text(c.penalty) + ": " + what);
+  score_signal_.set(score());
+  penalties_signal_.set(static_cast<double>(scoring_.size()));
   if (listener_) listener_(e);
 }
 
@@ -128,6 +142,7 @@ void ExerciseComponent::on_external_step(const StepContext& ctx) {
     if (!e.repeat) event_done_[i] = 1;
     if (!e.message.empty()) {
       messages_.push_back({t, e.message});
+      messages_signal_.set(static_cast<double>(messages_.size()));
       say(t, e.message);
     }
     if (set_)

@@ -2,7 +2,9 @@
 // A training exercise in a session: the component that evaluates the exercise's events and
 // scoring criteria (sim/session/exercise_def.hpp: the file; condition.hpp: the conditions) every
 // external step, writes the events' signals, and keeps the score, the scoring events and the
-// messages to the trainee.
+// messages to the trainee. It owns exercise/score, exercise/penalties and exercise/messages
+// (the score so far and the counts, for the console and the classroom's station to read live);
+// they are declared logged = false, so a session's log has the columns it had before.
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
@@ -43,7 +45,7 @@ public:
   // line per message and penalty ("cabsim: exercise: t=...: ..."), nullptr for none.
   // `object_names`: the scenario's objects (Session::objects().names()), for hit("name") and
   // the collision criterion.
-  ExerciseComponent(ExerciseDef def, const SignalTable& signals, SetSignalFn set, std::function<void()> stop = {},
+  ExerciseComponent(ExerciseDef def, SignalTable& signals, SetSignalFn set, std::function<void()> stop = {},
                     std::ostream* out = nullptr, std::vector<std::string> object_names = {});
   // Called with each scoring event as it happens (the session writes it into the recording).
   void on_scoring(std::function<void(const ScoringEvent&)> listener) { listener_ = std::move(listener); }
@@ -57,6 +59,7 @@ public:
   bool passed() const { return completed() && score() >= def_.pass_mark; }
   const std::vector<ScoringEvent>& scoring_events() const { return scoring_; }
   const std::vector<TraineeMessage>& messages() const { return messages_; }
+  const ExerciseDef& def() const { return def_; }
   // {"title", "score", "start_score", "pass_mark", "passed", "completed", "events": [...],
   //  "messages": [...], "zones": [{"name", "points"}], "routes": [{"name", "points", "width_m",
   //  "closed"}]}: the summary's "exercise" object.
@@ -73,6 +76,7 @@ private:
   void say(double t, const std::string& text);
   void penalise(const CriterionDef& c, double t, const std::string& what);
   void bind_collision(CriterionDef& c);
+  void declare_signals(SignalTable& signals);
 
   ExerciseDef def_;
   const SignalTable& signals_;
@@ -80,6 +84,7 @@ private:
   std::function<void()> stop_;
   std::ostream* out_;
   SignalId x_id_ = 0, y_id_ = 0;
+  Signal score_signal_, penalties_signal_, messages_signal_;
   std::vector<char> in_zone_;
   std::vector<char> on_route_;
   std::vector<double> route_offset_;

@@ -42,9 +42,11 @@ public:
     std::cout << "cabsim: exercise: score " << exercise->score() << (exercise->passed() ? ", passed" : ", not passed") << "\n";
   }
 
-  // A scenario chosen in the console runs on its own, without the exercise.
+  // A scenario chosen in the console runs on its own, without the exercise; an exercise chosen
+  // there (already validated by the console) scores the next session.
   void restart(const NextSession& next) override {
-    if (next.scenario) document_.reset();
+    if (next.exercise) document_ = read_toml_file(*next.exercise);
+    else if (next.scenario) document_.reset();
   }
 
 private:

@@ -57,9 +57,11 @@ struct SessionOffers {
   std::optional<FrameFolder> frames;
 };
 
-// After a session: another one (the console's reset), of another scenario when one is named.
+// After a session: another one (the console's reset), of another scenario when one is named,
+// scored by an exercise when one is named too (the exercise file; `scenario` is its scenario).
 struct NextSession {
   std::optional<std::filesystem::path> scenario;
+  std::optional<std::filesystem::path> exercise;
 };
 
 class SessionPart {

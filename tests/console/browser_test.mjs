@@ -5,7 +5,9 @@
 // button (or sees that the build has none), presses e-stop and re-engages, chooses another
 // scenario and sees the session restart with it, then opens the review of the first session's
 // recording, sees the e-stop marked, scrubs it (the readouts show the sample at that time),
-// plays and pauses it. With CABSIM_CONSOLE_TLS=1 all of it runs over HTTPS and WSS, with a
+// plays and pauses it; chooses the obstacle exercise and sees its messages, score and penalties
+// live (and a page opened later sees them too); checks that Escape e-stops only outside text
+// fields; ends the session and sees the page say so with its controls off. With CABSIM_CONSOLE_TLS=1 all of it runs over HTTPS and WSS, with a
 // throwaway self-signed certificate made here by `openssl req` (the browser told to accept it),
 // and it checks too that plain HTTP on that port is told to use HTTPS and that a WebSocket from
 // another page (another origin) is refused.
@@ -220,10 +222,10 @@ try {
   check(true, 'e-stop pressed and released');
 
   // Choose another scenario: the session restarts with it under the same console.
-  const scenarioNames = await page.$$eval('#scenario-select option', (os) => os.map((o) => o.value));
+  const scenarioNames = await page.$$eval('#scenario-select option[data-kind="scenario"]', (os) => os.map((o) => o.dataset.name));
   check(scenarioNames.includes('slalom') && scenarioNames.includes('default'), 'scenarios listed: ' + scenarioNames.join(', '));
   const beforeSwitch = parseFloat(await page.textContent('#sim-time'));
-  await page.selectOption('#scenario-select', 'slalom');
+  await page.selectOption('#scenario-select', 'scenario:slalom');
   await page.click('#btn-scenario');
   const current = await waitFor(() => page.textContent('#scenario-current').then((t) => (t.includes('slalom') ? t : null)),
     20000, 'the slalom session');
@@ -268,10 +270,81 @@ try {
   });
   check(review.map && review.map.columns > 0 && ground > 0.3, 'the review map shows the recording\'s terrain (' + (100 * ground).toFixed(0) + ' % ground)');
 
+  // The exercises are offered beside the scenarios; choosing one scores the next session, and
+  // the page shows its score, its messages and each penalty as it happens (live, with its time).
+  const exerciseOptions = await page.$$eval('#scenario-select option[data-kind="exercise"]', (os) => os.map((o) => o.dataset.name));
+  check(exerciseOptions.includes('slalom') && exerciseOptions.includes('obstacle'), 'exercises offered: ' + exerciseOptions.join(', '));
+  check(await page.textContent('#ex-none').then((t) => t.includes('free driving')) && await page.isVisible('#ex-none'),
+    'a scenario alone: the exercise card says it is free driving');
+  await page.selectOption('#scenario-select', 'exercise:obstacle');
+  await page.click('#btn-scenario');
+  const exTitle = await waitFor(() => page.textContent('#ex-title').then((t) => (t.includes('bstacle') ? t : null)), 20000, 'the obstacle exercise');
+  check(await page.isVisible('#ex-body') && (await page.textContent('#scenario-current')).includes('exercise'),
+    'exercise chosen: ' + exTitle + '; ' + (await page.textContent('#scenario-current')).trim());
+  const firstMessage = await waitFor(() => page.$$eval('#ex-messages li', (ls) => ls.map((l) => l.textContent).find((t) => t.includes('Drive on')) || null),
+    10000, 'the exercise\'s first message');
+  check(/^t = 0\.5 s/.test(firstMessage), 'the exercise\'s message to the trainee, with its time: ' + firstMessage);
+  const score0 = await page.textContent('#ex-score');
+  check(score0 === '100', 'the score so far: ' + score0 + ' ' + (await page.textContent('#ex-of')));
+  // The virtual driver hits the barrier that appears (t = 8 s): the penalty appears as it happens.
+  const penalty = await waitFor(() => page.textContent('#ex-penalties li:first-child').then((t) => (t && t.startsWith('t = ') ? t : null)),
+    45000, 'a penalty');
+  const live = await page.evaluate(() => api('/api/exercise'));
+  const pens = live.events.filter((e) => e.kind === 'penalty');
+  const scoreNow = parseFloat(await page.textContent('#ex-score'));
+  figures.exercise = { penalty, score: scoreNow, penalties: pens.length };
+  check(pens.length > 0 && pens.some((e) => penalty.includes(e.what) && penalty.startsWith('t = ' + e.t.toFixed(1) + ' s')),
+    'a penalty as it happens, with its time and words: ' + penalty);
+  check(scoreNow < 100, 'the score falls with the penalties: ' + scoreNow);
+  const marked = await page.$eval('#chart-speed', (c) => {  // the strip chart marks it (a red line)
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let red = 0;
+    for (let i = 0; i < d.length; i += 4) if (d[i] > 150 && d[i] > 2 * d[i + 1] && d[i] > 2 * d[i + 2]) ++red;
+    return red;
+  });
+  check(marked > 20, 'the live strip chart marks the exercise events (' + marked + ' red pixels)');
+  // A page opened now gets the session's events so far, not only the new ones.
+  const late = await context.newPage();
+  await late.goto(url);
+  const lateCount = await waitFor(() => late.$$eval('#ex-penalties li', (ls) => ls.filter((l) => l.textContent.startsWith('t = ')).length || null),
+    10000, 'the late page\'s penalties');
+  check(lateCount >= pens.length, 'a page opened later lists the ' + lateCount + ' penalties so far');
+  await late.close();
+
   // A last look with the vehicle moving, for the record.
-  await sleep(3000);
+  await sleep(2000);
   await page.screenshot({ path: SHOT, fullPage: true });
   figures.screenshot = SHOT;
+
+  // Escape e-stops, but not while typing in a field.
+  await page.click('#set-value');
+  await page.keyboard.type('0.3');
+  await page.keyboard.press('Escape');
+  await sleep(800);
+  check((await page.textContent('#estop-state')).includes('off'), 'Escape while typing in a field: no e-stop');
+  await page.click('#filter');
+  await page.keyboard.press('Escape');
+  await sleep(800);
+  check((await page.textContent('#estop-state')).includes('off'), 'Escape in the signal filter: no e-stop');
+  await page.click('#ex-title');  // text, not a field
+  await page.keyboard.press('Escape');
+  await waitFor(() => page.textContent('#estop-state').then((t) => t.includes('ACTIVE')), 5000, 'the Escape e-stop');
+  check(true, 'Escape outside a field: e-stop');
+  await page.click('#btn-engage');
+  await waitFor(() => page.textContent('#estop-state').then((t) => t.includes('off')), 5000, 'the re-engage');
+
+  // End session: the page says the session ended and turns its controls off, no "reconnecting".
+  page.once('dialog', (d) => d.accept());
+  await page.click('#btn-stop');
+  const ended = await waitFor(() => page.textContent('#ended').then((t) => (t && t.includes('ended') ? t : null)), 10000, 'the ended banner');
+  await sleep(2500);
+  const wsState = await page.textContent('#ws-state');
+  const enabled = await page.$$eval('button, input, select, textarea', (els) => els.filter((e) => !e.disabled).map((e) => e.id || e.tagName));
+  figures.ended = { banner: ended, ws: wsState };
+  check(ended.includes('ended from the console') && await page.isVisible('#ended'), 'after End session: ' + ended);
+  check(wsState === 'console: session ended', 'the link pill says the session ended, not reconnecting: ' + wsState);
+  check(enabled.length === 0, 'every control is disabled' + (enabled.length ? ': ' + enabled.join(', ') : ''));
+  await page.screenshot({ path: SHOT.replace(/\.png$/, '_ended.png'), fullPage: true });
   check(pageErrors.length === 0, 'no script errors on the page' + (pageErrors.length ? ': ' + pageErrors.join('; ') : ''));
   void token;
 } catch (e) {

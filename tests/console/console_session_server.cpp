@@ -1,7 +1,8 @@
 // A real session (a scenario, its virtual driver, paced in real time) with the instructor console
 // on an ephemeral 127.0.0.1 port: the server of the browser test, wired the way the application
 // wires it (console::SessionConsole): a reset or a scenario chosen in the console ends the
-// session and the next one starts under the same server, for the same trainee. Each session is recorded to
+// session and the next one starts under the same server, for the same trainee; an exercise chosen
+// there scores the next session (as the exercise part of `cabsim run` does). Each session is recorded to
 // RECORD_DIR/session-N.cbrec, the folder the console's review lists.
 // Usage: console_session_server [DURATION_S [RECORD_DIR [TLS_CERT TLS_KEY]]] (with a certificate
 // and key: HTTPS). Prints "CONSOLE_URL <url>" once listening; ends when stdin closes or the last
@@ -13,8 +14,10 @@
 #include <thread>
 
 #include "sim/console/session_console.hpp"
+#include "sim/core/config.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/paths.hpp"
+#include "sim/session/recording.hpp"
 #include "sim/session/session.hpp"
 
 int main(int argc, char** argv) {
@@ -31,7 +34,8 @@ int main(int argc, char** argv) {
     console::ConsoleOptions co;
     co.recordings_dir = record_dir;
     if (argc > 4) co.tls_cert_file = argv[3], co.tls_key_file = argv[4];
-    console::SessionConsole console(co, resolve_content_path("content/scenarios"));
+    console::SessionConsole console(co, resolve_content_path("content/scenarios"), {}, resolve_content_path("content/exercises"));
+    std::optional<TomlDocument> exercise;  // the exercise chosen in the console, kept over resets
 
     std::atomic<bool> closed{false};
     std::atomic<session::Session*> current{nullptr};
@@ -46,6 +50,7 @@ int main(int argc, char** argv) {
       session::SessionOptions o = base;
       if (!record_dir.empty()) o.record_file = record_dir / ("session-" + std::to_string(run) + ".cbrec");
       session::Session s(o);
+      if (exercise) s.add_exercise(session::document_json(*exercise));
       console.attach(s);
       if (run == 0) std::cout << "CONSOLE_URL " << console.server().url() << std::endl;  // the map is there now
       current = &s;
@@ -55,7 +60,11 @@ int main(int argc, char** argv) {
       console.detach();
       std::cout << "SESSION_END " << run << " " << s.scenario().title << std::endl;
       if (!console.take_reset()) break;
-      if (auto next = console.take_scenario()) base.scenario_file = *next;
+      const auto next = console.take_scenario();
+      const auto next_exercise = console.take_exercise();
+      if (next) base.scenario_file = *next;
+      if (next_exercise) exercise = read_toml_file(*next_exercise);
+      else if (next) exercise.reset();
     }
     return 0;
   } catch (const InputError& e) {

@@ -293,6 +293,49 @@ TEST(ConsoleCommands, UnknownScenarioIsRefusedAndNothingApplied) {
             std::string::npos);
 }
 
+// The exercises are chosen like the scenarios: by a plain name, validated with the scenario they
+// name; the sink gets both files.
+TEST(ConsoleCommands, AnExerciseIsChosenWithItsScenarioAndBadNamesAreRefused) {
+  int chosen = 0;
+  fs::path exercise, scenario;
+  CommandSink sink;
+  sink.exercise = [&](const fs::path& e, const fs::path& s) { ++chosen, exercise = e, scenario = s; };
+  sink.exercises_dir = kSource / "content/exercises";
+  for (const char* bad : {R"({"cmd": "exercise", "name": "nope"})", R"({"cmd": "exercise", "name": "../exercises/slalom"})",
+                          R"({"cmd": "exercise"})", R"({"cmd": "exercise", "name": "slalom", "x": 1})"})
+    EXPECT_EQ(handle_command(bad, nullptr, sink)["type"], "error") << bad;
+  const json unknown = handle_command(R"({"cmd": "exercise", "name": "nope"})", nullptr, sink);
+  EXPECT_NE(unknown["error"].get<std::string>().find("unknown exercise (known: brake_to_line"), std::string::npos) << unknown.dump();
+  EXPECT_EQ(chosen, 0);
+  const json ok = handle_command(R"({"cmd": "exercise", "name": "slalom", "id": 3})", nullptr, sink);
+  EXPECT_EQ(ok["type"], "ack") << ok.dump();
+  EXPECT_EQ(ok["cmd"], "exercise");
+  EXPECT_EQ(chosen, 1);
+  EXPECT_EQ(exercise.filename(), "slalom.toml");
+  EXPECT_EQ(exercise.parent_path().filename(), "exercises");
+  EXPECT_EQ(scenario.filename(), "slalom.toml");
+  EXPECT_EQ(scenario.parent_path().filename(), "scenarios");
+  CommandSink none;
+  EXPECT_NE(handle_command(R"({"cmd": "exercise", "name": "slalom"})", nullptr, none)["error"].get<std::string>().find("not available"),
+            std::string::npos);
+}
+
+TEST(ConsoleCommands, ExerciseListHasTheShippedExercisesWithTitlesAndScenarios) {
+  const json list = exercises_json(kSource / "content/exercises");
+  std::vector<std::string> names;
+  for (const auto& e : list) {
+    names.push_back(e["name"]);
+    EXPECT_FALSE(e.contains("error")) << e.dump();
+  }
+  for (const char* n : {"slalom", "obstacle", "failure", "night_fog_road"})
+    EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+  for (const auto& e : list)
+    if (e["name"] == "slalom") {
+      EXPECT_EQ(e["title"], "Slalom between cones");
+      EXPECT_EQ(e["scenario"], "slalom");
+    }
+}
+
 TEST(ConsoleCommands, ScenarioListHasTheShippedScenariosWithTitles) {
   const json list = scenarios_json(kSource / "content/scenarios");
   std::vector<std::string> names;

@@ -863,3 +863,63 @@ TEST(ConsoleProtocol, QueryAndPercentDecoding) {
 }
 
 }  // namespace
+
+// Exercise events: each reaches every open client once, as it happens; a client that connects
+// later gets the session's events so far after its hello; GET /api/exercise lists them; a new
+// session (set_session_info) forgets them.
+TEST_F(ConsoleServerTest, ExerciseEventsReachEveryClientOnceAndLateClientsToo) {
+  net::io_context ioc;
+  auto early = connect_ws(ioc, "/ws?token=" + tok());
+  EXPECT_EQ(read_json(*early)["type"], "hello");
+  server_->post_event({{"kind", "message"}, {"t", 0.5}, {"text", "Weave between the cones"}});
+  server_->post_event({{"kind", "penalty"}, {"t", 3.25}, {"what", "knocked over cone_2"}, {"penalty", 15.0}, {"score", 85.0}});
+  const json a = read_reply(*early), b = read_reply(*early);
+  EXPECT_EQ(a["type"], "exercise");
+  EXPECT_EQ(a["n"], 0);
+  EXPECT_EQ(a["event"]["text"], "Weave between the cones");
+  EXPECT_EQ(b["n"], 1);
+  EXPECT_EQ(b["event"]["what"], "knocked over cone_2");
+  EXPECT_EQ(a["session"], b["session"]);
+
+  auto late = connect_ws(ioc, "/ws?token=" + tok());
+  EXPECT_EQ(read_json(*late)["type"], "hello");
+  const json la = read_reply(*late), lb = read_reply(*late);
+  EXPECT_EQ(la["n"], 0);
+  EXPECT_EQ(lb["event"]["score"], 85.0);
+
+  json listed = json::parse(get("/api/exercise", tok()).body);
+  ASSERT_EQ(listed["events"].size(), 2u);
+  EXPECT_EQ(listed["events"][1]["penalty"], 15.0);
+  EXPECT_EQ(listed["session"], a["session"]);
+
+  server_->set_session_info({{"scenario", "slalom"}, {"title", "t"}, {"vehicle", "v"}, {"trainee", nullptr}});
+  listed = json::parse(get("/api/exercise", tok()).body);
+  EXPECT_TRUE(listed["events"].empty());
+  EXPECT_EQ(listed["session"], a["session"].get<int>() + 1);
+  server_->post_event({{"kind", "message"}, {"t", 0.5}, {"text", "again"}});
+  const json c = read_reply(*early);  // the early client got no event twice: the next is the new session's
+  EXPECT_EQ(c["n"], 0);
+  EXPECT_EQ(c["session"], listed["session"]);
+  early->close(websocket::close_code::normal);
+  late->close(websocket::close_code::normal);
+}
+
+// When the server stops (the last session ended) each client gets {"type": "ended"} and a clean
+// close (1000), not a dropped connection: the page tells the two apart.
+TEST_F(ConsoleServerTest, StoppingSendsEndedThenClosesCleanly) {
+  net::io_context ioc;
+  auto ws = connect_ws(ioc, "/ws?token=" + tok());
+  EXPECT_EQ(read_json(*ws)["type"], "hello");
+  server_->set_end_reason("ended from the console");
+  std::thread stopper([this] { server_->stop(); });
+  const json ended = read_reply(*ws);
+  EXPECT_EQ(ended["type"], "ended");
+  EXPECT_EQ(ended["why"], "ended from the console");
+  EXPECT_TRUE(ended["time_s"].is_number());
+  beast::flat_buffer b;
+  beast::error_code ec;
+  while (!ec) ws->read(b, ec);
+  EXPECT_EQ(ec, websocket::error::closed) << ec.message();
+  EXPECT_EQ(ws->reason().code, websocket::close_code::normal);
+  stopper.join();
+}
