@@ -337,17 +337,24 @@ json handle_command(std::string_view text, const SignalCatalog* catalog, const C
   }
 }
 
-json scenarios_json(const std::filesystem::path& dir) {
+namespace {
+// The *.toml files directly in `dir` (none hidden), by name; none for a missing folder.
+std::vector<std::filesystem::path> toml_files(const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
-  json out = json::array();
-  std::error_code ec;
-  if (dir.empty() || !fs::is_directory(dir, ec)) return out;
   std::vector<fs::path> files;
+  std::error_code ec;
+  if (dir.empty() || !fs::is_directory(dir, ec)) return files;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
     if (it->path().extension() == ".toml" && it->is_regular_file(ec) && it->path().filename().string().front() != '.')
       files.push_back(it->path());
   std::sort(files.begin(), files.end());
-  for (const auto& f : files) {
+  return files;
+}
+}  // namespace
+
+json scenarios_json(const std::filesystem::path& dir) {
+  json out = json::array();
+  for (const auto& f : toml_files(dir)) {
     json item = {{"name", f.stem().string()}, {"file", f.string()}};
     try {
       item["title"] = session::load_scenario_def(read_toml_file(f)).title;
@@ -398,16 +405,8 @@ std::filesystem::path validated_scenario(const std::filesystem::path& dir, const
 }
 
 json exercises_json(const std::filesystem::path& dir) {
-  namespace fs = std::filesystem;
   json out = json::array();
-  std::error_code ec;
-  if (dir.empty() || !fs::is_directory(dir, ec)) return out;
-  std::vector<fs::path> files;
-  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
-    if (it->path().extension() == ".toml" && it->is_regular_file(ec) && it->path().filename().string().front() != '.')
-      files.push_back(it->path());
-  std::sort(files.begin(), files.end());
-  for (const auto& f : files) {
+  for (const auto& f : toml_files(dir)) {
     json item = {{"name", f.stem().string()}, {"file", f.string()}};
     try {
       const session::ExerciseDef def = session::load_exercise_file(f);
