@@ -162,6 +162,15 @@ void ClassroomLink::publish(const EntityState& s) {
   out.contact_impulse_ns = put(s.contact_impulse_ns);
   out.visibility_m = static_cast<float>(s.visibility_m);
   out.time_of_day_h = static_cast<float>(s.time_of_day_h);
+  std::vector<cabsim_dds_ObjectPose> objects;
+  for (std::size_t i = 0; i < s.objects.size() && i < kMaxObjects; ++i) {
+    const ObjectPose& o = s.objects[i];
+    objects.push_back({put(o.position_m), static_cast<float>(o.attitude_rad.x), static_cast<float>(o.attitude_rad.y),
+                       static_cast<float>(o.attitude_rad.z), o.enabled});
+  }
+  out.objects._buffer = objects.data();
+  out.objects._length = out.objects._maximum = static_cast<uint32_t>(objects.size());
+  out.objects._release = false;
   write(dds_->state_writer, out, write_errors_);
 }
 
@@ -238,6 +247,10 @@ std::vector<Received<EntityState>> ClassroomLink::take_entity_states() {
         s.contact_impulse_ns = get(in.contact_impulse_ns);
         s.visibility_m = in.visibility_m;
         s.time_of_day_h = in.time_of_day_h;
+        for (uint32_t i = 0; i < in.objects._length && i < kMaxObjects; ++i) {
+          const cabsim_dds_ObjectPose& o = in.objects._buffer[i];
+          s.objects.push_back({get(o.position_m), {o.roll_rad, o.pitch_rad, o.yaw_rad}, o.enabled});
+        }
         got.push_back({std::move(s), writer, now});
       },
       [](const cabsim_dds_EntityState&, std::uint64_t) {});

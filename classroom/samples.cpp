@@ -61,6 +61,12 @@ std::string check(const EntityState& s) {
   if (std::abs(j.x) > 1e6 || std::abs(j.y) > 1e6 || std::abs(j.z) > 1e6) return "a contact impulse over 1e6 N s";
   if (!(s.visibility_m >= 1.0 && s.visibility_m <= 100000.0)) return "a visibility out of 1 to 100000 m";
   if (!(s.time_of_day_h >= 0.0 && s.time_of_day_h <= 24.0)) return "a time of day out of 0 to 24 h";
+  for (const ObjectPose& o : s.objects) {
+    if (!finite(o.position_m) || !finite(o.attitude_rad)) return "a non-finite object pose";
+    const Vec3& q = o.position_m;
+    if (std::abs(q.x) > kMaxWorldExtent_m || std::abs(q.y) > kMaxWorldExtent_m || std::abs(q.z) > kMaxWorldExtent_m)
+      return "an object out of the world (|x|, |y|, |z| up to 1e6 m)";
+  }
   return "";
 }
 

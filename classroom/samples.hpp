@@ -13,7 +13,9 @@
 namespace cabsim::classroom {
 
 // The version of the topics' types this build speaks (classroom.idl's kTypeVersion).
-inline constexpr std::uint32_t kTypeVersion = 2;
+inline constexpr std::uint32_t kTypeVersion = 3;
+// The most scenario objects an entity state carries (the IDL's sequence bound).
+inline constexpr std::size_t kMaxObjects = 256;
 // The longest cab id (the IDL's string<32>).
 inline constexpr std::size_t kMaxCabIdLength = 32;
 // A pose farther than this from the map's origin is out of any training ground (a garbled sample).
@@ -27,6 +29,12 @@ struct WheelPose {
   double steer_rad = 0.0;   // road wheel angle, + left
   double spin_rad_s = 0.0;  // about the axle, + rolling forward
   double travel_m = 0.0;    // suspension compression
+};
+
+// A scenario object as the cab's physics has it (object/N/x, y, z, roll, pitch, yaw, enabled).
+struct ObjectPose {
+  Vec3 position_m, attitude_rad;  // roll, pitch, yaw
+  bool enabled = true;
 };
 
 enum LampBits : std::uint32_t { kLampBrake = 1, kLampIndicatorLeft = 2, kLampIndicatorRight = 4, kLampHeadlights = 8 };
@@ -53,6 +61,9 @@ struct EntityState {
   // generator draws the same fog and sun. Not in the recording's form (the peers do not use them).
   double visibility_m = 3000.0;  // 1 .. 100000
   double time_of_day_h = 12.0;   // 0 .. 24
+  // The scenario's objects, in its order (at most kMaxObjects): an image generator draws them
+  // where the cab's physics has them. Not in the recording's form either.
+  std::vector<ObjectPose> objects;
 };
 
 // One cab's session, as the instructor station lists it.

@@ -208,6 +208,13 @@ public:
       wheels_.push_back({*steer, t.resolve("wheel/" + std::to_string(w) + "/omega"),
                          t.resolve("wheel/" + std::to_string(w) + "/compression")});
     }
+    for (std::size_t k = 0; k < kMaxObjects; ++k) {  // the scenario's objects, for the image generators
+      const std::string p = "object/" + std::to_string(k) + "/";
+      const auto x = t.find(p + "x");
+      if (!x) break;
+      objects_.push_back({*x, t.resolve(p + "y"), t.resolve(p + "z"), t.resolve(p + "roll"), t.resolve(p + "pitch"),
+                          t.resolve(p + "yaw"), t.resolve(p + "enabled")});
+    }
   }
 
   void on_external_step(const StepContext& ctx) override {
@@ -279,6 +286,9 @@ private:
     s.throttle = std::clamp(v(THROTTLE), 0.0, 1.0);
     s.visibility_m = v(VISIBILITY);
     s.time_of_day_h = v(TIME_OF_DAY);
+    for (const ObjectIds& o : objects_)
+      s.objects.push_back({{t.value(o.x), t.value(o.y), t.value(o.z)}, {t.value(o.roll), t.value(o.pitch), t.value(o.yaw)},
+                           t.value(o.enabled) != 0.0});
     std::tie(s.contact_with, s.contact_impulse_ns) = peers_.take_contact();
     s.sent_unix_ns = unix_now_ns();
     if (check(s).empty()) link_.publish(s);  // a diverged vehicle's NaN never leaves the cab
@@ -336,6 +346,10 @@ private:
   struct WheelIds {
     SignalId steer, omega, travel;
   };
+  struct ObjectIds {
+    SignalId x, y, z, roll, pitch, yaw, enabled;
+  };
+  std::vector<ObjectIds> objects_;
   session::Session& session_;
   ClassroomLink& link_;
   std::string id_, kind_;

@@ -75,6 +75,7 @@ struct OwnSignals {
     Signal steer, omega, compression;
   };
   std::vector<Wheel> wheels;
+  std::vector<std::array<Signal, 7>> objects;  // x, y, z, roll, pitch, yaw, enabled
 
   OwnSignals(SignalTable& t, const SignalTable& session, std::size_t objects, std::size_t wheel_count) {
     const char* names[6] = {"vehicle/x", "vehicle/y", "vehicle/z", "vehicle/roll", "vehicle/pitch", "vehicle/yaw"};
@@ -87,13 +88,17 @@ struct OwnSignals {
     for (const char* n : {"driveline/gear", "input/buttons", "brakes/abs_active", "engine/oil_pressure_low", "engine/fault"}) t.add(n);
     visibility = t.add("weather/visibility_m", {.initial = session.value(session.resolve("weather/visibility_m"))});
     time_of_day = t.add("weather/time_of_day_h", {.initial = session.value(session.resolve("weather/time_of_day_h"))});
-    // The scenario's objects where the cab's session starts them (their later poses are not
-    // published: an object the cab knocks over stands on the IG's screens).
-    for (std::size_t i = 0; i < objects; ++i)
-      for (const char* f : {"x", "y", "z", "yaw", "pitch", "roll", "enabled"}) {
-        const std::string name = "object/" + std::to_string(i) + "/" + f;
-        t.add(name, {.initial = session.value(session.resolve(name))});
+    // The scenario's objects, where the cab's session starts them until its samples say where
+    // its physics has them.
+    for (std::size_t i = 0; i < objects; ++i) {
+      std::array<Signal, 7> o;
+      const char* fields[7] = {"x", "y", "z", "roll", "pitch", "yaw", "enabled"};
+      for (int f = 0; f < 7; ++f) {
+        const std::string name = "object/" + std::to_string(i) + "/" + fields[f];
+        o[f] = t.add(name, {.initial = session.value(session.resolve(name))});
       }
+      this->objects.push_back(o);
+    }
     for (std::size_t i = 0; i < wheel_count; ++i) {
       const std::string p = "wheel/" + std::to_string(i) + "/";
       wheels.push_back({t.add(p + "steer"), t.add(p + "omega"), t.add(p + "compression")});
@@ -109,6 +114,12 @@ struct OwnSignals {
     indicator_right.set((s.lamps & classroom::kLampIndicatorRight) ? 1.0 : 0.0);
     visibility.set(s.visibility_m);
     time_of_day.set(s.time_of_day_h);
+    for (std::size_t i = 0; i < objects.size() && i < s.objects.size(); ++i) {
+      const classroom::ObjectPose& o = s.objects[i];
+      const double v[7] = {o.position_m.x, o.position_m.y, o.position_m.z, o.attitude_rad.x, o.attitude_rad.y, o.attitude_rad.z,
+                           o.enabled ? 1.0 : 0.0};
+      for (int f = 0; f < 7; ++f) objects[i][f].set(v[f]);
+    }
     for (std::size_t i = 0; i < wheels.size() && i < s.wheels.size(); ++i) {
       wheels[i].steer.set(s.wheels[i].steer_rad);
       wheels[i].omega.set(s.wheels[i].spin_rad_s);

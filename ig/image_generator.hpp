@@ -2,9 +2,10 @@
 // The image generator (`cabsim ig`): one or more of a cab's screens drawn on another machine
 // from what the cab publishes in the classroom (classroom/classroom.idl):
 //   - the cab's scenario (its session record's `scenario`) gives the terrain, its colours and the
-//     scenario's objects at their start (objects moved in the cab's world are not published);
+//     scenario's objects' shapes;
 //   - the cab's entity states give its pose, its wheels (steer, travel; the spin integrated over
-//     the samples' times as the cab's own render integrates it), the weather and time of day;
+//     the samples' times as the cab's own render integrates it), the weather and time of day, and
+//     where its physics has the scenario's objects (the first 256);
 //   - the other cabs' entity states, dead-reckoned to now (classroom/dead_reckoning.hpp) as a
 //     cab's peer table does, drawn by their kinds' models; stale after 1 s, gone after 5 s.
 // Frame-synchronous: with --frames every Nth sample of the cab (sample_number + 1 a multiple of

@@ -55,6 +55,7 @@ TEST(ClassroomLink, TwoParticipantsExchangeEveryTopic) {
   s.wheels = {{0.25, 10.0, 0.1}, {0.0, 10.0, 0.1}};
   s.visibility_m = 150.0;
   s.time_of_day_h = 21.5;
+  s.objects = {{{20.0, -80.0, 0.5}, {0.0, 0.1, 1.5}, false}, {{-40.0, -80.0, 0.4}, {0.0, 0.0, 0.0}, true}};
   auto states = wait_for([&] {
     s.sent_unix_ns = unix_now_ns();
     a.publish(s);  // best effort: sent until one arrives (discovery takes a moment)
@@ -67,6 +68,11 @@ TEST(ClassroomLink, TwoParticipantsExchangeEveryTopic) {
   EXPECT_GE(states.back().received_unix_ns, states.back().sample.sent_unix_ns);
   EXPECT_EQ(states.back().sample.visibility_m, 150.0) << "the weather an image generator draws";
   EXPECT_EQ(states.back().sample.time_of_day_h, 21.5);
+  ASSERT_EQ(states.back().sample.objects.size(), 2u) << "the scenario's objects, for the image generators";
+  EXPECT_EQ(states.back().sample.objects[0].position_m.x, 20.0);
+  EXPECT_FLOAT_EQ(static_cast<float>(states.back().sample.objects[0].attitude_rad.z), 1.5f);
+  EXPECT_FALSE(states.back().sample.objects[0].enabled);
+  EXPECT_TRUE(states.back().sample.objects[1].enabled);
   EXPECT_TRUE(a.take_entity_states().empty()) << "a does not read its own samples";
 
   b.publish(Command{"a", kTypeVersion, 1, "pause"});

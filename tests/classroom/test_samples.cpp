@@ -37,7 +37,7 @@ TEST(ClassroomSamples, AGoodStatePassesAndRoundTripsThroughTheRecordingsJson) {
 TEST(ClassroomSamples, BadStatesAreNamedNotUsed) {
   EntityState s = good();
   s.type_version = 7;
-  EXPECT_EQ(check(s), "type version 7 (this build reads version 2)");
+  EXPECT_EQ(check(s), "type version 7 (this build reads version 3)");
   s = good();
   s.position_m.x = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(check(s), "a non-finite number in the pose or its rates");
@@ -59,6 +59,12 @@ TEST(ClassroomSamples, BadStatesAreNamedNotUsed) {
   s = good();
   s.time_of_day_h = 25.0;
   EXPECT_EQ(check(s), "a time of day out of 0 to 24 h");
+  s = good();
+  s.objects = {{{1.0, 2.0, 0.3}, {0.0, 0.0, std::numeric_limits<double>::infinity()}, true}};
+  EXPECT_EQ(check(s), "a non-finite object pose");
+  s.objects[0].attitude_rad.z = 0.0;
+  s.objects[0].position_m.x = -3e6;
+  EXPECT_EQ(check(s), "an object out of the world (|x|, |y|, |z| up to 1e6 m)");
 }
 
 TEST(ClassroomSamples, CabIdsAndCommands) {

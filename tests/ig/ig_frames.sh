@@ -7,7 +7,8 @@
 # not traced to its cause: the likely one is the terrain's ROAM refinement, made for the IG's one
 # channel and from the frames that IG drew rather than the host's four; no edge moves). A frame against the host's frame
 # 1 s earlier fails that (mean 2.3, 0.4 to 2.4 % of pixels off), so the comparison can fail.
-# Then the weather: the cab's exercise turns night fog into clear noon and the IG follows.
+# Then the weather: the cab's exercise turns night fog into clear noon and the IG follows; and
+# the scenario's objects: the obstacle exercise's barrier appears on the IG when the cab's does.
 # Then bad options: one clear error each.
 set -u
 cabsim="$1"
@@ -90,6 +91,30 @@ for k in (1, 3, 5):  # 1.0 s (night), 2.0 s and 3.0 s (noon)
     r = pngdiff.diff(f"{d}/hostw/frame_{k:06d}_front_left.png", f"{d}/igw/frame_t{(k + 1) * 0.5:010.4f}_front_left.png")
     assert r["mean_abs"] < 2.0 and r["over_32"] < 0.001, ("weather", k, r)
 print(f"weather: the IG's night and noon frames match the host's (night to noon: mean {night['mean_abs']:.0f})")
+PY
+# The scenario's objects: the obstacle exercise puts the barrier (red) into the world at 4.1 s;
+# the IG, whose scenario has it out of the world, draws it where the cab's samples say.
+timeout 120 "$cabsim" ig --classroom ig-objects --dds-domain $domain --cab host --screen front_right \
+  --frames "$dir/igo" --frame-every 50 >"$dir/igo.out" 2>&1 &
+sleep 3
+timeout 120 "$cabsim" run --classroom ig-objects --dds-domain $domain --cab-id host --duration 5.5 --display none \
+  --exercise "$here/../../content/exercises/obstacle.toml" --frames "$dir/hosto" --frame-every 50 >"$dir/hosto.out" 2>&1 ||
+  fail "objects host: $(tail -3 "$dir/hosto.out")"
+wait
+python3 - "$dir" "$here/pngdiff.py" <<'PY' || exit 1
+import importlib.util, sys
+d, tool = sys.argv[1], sys.argv[2]
+spec = importlib.util.spec_from_file_location("pngdiff", tool)
+pngdiff = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(pngdiff)
+red = {}
+for k in (6, 9, 10):  # 3.5 s (no barrier yet), 5.0 s and 5.5 s (the barrier ahead)
+    host, ig = f"{d}/hosto/frame_{k:06d}_front_right.png", f"{d}/igo/frame_t{(k + 1) * 0.5:010.4f}_front_right.png"
+    r = pngdiff.diff(host, ig)
+    assert r["mean_abs"] < 2.0 and r["over_32"] < 0.001, ("objects", k, r)
+    red[k] = pngdiff.red_fraction(ig)
+assert red[6] == 0 and red[9] > 0.001 and red[10] > 0.001, ("the barrier on the IG's screen", red)
+print(f"objects: the barrier appears on the IG as on the host ({100 * red[10]:.2f} % of the screen at 5.5 s)")
 PY
 out=$("$cabsim" ig --classroom ig-test --dds-domain $domain --cab host --screen roof --wait 1 2>&1)
 rc=$?

@@ -50,5 +50,11 @@ def diff(a_path, b_path):
     return {"mean_abs": total / len(a), "over_32": over / (wa * ha)}
 
 
+def red_fraction(path):
+    """The fraction of pixels clearly red (r > 2 g + 20 and r > 2 b + 20): the obstacle's barrier."""
+    w, h, p = read_png(path)
+    return sum(1 for i in range(0, len(p), 3) if p[i] > 2 * p[i + 1] + 20 and p[i] > 2 * p[i + 2] + 20) / (w * h)
+
+
 if __name__ == "__main__":
     print(json.dumps(diff(sys.argv[1], sys.argv[2])))
