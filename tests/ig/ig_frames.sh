@@ -19,6 +19,16 @@ fail() { echo "FAIL: $*"; exit 1; }
 export CYCLONEDDS_URI='<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces></General></Domain></CycloneDDS>'
 domain=$(( ($$ % 13) + 220 ))  # a domain of its own (the classroom tests use 20..219)
 every=25
+# One IG of one screen and a host cab running an exercise (frames every 50 steps into
+# $dir/hostX and $dir/igX): host_and_ig CLASSROOM SCREEN DURATION EXERCISE X
+host_and_ig() {
+  timeout 120 "$cabsim" ig --classroom "$1" --dds-domain $domain --cab host --screen "$2" --frames "$dir/ig$5" \
+    --frame-every 50 >"$dir/ig$5.out" 2>&1 &
+  sleep 3
+  timeout 120 "$cabsim" run --classroom "$1" --dds-domain $domain --cab-id host --duration "$3" --display none \
+    --exercise "$4" --frames "$dir/host$5" --frame-every 50 >"$dir/host$5.out" 2>&1 || fail "host $1: $(tail -3 "$dir/host$5.out")"
+  wait
+}
 screens="left front_left front_right right"
 for s in $screens; do
   timeout 120 "$cabsim" ig --classroom ig-test --dds-domain $domain --cab host --screen "$s" --frames "$dir/ig_$s" \
@@ -33,11 +43,10 @@ for s in $screens; do
   grep -q "frames of cab 'host'" "$dir/ig_$s.out" || fail "ig $s: $(tail -3 "$dir/ig_$s.out")"
 done
 python3 - "$dir" "$here/pngdiff.py" $every $screens <<'PY' || exit 1
-import importlib.util, os, sys
-d, tool, every, screens = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4:]
-spec = importlib.util.spec_from_file_location("pngdiff", tool)
-pngdiff = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(pngdiff)
+import os, sys
+d, every, screens = sys.argv[1], int(sys.argv[3]), sys.argv[4:]
+sys.path.insert(0, os.path.dirname(sys.argv[2]))
+import pngdiff
 host = sorted(f for f in os.listdir(f"{d}/host") if f.endswith(".png"))
 frames = len(host) // len(screens)
 assert frames == 4 * 100 // every, f"host wrote {frames} frames"
@@ -52,7 +61,7 @@ for s in screens:
 common = set.intersection(*(set(t) for t in times.values()))
 assert len(common) >= frames // 2, f"the IGs wrote too few common instants: {times}"
 worst, apart = 0.0, 1e9
-same = lambda r: r["mean_abs"] < 2.0 and r["over_32"] < 0.001
+same = pngdiff.same
 for s in screens:
     for t in sorted(common):
         k = round(float(t) * 100) // every - 1  # the host's frame k is its step (k+1) * every
@@ -72,46 +81,32 @@ print(f"{len(common)} instants on {len(screens)} IGs; worst mean |difference| {w
 PY
 # The weather: the cab's exercise clears the night fog at 1.5 s (tests/data/ig/weather_change.toml);
 # the IG, which starts from the scenario's night, draws what the cab's samples carry.
-timeout 120 "$cabsim" ig --classroom ig-weather --dds-domain $domain --cab host --screen front_left \
-  --frames "$dir/igw" --frame-every 50 >"$dir/igw.out" 2>&1 &
-sleep 3
-timeout 120 "$cabsim" run --classroom ig-weather --dds-domain $domain --cab-id host --duration 3 --display none \
-  --exercise "$here/../data/ig/weather_change.toml" --frames "$dir/hostw" --frame-every 50 >"$dir/hostw.out" 2>&1 ||
-  fail "weather host: $(tail -3 "$dir/hostw.out")"
-wait
+host_and_ig ig-weather front_left 3 "$here/../data/ig/weather_change.toml" w
 python3 - "$dir" "$here/pngdiff.py" <<'PY' || exit 1
-import importlib.util, sys
-d, tool = sys.argv[1], sys.argv[2]
-spec = importlib.util.spec_from_file_location("pngdiff", tool)
-pngdiff = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(pngdiff)
+import os, sys
+d = sys.argv[1]
+sys.path.insert(0, os.path.dirname(sys.argv[2]))
+import pngdiff
 night = pngdiff.diff(f"{d}/hostw/frame_000001_front_left.png", f"{d}/hostw/frame_000005_front_left.png")
 assert night["mean_abs"] > 50, ("night and noon should differ", night)
 for k in (1, 3, 5):  # 1.0 s (night), 2.0 s and 3.0 s (noon)
     r = pngdiff.diff(f"{d}/hostw/frame_{k:06d}_front_left.png", f"{d}/igw/frame_t{(k + 1) * 0.5:010.4f}_front_left.png")
-    assert r["mean_abs"] < 2.0 and r["over_32"] < 0.001, ("weather", k, r)
+    assert pngdiff.same(r), ("weather", k, r)
 print(f"weather: the IG's night and noon frames match the host's (night to noon: mean {night['mean_abs']:.0f})")
 PY
 # The scenario's objects: the obstacle exercise puts the barrier (red) into the world at 4.1 s;
 # the IG, whose scenario has it out of the world, draws it where the cab's samples say.
-timeout 120 "$cabsim" ig --classroom ig-objects --dds-domain $domain --cab host --screen front_right \
-  --frames "$dir/igo" --frame-every 50 >"$dir/igo.out" 2>&1 &
-sleep 3
-timeout 120 "$cabsim" run --classroom ig-objects --dds-domain $domain --cab-id host --duration 5.5 --display none \
-  --exercise "$here/../../content/exercises/obstacle.toml" --frames "$dir/hosto" --frame-every 50 >"$dir/hosto.out" 2>&1 ||
-  fail "objects host: $(tail -3 "$dir/hosto.out")"
-wait
+host_and_ig ig-objects front_right 5.5 "$here/../../content/exercises/obstacle.toml" o
 python3 - "$dir" "$here/pngdiff.py" <<'PY' || exit 1
-import importlib.util, sys
-d, tool = sys.argv[1], sys.argv[2]
-spec = importlib.util.spec_from_file_location("pngdiff", tool)
-pngdiff = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(pngdiff)
+import os, sys
+d = sys.argv[1]
+sys.path.insert(0, os.path.dirname(sys.argv[2]))
+import pngdiff
 red = {}
 for k in (6, 9, 10):  # 3.5 s (no barrier yet), 5.0 s and 5.5 s (the barrier ahead)
     host, ig = f"{d}/hosto/frame_{k:06d}_front_right.png", f"{d}/igo/frame_t{(k + 1) * 0.5:010.4f}_front_right.png"
     r = pngdiff.diff(host, ig)
-    assert r["mean_abs"] < 2.0 and r["over_32"] < 0.001, ("objects", k, r)
+    assert pngdiff.same(r), ("objects", k, r)
     red[k] = pngdiff.red_fraction(ig)
 assert red[6] == 0 and red[9] > 0.001 and red[10] > 0.001, ("the barrier on the IG's screen", red)
 print(f"objects: the barrier appears on the IG as on the host ({100 * red[10]:.2f} % of the screen at 5.5 s)")

@@ -50,6 +50,12 @@ def diff(a_path, b_path):
     return {"mean_abs": total / len(a), "over_32": over / (wa * ha)}
 
 
+def same(r):
+    """The IG tests' criterion for two frames of one screen and time: a mean |difference| under
+    2.0 of 255 and under 0.1 % of pixels off by more than 32."""
+    return r["mean_abs"] < 2.0 and r["over_32"] < 0.001
+
+
 def red_fraction(path):
     """The fraction of pixels clearly red (r > 2 g + 20 and r > 2 b + 20): the obstacle's barrier."""
     w, h, p = read_png(path)
