@@ -774,7 +774,8 @@ function applyConfig() {
 }
 
 // ---- review of recordings ---------------------------------------------------------------------
-const EVENT_COLOURS = { off_road: '#c98b2e', collision: '#ff4d4d', speeding: '#f0e040', stall: '#c070ff', estop: '#ff2a6d', scoring: '#4fb3ff' };
+const EVENT_COLOURS = { off_road: '#c98b2e', collision: '#ff4d4d', speeding: '#f0e040', stall: '#c070ff', estop: '#ff2a6d', scoring: '#4fb3ff',
+  fault: '#ff8c1a', action: '#9ad0a0' };
 
 function loadRecordings() {
   api('/api/recordings').then((r) => {
@@ -825,7 +826,10 @@ function showReview(data) {
   const n = data.events.length;
   $('review-state').textContent = 'ready: ' + data.name + ', ' + fmt(data.duration_s, 1) + ' s, ' + n + ' event' + (n === 1 ? '' : 's') +
     (data.complete ? '' : ' (incomplete recording: ' + data.damage + ')') + (data.stale ? ' (the file has grown: reopen for the rest)' : '');
-  $('review-title').textContent = data.scenario + ' — ' + data.vehicle + (data.exercise ? ' — score ' + fmt(data.exercise.score, 0) + (data.exercise.passed ? ', passed' : ', not passed') : '');
+  const ex = data.exercise;
+  $('review-title').textContent = data.scenario + ' — ' + data.vehicle + (ex ? ' — ' + ex.title + ': score ' + fmt(ex.score, 0) +
+    ' of ' + fmt(ex.start_score, 0) + ' (pass mark ' + fmt(ex.pass_mark, 0) + '), ' + (ex.passed ? 'passed' : 'not passed') +
+    ', ' + ex.penalties + ' penalt' + (ex.penalties === 1 ? 'y' : 'ies') : '');
   $('review-body').hidden = false;
   const scrub = $('review-scrub');
   scrub.max = data.duration_s; scrub.value = 0;

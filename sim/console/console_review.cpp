@@ -70,6 +70,10 @@ public:
     running_ = s.find("engine/running");
     buttons_ = s.find("input/buttons");
     estop_ = s.find("session/estop");
+    engine_failure_ = s.find("fault/engine_failure");
+    throttle_stuck_ = s.find("fault/throttle_stuck");
+    brake_fade_ = s.find("fault/brake_fade");
+    puncture_ = s.find("fault/puncture_wheel");
     for (int i = 0;; ++i) {
       const auto id = s.find("wheel/" + std::to_string(i) + "/surface");
       if (!id) break;
@@ -88,6 +92,7 @@ public:
     }
     mark_off_road(t, x, y);
     mark_collision(t, x, y);
+    mark_faults(t, x, y);
     mark_stall(t, x, y);
     if (estop_) estop_mark_.update(s_.value(*estop_) != 0.0, t, x, y, "e-stop", events_);
     last_t_ = t;
@@ -99,6 +104,7 @@ public:
   void finish() {
     off_road_.close(last_t_, "off the road", events_);
     estop_mark_.close(last_t_, "e-stop", events_);
+    for (FaultMark& f : faults_) f.mark.close(last_t_, f.what, events_);
   }
   json& samples() { return samples_; }
   json& events() { return events_; }
@@ -128,12 +134,45 @@ private:
       in_contact_ = false;
     }
   }
+  // Each injected fault (by the instructor or the exercise) as what it is, while it is set.
+  struct FaultMark {
+    IntervalMark mark{"fault", 0.0};
+    std::string what;
+  };
+  void mark_fault(std::size_t i, bool on, double t, double x, double y, const std::string& what) {
+    if (faults_.size() <= i) faults_.resize(i + 1);
+    if (on && !faults_[i].mark.on) faults_[i].what = what;  // in the words of when it began
+    faults_[i].mark.update(on, t, x, y, faults_[i].what, events_);
+  }
+  void mark_faults(double t, double x, double y) {
+    if (engine_failure_) mark_fault(0, s_.value(*engine_failure_) != 0.0, t, x, y, "engine failure (injected fault)");
+    if (throttle_stuck_) {
+      const double v = s_.value(*throttle_stuck_);
+      mark_fault(1, v > 0.0, t, x, y, "throttle stuck at " + fixed(100.0 * v, 0) + " % (injected fault)");
+    }
+    if (brake_fade_) {
+      const double v = s_.value(*brake_fade_);
+      mark_fault(2, v > 0.0, t, x, y, "brake fade: " + fixed(100.0 * v, 0) + " % of the brake torque lost (injected fault)");
+    }
+    if (puncture_) {
+      const double w = s_.value(*puncture_);
+      mark_fault(3, w >= 0.0, t, x, y, "puncture of wheel " + fixed(w, 0) + " (" + wheel_words(static_cast<int>(w)) + ", injected fault)");
+    }
+  }
+  static std::string wheel_words(int i) {
+    const int axle = i / 2;
+    const std::string side = i % 2 ? "right" : "left";
+    return axle == 0 ? "front " + side : "axle " + std::to_string(axle + 1) + " " + side;
+  }
+  // An engine that stops while the ignition is on stalled, unless an engine failure was injected:
+  // that is marked as the fault, not as the driver's stall.
   void mark_stall(double t, double x, double y) {
     if (!running_) return;
     const bool running = s_.value(*running_) != 0.0;
     const bool ignition =
         !buttons_ || (static_cast<std::uint32_t>(s_.value(*buttons_)) & static_cast<std::uint32_t>(CabButton::ignition)) != 0;
-    if (was_running_ && !running && ignition) events_.push_back(event("stall", t, t, x, y, "engine stalled"));
+    const bool failed = engine_failure_ && s_.value(*engine_failure_) != 0.0;
+    if (was_running_ && !running && ignition && !failed) events_.push_back(event("stall", t, t, x, y, "engine stalled"));
     was_running_ = running;
   }
 
@@ -145,7 +184,8 @@ private:
   std::int64_t total_steps_;
   std::vector<SignalId> columns_, wheel_surface_;
   std::vector<bool> road_;
-  std::optional<SignalId> impact_, running_, buttons_, estop_;
+  std::optional<SignalId> impact_, running_, buttons_, estop_, engine_failure_, throttle_stuck_, brake_fade_, puncture_;
+  std::vector<FaultMark> faults_;
   IntervalMark off_road_{"off_road", o_.min_event_s};
   IntervalMark estop_mark_{"estop", 0.0};
   bool in_contact_ = false, was_running_ = false;
@@ -185,6 +225,45 @@ json recorded_scoring(const session::Recording& rec, double dt) {
     if (e.body.contains("penalty") && e.body["penalty"].is_number())
       what += " (-" + fixed(e.body["penalty"].get<double>(), 0) + ")";
     out.push_back(event("scoring", t, t, e.body.value("x", 0.0), e.body.value("y", 0.0), what));
+  }
+  return out;
+}
+
+// A write from outside the simulation in words, or "" for one the review marks otherwise (faults
+// and the e-stop have marks of their own) or does not show.
+std::string action_words(const std::string& signal, double value) {
+  auto tail = [&](std::size_t from) {
+    std::string n = signal.substr(from);
+    std::string unit;
+    if (const auto u = n.rfind('_'); u != std::string::npos && n.size() - u <= 3) unit = n.substr(u + 1), n.resize(u);
+    std::replace(n.begin(), n.end(), '_', ' ');
+    return n + " " + fixed(value, value == std::floor(value) ? 0 : 2) + (unit.empty() ? "" : " " + unit);
+  };
+  if (signal == "session/paused") return value != 0.0 ? "paused" : "resumed";
+  if (signal.rfind("weather/", 0) == 0) return "weather: " + tail(8);
+  if (signal.rfind("light/", 0) == 0 || signal.rfind("environment/", 0) == 0) return tail(signal.find('/') + 1);
+  if (signal.rfind("surface/", 0) == 0 && signal.size() > 17 && signal.substr(signal.size() - 9) == "/mu_scale")
+    return "friction of " + signal.substr(8, signal.size() - 17) + " scaled to " + fixed(value, 2);
+  if (signal == "log/enabled") return value != 0.0 ? "logging on" : "logging off";
+  return {};
+}
+
+// What was done to the session from outside it (the console's writes and tuning, an exercise's
+// scripted sets): the set and reload chunks of the recording, at their step.
+json recorded_actions(const session::Recording& rec, double dt) {
+  json out = json::array();
+  for (const auto& e : rec.events) {
+    const double t = static_cast<double>(e.step) * dt;
+    if (e.type == session::ChunkType::reload) {
+      const std::string name = e.body.is_object() ? e.body.value("name", std::string("vehicle")) : std::string("vehicle");
+      out.push_back(event("action", t, t, 0.0, 0.0, name + " parameters changed during the session (reloaded)"));
+      continue;
+    }
+    if (e.type != session::ChunkType::set || !e.body.is_object() || !e.body.contains("signal") || !e.body["signal"].is_string() ||
+        !e.body.contains("value") || !e.body["value"].is_number())
+      continue;
+    const std::string what = action_words(e.body["signal"].get<std::string>(), e.body["value"].get<double>());
+    if (!what.empty()) out.push_back(event("action", t, t, 0.0, 0.0, what));
   }
   return out;
 }
@@ -257,16 +336,28 @@ json review_recording(const fs::path& file, const ReviewOptions& o, const std::a
   auto& probe = s.manager().add_component<ReviewProbe>(s.signals(), s.terrain().surfaces(), o, s, cancel, progress,
                                                        static_cast<std::int64_t>(rec.inputs.size()));
   json scoring = recorded_scoring(rec, dt);
+  // The exercise re-scored by the session's own path (it knows the scenario's objects and routes
+  // the exercise names): the replay is the session bit for bit, so its score is the run's, with
+  // penalties or without. Its events are shown where the recording carries none.
   session::ExerciseComponent* exercise = nullptr;
-  if (scoring.empty() && rec.header.contains("exercise"))
-    // The session's own path: it knows the scenario's objects and routes the exercise names.
-    exercise = &s.add_exercise(rec.header["exercise"]);
+  if (rec.header.contains("exercise")) exercise = &s.add_exercise(rec.header["exercise"]);
   json map = terrain_map_json(s.terrain());  // the recording's own terrain, whatever the console runs now
   const json summary = s.run();
   probe.finish();
   json events = std::move(probe.events());
-  if (exercise) scoring = scoring_json(exercise->scoring_events());
+  if (exercise && scoring.empty()) scoring = scoring_json(exercise->scoring_events());
   for (auto& e : scoring) events.push_back(std::move(e));
+  for (auto& e : recorded_actions(rec, dt)) {  // where the vehicle was then: the last sample before
+    const json& samples = probe.samples();
+    const double t = e["t_start"].get<double>();
+    auto it = std::upper_bound(samples.begin(), samples.end(), t,
+                               [](double v, const json& row) { return v + 1e-9 < row[0].get<double>(); });
+    if (it != samples.begin()) {
+      const json& row = *std::prev(it);
+      if (row[1].is_number() && row[2].is_number()) e["x"] = row[1], e["y"] = row[2];
+    }
+    events.push_back(std::move(e));
+  }
   sort_events(events);
   const auto limit = exercise_speed_limit(rec.header);
   json out = {{"name", file.filename().string()},
@@ -284,7 +375,14 @@ json review_recording(const fs::path& file, const ReviewOptions& o, const std::a
               {"default_speed_limit_mps", o.default_speed_limit_mps},
               {"surface_names", surfaces},
               {"map", std::move(map)}};
-  if (exercise) out["exercise"] = {{"score", exercise->score()}, {"passed", exercise->passed()}};
+  if (exercise)
+    out["exercise"] = {{"title", exercise->def().title},
+                       {"score", exercise->score()},
+                       {"start_score", exercise->def().start_score},
+                       {"pass_mark", exercise->def().pass_mark},
+                       {"passed", exercise->passed()},
+                       {"completed", exercise->completed()},
+                       {"penalties", exercise->scoring_events().size()}};
   return out;
 }
 

@@ -9,8 +9,15 @@
 //   off_road   at least half the wheels on a surface that is not paved (the surface table's
 //              `paved`), for at least min_event_s
 //   collision  vehicle/impact_impulse_ns above collision_impulse_ns (one event per contact)
-//   stall      engine/running falls to 0 while the ignition button is on
+//   stall      engine/running falls to 0 while the ignition button is on, and no engine failure
+//              was injected (that is the fault's mark)
+//   fault      each injected fault while it is set, in words: fault/engine_failure,
+//              throttle_stuck, brake_fade, puncture_wheel (whoever set it: console or exercise)
 //   estop      session/estop set, until released
+//   action     what was done from outside the simulation, from the recording's set and reload
+//              chunks: pause and resume, weather and light, a surface's friction, logging, a
+//              vehicle or washout reload (a change of parameters); the console's writes and an
+//              exercise's scripted sets alike, since the recording does not tell them apart
 //   speeding   vehicle/speed above the limit for at least min_event_s: the exercise's global
 //              speed_limit if the recording has an exercise, else the limit asked for
 //              (computed from the samples, so changing the limit needs no new replay)
@@ -53,6 +60,8 @@ std::optional<std::filesystem::path> recording_path(const std::filesystem::path&
 
 // Re-simulates the recording: {"name", "scenario", "vehicle", "duration_s", "complete", "damage",
 // "sample_interval_s", "columns", "samples" (rows of the columns), "events" (not speeding),
+// "exercise" (when the recording has one, with or without penalties: {"title", "score",
+// "start_score", "pass_mark", "passed", "completed", "penalties"}),
 // "speed_limit_mps" (the exercise's, or null), "surface_names", "map" (terrain_map_json of the
 // recording's own terrain, so a review of another scenario's session draws that one's ground)}. Throws InputError for a file
 // that is not a recording, is too big, or whose terrain changed. `cancel` stops it early;

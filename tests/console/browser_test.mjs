@@ -242,6 +242,14 @@ try {
   check(true, 'review ' + ready + ' in ' + figures.review_ms + ' ms');
   const kinds = await page.$$eval('#review-events li', (ls) => ls.map((l) => l.dataset.kind));
   check(kinds.includes('estop'), 'the e-stop is marked on the timeline: ' + kinds.join(', '));
+  // The instructor's actions reach the timeline in words; an injected fault is the fault, no stall.
+  const texts = await page.$$eval('#review-events li', (ls) => ls.map((l) => l.dataset.kind + ': ' + l.textContent));
+  check(texts.some((t) => t.startsWith('action: ') && t.includes('paused')) && texts.some((t) => t.includes('resumed')) &&
+        texts.some((t) => t.includes('friction of mud scaled to')), 'pause, resume and the friction set are on the timeline');
+  if (figures.fault) {
+    check(texts.some((t) => t.startsWith('fault: ') && t.includes(figures.fault[0] === 'fault/engine_failure' ? 'engine failure' : 'injected')) &&
+          !kinds.includes('stall'), 'the injected ' + figures.fault[0] + ' is marked as the fault, not a stall: ' + texts.join(' | '));
+  }
   const review = await page.evaluate(async () => {
     const r = await fetch('/api/recordings/session-0.cbrec/review', { headers: { Authorization: 'Bearer ' + window.CABSIM_TOKEN } });
     return r.json();

@@ -22,6 +22,9 @@
 #include "sim/console/console_map.hpp"
 #include "sim/console/console_review.hpp"
 #include "sim/console/console_server.hpp"
+#include "sim/core/config.hpp"
+#include "sim/session/exercise_def.hpp"
+#include "sim/session/recording.hpp"
 #include "sim/session/session.hpp"
 
 namespace beast = boost::beast;
@@ -187,6 +190,72 @@ TEST(ConsoleReview, EstopIsMarkedWhereItWasPressedAndNothingElseOnTheRoadLoop) {
     }
   }
   EXPECT_EQ(estops, 1);
+}
+
+// What the instructor does from outside during a scored run: the weather at kWeatherS, the
+// engine failed at kFailS (both as the console does it: requests, recorded at the next step).
+constexpr double kWeatherS = 1.0, kFailS = 6.0;
+class Instructor final : public Component {
+public:
+  explicit Instructor(session::Session& s) : s_(s) {}
+  void on_external_step(const StepContext& ctx) override {
+    if (!weather_ && ctx.time_s >= kWeatherS - 0.011) weather_ = true, s_.request_set("weather/visibility_m", 200.0);
+    if (!fail_ && ctx.time_s >= kFailS - 0.011) fail_ = true, s_.request_set("fault/engine_failure", 1.0);
+  }
+
+private:
+  session::Session& s_;
+  bool weather_ = false, fail_ = false;
+};
+
+// The obstacle exercise (the virtual driver hits the barrier: a penalty), with the instructor's
+// weather and an engine failure: the review gives the score of a run with penalties, the failure
+// as the fault it is (no "stall"), and the weather on the timeline.
+TEST(ConsoleReview, AScoredRunWithPenaltiesHasItsScoreFaultsAndTheInstructorsActions) {
+  const fs::path dir = temp_dir("scored");
+  const TomlDocument doc = read_toml_file(kSource / "content/exercises/obstacle.toml");
+  session::SessionOptions o;
+  o.scenario_file = session::load_exercise_def(doc).scenario_file;
+  o.duration_s = 12.0;
+  o.fast = true;
+  o.quiet = true;
+  o.record_file = dir / "scored.cbrec";
+  json run_exercise;
+  {
+    session::Session s(o);
+    s.add_exercise(session::document_json(doc));
+    s.manager().add_component<Instructor>(s);
+    run_exercise = s.run().at("exercise");
+  }
+  const json r = review_recording(o.record_file, ReviewOptions{});
+  ASSERT_TRUE(r.contains("exercise")) << "the score of a run with penalties is shown";
+  const json& ex = r["exercise"];
+  EXPECT_GT(ex["penalties"].get<int>(), 0) << r["events"].dump();
+  EXPECT_EQ(ex["score"], run_exercise["score"]);
+  EXPECT_LT(ex["score"].get<double>(), 100.0);
+  EXPECT_EQ(ex["passed"], run_exercise["passed"]);
+  EXPECT_EQ(ex["pass_mark"], 70.0);
+  EXPECT_EQ(ex["title"], "Obstacle on the road");
+  int faults = 0, weather = 0, scoring = 0;
+  for (const auto& e : r["events"]) {
+    const std::string kind = e["kind"], what = e["what"];
+    EXPECT_NE(kind, "stall") << "an injected engine failure is no stall: " << e.dump();
+    if (kind == "fault") {
+      ++faults;
+      EXPECT_NE(what.find("engine failure"), std::string::npos) << what;
+      EXPECT_NEAR(e["t_start"].get<double>(), kFailS, 0.021);
+    }
+    if (kind == "action" && what == "weather: visibility 200 m") {
+      ++weather;
+      EXPECT_NEAR(e["t_start"].get<double>(), kWeatherS, 0.021);
+      EXPECT_NE(e["x"].get<double>(), 0.0) << "marked where the vehicle was";
+    }
+    if (kind == "scoring") ++scoring;
+  }
+  EXPECT_EQ(faults, 1) << r["events"].dump();
+  EXPECT_EQ(weather, 1) << r["events"].dump();
+  EXPECT_EQ(scoring, ex["penalties"].get<int>());
+  fs::remove_all(dir);
 }
 
 TEST(ConsoleReview, SpeedingFollowsTheLimit) {
