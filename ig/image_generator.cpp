@@ -128,8 +128,10 @@ struct OwnSignals {
   }
 };
 
-// The other cabs, each dead-reckoned from its latest sample to the IG's now, as a cab's peer
-// table poses them, entered in the remote vehicles the scene reader draws.
+// The other cabs, each dead-reckoned from its latest sample, as a cab's peer table poses them, on
+// the wall clock (s since the IG's first sample arrived): a frame of the own cab's sample poses
+// them at the wall time that sample was sent, where the cab's own peer table had them then.
+// Entered in the remote vehicles the scene reader draws.
 class OtherCabs {
 public:
   OtherCabs(SignalTable& t, RemoteVehicles& remote) : table_(t), remote_(remote) {}
@@ -243,14 +245,14 @@ public:
     Clock::time_point next_display = t0;
     const auto display_period = std::chrono::duration<double>(1.0 / o_.display_fps);
     while (true) {
-      take_samples(seconds_since(t0));
+      take_samples();
       if (have_latest_ && !first) first = Clock::now();
       if (first && o_.duration_s && seconds_since(*first) >= *o_.duration_s) break;
       if (ended_ || (have_latest_ && seconds_since(latest_arrival_) > kGoneAfterS)) break;
       if (!first && seconds_since(t0) > o_.wait_s)
         throw InputError("cab '" + o_.cab_id + "' sent no entity state within " + std::to_string(o_.wait_s) + " s");
       if (o_.display != "none" && have_latest_ && Clock::now() >= next_display) {
-        show(seconds_since(t0));
+        show(wall_s(classroom::unix_now_ns()));
         next_display += std::chrono::duration_cast<Clock::duration>(display_period);
         if (next_display < Clock::now()) next_display = Clock::now();  // a slow frame: no burst to catch up
         if (windows_ && windows_->closed()) break;
@@ -288,7 +290,13 @@ private:
 
   // The samples that arrived: the own cab's in order (each one a snapshot; every Nth a frame),
   // the others' into their dead reckoning.
-  void take_samples(double now_s) {
+  // The wall clock as the other cabs' dead reckoning counts it.
+  double wall_s(std::int64_t unix_ns) {
+    if (!wall_base_ns_) wall_base_ns_ = unix_ns;
+    return static_cast<double>(unix_ns - *wall_base_ns_) * 1e-9;
+  }
+
+  void take_samples() {
     std::vector<classroom::Received<EntityState>> own;
     for (auto& r : link_.take_entity_states()) {
       if (!classroom::check(r.sample).empty()) {
@@ -298,20 +306,20 @@ private:
       if (r.sample.cab_id == o_.cab_id)
         own.push_back(std::move(r));
       else
-        others_.apply(r, now_s);
+        others_.apply(r, wall_s(r.received_unix_ns));
     }
     for (const auto& r : link_.take_session_records())
       if (r.sample.cab_id == o_.cab_id && r.sample.state == "ended") ended_ = true;
     std::sort(own.begin(), own.end(), [](const auto& a, const auto& b) { return a.sample.sample_number < b.sample.sample_number; });
     for (const auto& r : own) {
       if (have_latest_ && r.sample.sample_number <= latest_sample_.sample_number) continue;  // a late duplicate
-      step(r.sample, now_s);
+      step(r.sample);
     }
   }
 
-  void step(const EntityState& s, double now_s) {
+  void step(const EntityState& s) {
     own_->set(s);
-    others_.publish(now_s);
+    others_.publish(wall_s(s.sent_unix_ns));
     // The wheels' spin integrated over the samples' times, as the cab's render integrates it over its steps.
     const double dt = have_latest_ ? s.time_s - latest_sample_.time_s : 0.0;
     reader_->advance({static_cast<std::int64_t>(s.sample_number + 1), s.time_s, std::max(dt, 0.0)});
@@ -377,6 +385,7 @@ private:
   std::int64_t frames_ = 0;
   std::uint64_t dropped_ = 0;
   std::ofstream log_;
+  std::optional<std::int64_t> wall_base_ns_;
 };
 }  // namespace
 

@@ -8,7 +8,8 @@
 # channel and from the frames that IG drew rather than the host's four; no edge moves). A frame against the host's frame
 # 1 s earlier fails that (mean 2.3, 0.4 to 2.4 % of pixels off), so the comparison can fail.
 # Then the weather: the cab's exercise turns night fog into clear noon and the IG follows; and
-# the scenario's objects: the obstacle exercise's barrier appears on the IG when the cab's does.
+# the scenario's objects: the obstacle exercise's barrier appears on the IG when the cab's does;
+# and the other cabs: the lead ahead of a follower on the follower's IG as on its own frames.
 # Then bad options: one clear error each.
 set -u
 cabsim="$1"
@@ -110,6 +111,30 @@ for k in (6, 9, 10):  # 3.5 s (no barrier yet), 5.0 s and 5.5 s (the barrier ahe
     red[k] = pngdiff.red_fraction(ig)
 assert red[6] == 0 and red[9] > 0.001 and red[10] > 0.001, ("the barrier on the IG's screen", red)
 print(f"objects: the barrier appears on the IG as on the host ({100 * red[10]:.2f} % of the screen at 5.5 s)")
+PY
+# The other cabs: an IG of the follower f1 (slot 1) draws the lead 15 m ahead (its body red), as
+# f1's own frames do. The IG dead-reckons the lead itself (to the wall time f1 sent the frame's
+# sample), not as f1's peer table did, so the lead stands a little apart: a looser criterion.
+timeout 120 "$cabsim" ig --classroom ig-peers --dds-domain $domain --cab f1 --screen front_right --frames "$dir/igp" \
+  --frame-every 50 >"$dir/igp.out" 2>&1 &
+sleep 3
+timeout 120 "$cabsim" run --classroom ig-peers --dds-domain $domain --cab-id lead --classroom-cabs 2 --duration 4 \
+  --display none >"$dir/lead.out" 2>&1 &
+timeout 120 "$cabsim" run --classroom ig-peers --dds-domain $domain --cab-id f1 --classroom-slot 1 --classroom-cabs 2 \
+  --duration 4 --display none --frames "$dir/hostp" --frame-every 50 >"$dir/hostp.out" 2>&1 || fail "f1: $(tail -3 "$dir/hostp.out")"
+wait
+python3 - "$dir" "$here/pngdiff.py" <<'PY' || exit 1
+import os, sys
+d = sys.argv[1]
+sys.path.insert(0, os.path.dirname(sys.argv[2]))
+import pngdiff
+for k in (3, 7):  # 2.0 s and 4.0 s
+    host, ig = f"{d}/hostp/frame_{k:06d}_front_right.png", f"{d}/igp/frame_t{(k + 1) * 0.5:010.4f}_front_right.png"
+    r = pngdiff.diff(host, ig)
+    assert r["mean_abs"] < 2.0 and r["over_32"] < 0.01, ("peers", k, r)
+    lead_host, lead_ig = pngdiff.red_fraction(host), pngdiff.red_fraction(ig)
+    assert lead_host > 0.005 and abs(lead_ig - lead_host) < 0.25 * lead_host, ("the lead on f1's screens", k, lead_host, lead_ig)
+print(f"peers: the lead on the IG's screen: {100 * lead_ig:.2f} % of it, on f1's own {100 * lead_host:.2f} %")
 PY
 out=$("$cabsim" ig --classroom ig-test --dds-domain $domain --cab host --screen roof --wait 1 2>&1)
 rc=$?

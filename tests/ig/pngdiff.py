@@ -57,7 +57,7 @@ def same(r):
 
 
 def red_fraction(path):
-    """The fraction of pixels clearly red (r > 2 g + 20 and r > 2 b + 20): the obstacle's barrier."""
+    """The fraction of pixels clearly red (r > 2 g + 20 and r > 2 b + 20): the obstacle's barrier, a cab's body."""
     w, h, p = read_png(path)
     return sum(1 for i in range(0, len(p), 3) if p[i] > 2 * p[i + 1] + 20 and p[i] > 2 * p[i + 2] + 20) / (w * h)
 
