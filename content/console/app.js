@@ -150,6 +150,9 @@ function updateHealth() {
   else if (stalled) { sim = 'no steps for ' + state.ageS.toFixed(1) + ' s'; kind = 'bad'; }
   pill($('sim-state'), 'sim: ' + sim, kind);
   if ('session/estop' in v) pill($('estop-state'), v['session/estop'] ? 'e-stop: ACTIVE' : 'e-stop: off', v['session/estop'] ? 'bad' : 'ok');
+  const platform = platformWord(v);
+  $('platform-state').hidden = !platform;
+  if (platform) pill($('platform-state'), 'platform: ' + platform.word, platform.kind);
   if ('log/enabled' in v) {
     $('btn-log').hidden = false;
     $('btn-log').textContent = 'Logging: ' + (v['log/enabled'] ? 'on' : 'off');
@@ -428,6 +431,15 @@ function renderWheels() {
   }
 }
 
+// The platform's state (motion/state, the motion room's numbering) as a word; null without a
+// platform in the session.
+const PLATFORM_WORDS = [['parked', ''], ['engaging', 'warn'], ['running', 'ok'], ['parking', 'warn'], ['e-stop', 'bad'], ['fault', 'bad']];
+function platformWord(v) {
+  if (!('motion/state' in v)) return null;
+  const w = PLATFORM_WORDS[v['motion/state']];
+  return w ? { word: w[0], kind: w[1] } : { word: 'state ' + v['motion/state'], kind: 'bad' };
+}
+
 function renderPlatform() {
   const v = state.values;
   if (!('motion/x' in v)) return;
@@ -435,7 +447,9 @@ function renderPlatform() {
   const deg = (k) => fmt((v['motion/' + k] || 0) * 180 / Math.PI, 2);
   const mm = (k) => fmt((v['motion/' + k] || 0) * 1000, 0);
   let html = '<div>pose: x ' + mm('x') + ' mm, y ' + mm('y') + ' mm, z ' + mm('z') + ' mm; roll ' + deg('roll') +
-    '°, pitch ' + deg('pitch') + '°, yaw ' + deg('yaw') + '°' + ('motion/state' in v ? '; state ' + v['motion/state'] : '') + '</div>';
+    '°, pitch ' + deg('pitch') + '°, yaw ' + deg('yaw') + '°</div>';
+  const platform = platformWord(v);
+  if (platform) html = '<div class="platform-word">platform: <b id="platform-word">' + platform.word + '</b></div>' + html;
   for (let i = 0; 'motion/actuator/' + i + '/length' in v; ++i) {
     const name = 'motion/actuator/' + i + '/length', s = state.byName[name], len = v[name];
     let f = null;

@@ -27,6 +27,10 @@ set_tests_properties(cli.console_options PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 # the browser test's server. It prints one line "CONSOLE_URL http://127.0.0.1:PORT/?token=T".
 add_executable(console_session_server console_session_server.cpp)
 target_link_libraries(console_session_server PRIVATE cabsim_console cabsim_session)
+if(TARGET cabsim_motion)  # the motion room may be left out (CABSIM_SKIP_ROOMS): then no platform
+  target_link_libraries(console_session_server PRIVATE cabsim_motion)
+  target_compile_definitions(console_session_server PRIVATE CABSIM_TEST_MOTION=1)
+endif()
 
 find_program(CABSIM_NODE node)
 if(CABSIM_NODE)

@@ -149,6 +149,17 @@ try {
   figures.speeds_kmh = speeds.slice(-5);
   check(true, 'speed readout changes: ' + speeds.slice(-5).join(', ') + ' km/h');
 
+  // The platform's state as a word (motion/state): the session engages it at the start, it
+  // ramps (engaging) and runs; the e-stop below stops it.
+  const known = ['parked', 'engaging', 'running', 'parking', 'e-stop', 'fault'].map((w) => 'platform: ' + w);
+  const first = await waitFor(() => page.textContent('#platform-state').then((t) => (t.includes('platform: ') ? t : null)), 10000, 'the platform state');
+  const words = new Set([first]);
+  await waitFor(async () => { const t = await page.textContent('#platform-state'); words.add(t); return t === 'platform: running'; }, 30000, 'the platform to run');
+  figures.platform_words = [...words];
+  check([...words].every((w) => known.includes(w)) && await page.isVisible('#platform-state') &&
+        (await page.textContent('#platform-word')) === 'running', 'the platform state as a word: ' + [...words].join(' → '));
+  await page.screenshot({ path: SHOT.replace(/\.png$/, '_platform.png'), fullPage: false });
+
   // Telemetry rate seen by the page.
   const rate = await page.evaluate(() => new Promise((resolve) => {
     let n = 0;
@@ -216,6 +227,8 @@ try {
   // E-stop and re-engage, so that the first session's recording has an e-stop to mark.
   await page.click('#btn-estop');
   await waitFor(() => page.textContent('#estop-state').then((t) => t.includes('ACTIVE')), 5000, 'the e-stop');
+  const stopped = await waitFor(() => page.textContent('#platform-state').then((t) => (t !== 'platform: running' ? t : null)), 5000, 'the platform to stop');
+  check(known.includes(stopped), 'e-stop: the platform is no longer running: ' + stopped);
   await sleep(1000);
   await page.click('#btn-engage');
   await waitFor(() => page.textContent('#estop-state').then((t) => t.includes('off')), 5000, 'the re-engage');

@@ -1,4 +1,5 @@
-// A real session (a scenario, its virtual driver, paced in real time) with the instructor console
+// A real session (a scenario, its virtual driver, a motion platform without a link, paced in real
+// time) with the instructor console
 // on an ephemeral 127.0.0.1 port: the server of the browser test, wired the way the application
 // wires it (console::SessionConsole): a reset or a scenario chosen in the console ends the
 // session and the next one starts under the same server, for the same trainee; an exercise chosen
@@ -13,6 +14,10 @@
 #include <string>
 #include <thread>
 
+#ifdef CABSIM_TEST_MOTION
+#include "motion/motion_component.hpp"
+#include "motion/settings.hpp"
+#endif
 #include "sim/console/session_console.hpp"
 #include "sim/core/config.hpp"
 #include "sim/core/error.hpp"
@@ -50,6 +55,14 @@ int main(int argc, char** argv) {
       session::SessionOptions o = base;
       if (!record_dir.empty()) o.record_file = record_dir / ("session-" + std::to_string(run) + ".cbrec");
       session::Session s(o);
+      // A motion platform without a link (the shipped tuning), as `run --motion` adds one before
+      // the exercise: the page's platform state and actuators have something to show.
+#ifdef CABSIM_TEST_MOTION
+      s.manager().add_component<motion::MotionComponent>(
+          s.signals(),
+          motion::load_motion_settings(resolve_content_path("calibration/platform.toml"), resolve_content_path("calibration/washout.toml")),
+          nullptr, s.manager().clock().external_step_s());
+#endif
       if (exercise) s.add_exercise(session::document_json(*exercise));
       console.attach(s);
       if (run == 0) std::cout << "CONSOLE_URL " << console.server().url() << std::endl;  // the map is there now
