@@ -227,6 +227,27 @@ nlohmann::ordered_json screens_json(const CabDef& cab, const std::vector<ScreenF
   return out;
 }
 
+std::string screens_table(const std::vector<ScreenFrustum>& frusta) {
+  // The field of view from the eye is what the frustum's edges subtend at the near plane.
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  std::size_t name_width = 6;
+  for (const ScreenFrustum& f : frusta) name_width = std::max(name_width, f.name.size());
+  std::ostringstream o;
+  o << std::left << std::setw(static_cast<int>(name_width)) << "screen" << std::right << std::setw(13) << "heading_deg"
+    << std::setw(13) << "h_fov_deg" << std::setw(13) << "v_fov_deg" << std::setw(12) << "distance_m" << std::setw(10)
+    << "width_m" << std::setw(10) << "height_m" << std::setw(10) << "shear_x" << std::setw(10) << "shear_y" << "\n";
+  o << std::fixed;
+  for (const ScreenFrustum& f : frusta) {
+    const double h_fov = (std::atan(f.right / f.near) - std::atan(f.left / f.near)) * kDeg;
+    const double v_fov = (std::atan(f.top / f.near) - std::atan(f.bottom / f.near)) * kDeg;
+    o << std::left << std::setw(static_cast<int>(name_width)) << f.name << std::right << std::setprecision(1) << std::setw(13)
+      << clean(f.heading_deg) << std::setw(13) << h_fov << std::setw(13) << v_fov << std::setprecision(3) << std::setw(12)
+      << f.distance << std::setw(10) << f.width << std::setw(10) << f.height << std::setw(10) << clean(f.shear_x) << std::setw(10)
+      << clean(f.shear_y) << "\n";
+  }
+  return o.str();
+}
+
 std::string cab_to_toml(const CabDef& cab) {
   std::ostringstream o;
   o << "# cab screen geometry: cab frame x forward, y left, z up, metres (CONTRACT `cabsim screens`)\n";

@@ -77,6 +77,10 @@ std::filesystem::path default_cab_path();
 
 // CONTRACT's `cabsim screens` document.
 nlohmann::ordered_json screens_json(const CabDef& cab, const std::vector<ScreenFrustum>& frusta);
+// The same for a reader (`cabsim screens --table`): a line per screen with its heading, its
+// horizontal and vertical fields of view (degrees, from the eye), its distance and size, and the
+// off-axis shears, in aligned columns under a header.
+std::string screens_table(const std::vector<ScreenFrustum>& frusta);
 
 // A cab file in CONTRACT's format that parse_cab reads back to the same values.
 std::string cab_to_toml(const CabDef& cab);

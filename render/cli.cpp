@@ -16,6 +16,7 @@ namespace {
 
 struct ScreensOptions {
   std::string cab = "calibration/cab.toml";
+  bool table = false;
 };
 
 struct PatternOptions {
@@ -34,7 +35,9 @@ calibration::CabDef read_cab(const std::string& name) {
 
 void run_screens(const ScreensOptions& o) {
   const calibration::CabDef cab = read_cab(o.cab);
-  std::cout << calibration::screens_json(cab, calibration::compute_frusta(cab)).dump(2) << "\n";
+  const std::vector<calibration::ScreenFrustum> frusta = calibration::compute_frusta(cab);
+  if (o.table) std::cout << calibration::screens_table(frusta);
+  else std::cout << calibration::screens_json(cab, frusta).dump(2) << "\n";
 }
 
 void run_pattern(const PatternOptions& o) {
@@ -99,6 +102,7 @@ void register_render_commands(CLI::App& app) {
   auto screens_options = std::make_shared<ScreensOptions>();
   CLI::App* screens = app.add_subcommand("screens", "print each screen's frustum (Kooima) from the cab file as JSON");
   screens->add_option("--cab", screens_options->cab, "cab file (default calibration/cab.toml)");
+  screens->add_flag("--table", screens_options->table, "a table for reading (fields of view, distances, shears) instead of the JSON");
   screens->callback([screens_options] { run_screens(*screens_options); });
 
   // `calibrate` may already exist (another room adds `calibrate inputs`): share it.

@@ -19,6 +19,7 @@
 #include "sim/core/error.hpp"
 #include "sim/core/error_text.hpp"
 #include "sim/core/paths.hpp"
+#include "sim/session/exercise_def.hpp"
 #include "sim/session/exercise_report.hpp"
 #include "sim/session/report_files.hpp"
 #include "sim/session/recording.hpp"
@@ -250,14 +251,18 @@ void report_command(const std::string& file, const std::string& out_file) {
   if (!files.note.empty()) std::cerr << "cabsim: note: " << files.note << "\n";
 }
 
-nlohmann::json list_vehicles() {
-  nlohmann::json out = nlohmann::json::array();
-  const fs::path dir = resolve_content_path("content/vehicles");
+// The shipped files of one content folder, by name.
+std::vector<fs::path> shipped_toml_files(const char* folder) {
   std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(dir))
+  for (const auto& e : fs::directory_iterator(resolve_content_path(folder)))
     if (e.path().extension() == ".toml") files.push_back(e.path());
   std::sort(files.begin(), files.end());
-  for (const auto& f : files) {
+  return files;
+}
+
+nlohmann::json list_vehicles() {
+  nlohmann::json out = nlohmann::json::array();
+  for (const fs::path& f : shipped_toml_files("content/vehicles")) {
     const vehicle::VehicleDef v = vehicle::load_vehicle_def(read_toml_file(f));
     out.push_back({{"name", v.name}, {"file", f.string()}, {"wheels", v.wheel_count()}, {"axles", v.axles.size()},
                    {"mass_kg", v.chassis.mass_kg}, {"title", v.title}});
@@ -267,15 +272,17 @@ nlohmann::json list_vehicles() {
 
 nlohmann::json list_scenarios() {
   nlohmann::json out = nlohmann::json::array();
-  const fs::path dir = resolve_content_path("content/scenarios");
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".toml") files.push_back(e.path());
-  std::sort(files.begin(), files.end());
-  for (const auto& f : files) {
+  for (const fs::path& f : shipped_toml_files("content/scenarios")) {
     const session::ScenarioDef s = session::load_scenario_def(read_toml_file(f));
     out.push_back({{"name", f.stem().string()}, {"file", f.string()}, {"title", s.title}});
   }
+  return out;
+}
+
+nlohmann::json list_exercises() {
+  nlohmann::json out = nlohmann::json::array();
+  for (const fs::path& f : shipped_toml_files("content/exercises"))
+    out.push_back({{"name", f.stem().string()}, {"file", f.string()}, {"title", session::load_exercise_file(f).title}});
   return out;
 }
 
@@ -336,10 +343,15 @@ void register_session_commands(CLI::App& app) {
   report->callback([=] { with_recording(*report_file, [&] { report_command(*report_file, *report_out); }); });
 
   auto what = std::make_shared<std::string>();
-  CLI::App* list = app.add_subcommand("list", "List shipped vehicles, scenarios or surfaces as JSON");
-  list->add_option("WHAT", *what, "vehicles | scenarios | surfaces")->required()->check(CLI::IsMember({"vehicles", "scenarios", "surfaces"}));
+  CLI::App* list = app.add_subcommand("list", "List shipped vehicles, scenarios, exercises or surfaces as JSON");
+  list->add_option("WHAT", *what, "vehicles | scenarios | exercises | surfaces")
+      ->required()
+      ->check(CLI::IsMember({"vehicles", "scenarios", "exercises", "surfaces"}));
   list->callback([what] {
-    const nlohmann::json out = *what == "vehicles" ? list_vehicles() : *what == "scenarios" ? list_scenarios() : list_surfaces();
+    const nlohmann::json out = *what == "vehicles"    ? list_vehicles()
+                               : *what == "scenarios" ? list_scenarios()
+                               : *what == "exercises" ? list_exercises()
+                                                      : list_surfaces();
     std::cout << out.dump(2) << "\n";
   });
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
 
 #include "calibration/cab.hpp"
 #include "sim/core/error.hpp"
@@ -199,6 +200,39 @@ TEST(Screens, JsonHasEveryContractKeyInOrder) {
   EXPECT_EQ(j["screens"][1]["projection"].size(), 4u);
   EXPECT_EQ(j["screens"][1]["projection"][0].size(), 4u);
   EXPECT_EQ(j["screens"][1]["name"], "front_left");
+}
+
+// The table a reader sees: a centred 0.8 m x 0.6 m screen 1 m ahead subtends 2 atan(0.4) and
+// 2 atan(0.3) from the eye (43.6 and 33.4 degrees), with no shear; a screen beside the eye shears.
+TEST(Screens, TableGivesFieldsOfViewAndShears) {
+  std::vector<ScreenFrustum> frusta = {
+      compute_frustum(screen("ahead", {1.0, 0.4, -0.3}, {1.0, -0.4, -0.3}, {1.0, 0.4, 0.3}), Vector3d::Zero(), 0.1, 100.0),
+      compute_frustum(screen("offset_left", {1.0, 0.8, -0.3}, {1.0, 0.0, -0.3}, {1.0, 0.8, 0.3}), Vector3d::Zero(), 0.1, 100.0)};
+  std::istringstream lines(screens_table(frusta));
+  std::string header, ahead, offset;
+  std::getline(lines, header);
+  std::getline(lines, ahead);
+  std::getline(lines, offset);
+  const auto cells = [](const std::string& line) {
+    std::istringstream in(line);
+    std::vector<std::string> out;
+    for (std::string c; in >> c;) out.push_back(c);
+    return out;
+  };
+  const std::vector<std::string> h = cells(header);
+  const std::vector<std::string> expected_header = {"screen",  "heading_deg", "h_fov_deg", "v_fov_deg", "distance_m",
+                                                    "width_m", "height_m",    "shear_x",   "shear_y"};
+  EXPECT_EQ(h, expected_header);
+  const std::vector<std::string> a = cells(ahead), o = cells(offset);
+  ASSERT_EQ(a.size(), 9u) << ahead;
+  ASSERT_EQ(o.size(), 9u) << offset;
+  EXPECT_EQ(a[0], "ahead");
+  constexpr double kDeg = 180.0 / M_PI;
+  EXPECT_NEAR(std::stod(a[2]), 2.0 * std::atan(0.4) * kDeg, 0.051);
+  EXPECT_NEAR(std::stod(a[3]), 2.0 * std::atan(0.3) * kDeg, 0.051);
+  EXPECT_NEAR(std::stod(a[7]), 0.0, 1e-9);
+  EXPECT_NEAR(std::stod(o[2]), std::atan(0.8) * kDeg, 0.051) << "from straight ahead to 0.8 m left";
+  EXPECT_NEAR(std::stod(o[7]), -1.0, 0.0005) << "l = -0.8 n, r = 0: (r + l) / (r - l)";
 }
 
 TEST(Screens, WrittenCabReadsBackTheSame) {

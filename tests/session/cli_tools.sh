@@ -14,6 +14,9 @@ has ik.json lengths; has ik.json within_limits
 has fk.json pose; has fk.json residual
 "$cabsim" screens >screens.json || fail "screens"
 for k in eye screens lower_left shear_x shear_y heading_deg projection view near far; do has screens.json $k; done
+"$cabsim" screens --table >screens.txt || fail "screens --table"
+head -1 screens.txt | grep -q '^screen *heading_deg *h_fov_deg *v_fov_deg' || fail "screens --table header: $(head -1 screens.txt)"
+[ "$(wc -l <screens.txt)" = 5 ] || fail "screens --table: a line per screen of the cab: $(cat screens.txt)"
 "$cabsim" washout --profile step --duration 5 --out w.csv --plot w.svg >w.json || fail "washout"
 head -1 w.csv | grep -q '^t,x,y,z,roll,pitch,yaw,l1,l2,l3,l4,l5,l6,sf_x,sf_y,sf_z,w_x,w_y,w_z,state' || fail "washout columns: $(head -1 w.csv)"
 grep -q "<svg" w.svg || fail "washout plot"
