@@ -108,7 +108,18 @@ std::filesystem::path default_output_dir(const std::filesystem::path& scenario_f
   const std::time_t now = std::time(nullptr);
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-  return std::filesystem::absolute(std::filesystem::path("cabsim-out") / (scenario_file.stem().string() + "-" + stamp));
+  const std::filesystem::path base =
+      std::filesystem::absolute(std::filesystem::path("cabsim-out") / (scenario_file.stem().string() + "-" + stamp));
+  std::error_code ec;
+  std::filesystem::create_directories(base.parent_path(), ec);
+  // Creating the folder is what claims it: two sessions started in the same second never share
+  // one (they overwrote each other's log, summary and recording).
+  for (int n = 1; n <= 999; ++n) {
+    const std::filesystem::path dir = n == 1 ? base : std::filesystem::path(base.string() + "-" + std::to_string(n));
+    if (std::filesystem::create_directory(dir, ec)) return dir;
+    if (ec) throw RuntimeFailure(dir.string() + ": cannot create the output folder: " + ec.message());
+  }
+  throw RuntimeFailure(base.string() + ": 999 output folders of this second exist already; name --log, --record and --summary");
 }
 
 vehicle::StartPose start_behind(const ScenarioDef& scenario, double behind_m) {

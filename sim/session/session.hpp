@@ -210,7 +210,9 @@ private:
 // closed course wraps); without a course, back along the start heading.
 vehicle::StartPose start_behind(const ScenarioDef& scenario, double behind_m);
 
-// The files a session writes when the user names none: cabsim-out/<scenario>-<time>/.
+// The folder of the files a session writes when the user names none, created here and its own:
+// cabsim-out/<scenario>-<time>/, or <scenario>-<time>-2, -3 … when another session (a classroom's
+// cab on the same machine) took that name in the same second. A RuntimeFailure if none can be made.
 std::filesystem::path default_output_dir(const std::filesystem::path& scenario_file);
 
 }  // namespace cabsim::session

@@ -68,8 +68,10 @@ for id in lead f1 f2; do
 done
 export CYCLONEDDS_URI='<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces></General></Domain></CycloneDDS>'
 for n in 1 2; do
+  # In real time (2 s), not --fast: a fast session of 3 s ends in 25 ms, before discovery has
+  # found the other twin, and then neither has a sample to drop (it failed now and then in CI).
   timeout 60 "$cabsim" run --classroom twins --dds-domain $domain --cab-id twin --classroom-slot $n --classroom-cabs 1 \
-    --duration 3 --display none --fast --summary "$dir/twin$n.json" >"$dir/twin$n.out" 2>&1 &
+    --duration 2 --display none --summary "$dir/twin$n.json" >"$dir/twin$n.out" 2>&1 &
 done
 wait
 for n in 1 2; do

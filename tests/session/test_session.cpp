@@ -399,3 +399,16 @@ TEST(Divergence, AHealthySessionIsNeverBroughtToRest) {
   EXPECT_EQ(summary["steps"].get<int>(), 200);
   EXPECT_TRUE(never.rest_times.empty());
 }
+
+// Two sessions started in the same second on one machine (a classroom's cabs) each get a default
+// output folder of their own, made when it is chosen: they wrote into one and overwrote each other.
+TEST(Session, DefaultOutputFoldersAreNeverShared) {
+  const fs::path a = default_output_dir("content/scenarios/twins_test.toml");
+  const fs::path b = default_output_dir("content/scenarios/twins_test.toml");
+  EXPECT_NE(a, b);
+  EXPECT_TRUE(fs::is_directory(a)) << a;
+  EXPECT_TRUE(fs::is_directory(b)) << b;
+  EXPECT_NE(a.filename().string().find("twins_test-"), std::string::npos) << a;
+  fs::remove(a);
+  fs::remove(b);
+}
