@@ -12,13 +12,16 @@ dir="$(mktemp -d)"
 trap 'rm -rf "$dir"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 command -v tshark >/dev/null || fail "tshark is not installed (scripts/setup.sh installs it)"
+# A build that leaves the render room out has no --display (.ci/run's skipped-rooms build runs this).
+quiet=()
+"$cabsim" run --help | grep -q -- '--display ' && quiet=(--display none)
 
 port=$((20000 + RANDOM % 20000))
 python3 "$here/dis_peer.py" --port $port --pcap "$dir/cab.pcap" --seconds 5 --exercise 3 --report "$dir/peer.json" \
   >"$dir/peer.out" 2>&1 &
 peer=$!
 sleep 0.3
-timeout 60 "$cabsim" run --duration 8 --display none --dis udp:127.0.0.1:$port --dis-exercise 3 --dis-site 11 \
+timeout 60 "$cabsim" run --duration 8 "${quiet[@]}" --dis udp:127.0.0.1:$port --dis-exercise 3 --dis-site 11 \
   --dis-app 22 --dis-position-threshold 0.02 --dis-orientation-threshold 0.5 --log "$dir/run.csv" --record "$dir/run.cbrec" --summary "$dir/run.json" \
   >"$dir/run.out" 2>&1 || fail "cabsim run: $(tail -5 "$dir/run.out")"
 wait $peer || fail "dis_peer.py: $(tail -5 "$dir/peer.out")"
@@ -103,7 +106,7 @@ python3 "$here/dis_peer.py" --port $port --pcap "$dir/hit.pcap" --seconds 7 --ex
   --obstacle-ahead 30 >"$dir/hit_peer.out" 2>&1 &
 peer=$!
 sleep 0.3
-timeout 60 "$cabsim" run --duration 9 --display none --dis udp:127.0.0.1:$port --dis-exercise 3 --log "$dir/hit.csv" \
+timeout 60 "$cabsim" run --duration 9 "${quiet[@]}" --dis udp:127.0.0.1:$port --dis-exercise 3 --log "$dir/hit.csv" \
   --record "$dir/hit.cbrec" --summary "$dir/hit.json" >"$dir/hit.out" 2>&1 || fail "cabsim run (the truck ahead): $(tail -5 "$dir/hit.out")"
 wait $peer || fail "dis_peer.py --obstacle-ahead: $(tail -5 "$dir/hit_peer.out")"
 "$cabsim" replay "$dir/hit.cbrec" --log "$dir/hit_replay.csv" >"$dir/hit_replay.out" 2>&1 || fail "replay: $(tail -3 "$dir/hit_replay.out")"
@@ -132,7 +135,7 @@ for bad in "--dis tcp:127.0.0.1:3000" "--dis udp:127.0.0.1:0" "--dis udp:nohost:
            "--dis udp:127.0.0.1:3000 --dis-exercise 0" "--dis udp:127.0.0.1:3000 --dis-site 70000" \
            "--dis udp:127.0.0.1:3000 --dis-heartbeat 0"; do
   # shellcheck disable=SC2086
-  if "$cabsim" run --fast --duration 0.1 --display none $bad --log "$dir/x.csv" >"$dir/bad.out" 2>&1; then
+  if "$cabsim" run --fast --duration 0.1 "${quiet[@]}" $bad --log "$dir/x.csv" >"$dir/bad.out" 2>&1; then
     fail "cabsim run $bad succeeded"
   fi
   opt=$(echo "$bad" | awk '{print $(NF-1)}')
