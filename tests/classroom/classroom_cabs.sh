@@ -11,8 +11,8 @@ here="$(cd "$(dirname "$0")" && pwd)"
 dir=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$dir"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
-export CYCLONEDDS_URI='<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces></General></Domain></CycloneDDS>'
-domain=$(( ($$ % 80) + 20 ))  # a domain of its own: other classroom tests (20..99 here, 100..159 the station's, 160..219 its browser test's) and other runs do not see it
+. "$here/loopback_dds.sh"
+domain=$(own_domain 20 80)
 exercise="$here/../../content/exercises/convoy.toml"
 cab() {  # cab ID SLOT [ARGS...]
   local id=$1 slot=$2; shift 2
@@ -66,7 +66,7 @@ for id in lead f1 f2; do
     fail "replay of $id: $(tail -3 "$dir/$id.replay.out")"
   cmp -s "$dir/$id.csv" "$dir/$id.replay.csv" || fail "the replay of $id's recording differs from its log"
 done
-export CYCLONEDDS_URI='<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces></General></Domain></CycloneDDS>'
+. "$here/loopback_dds.sh"
 for n in 1 2; do
   # In real time (2 s), not --fast: a fast session of 3 s ends in 25 ms, before discovery has
   # found the other twin, and then neither has a sample to drop (it failed now and then in CI).

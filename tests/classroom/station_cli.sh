@@ -9,11 +9,11 @@
 set -u
 CABSIM=$1
 DIR=$(mktemp -d)
-DOMAIN=$(( 100 + $$ % 60 ))  # a DDS domain of its own: other classroom tests (and other runs of this one) do not see it
+. "$(dirname "$0")/loopback_dds.sh"
+DOMAIN=$(own_domain 100 60)
 ROOM=station-cli
 TOKEN=station-cli-token-0123
 export CABSIM_CONSOLE_TOKEN=$TOKEN
-export CYCLONEDDS_URI='<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces></General></Domain></CycloneDDS>'
 PIDS=()
 cleanup() {
   for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done

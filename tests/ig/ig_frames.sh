@@ -17,8 +17,8 @@ here="$(cd "$(dirname "$0")" && pwd)"
 dir=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$dir"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
-export CYCLONEDDS_URI='<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces></General></Domain></CycloneDDS>'
-domain=$(( ($$ % 13) + 220 ))  # a domain of its own (the classroom tests use 20..219)
+. "$(dirname "$0")/../classroom/loopback_dds.sh"
+domain=$(own_domain 220 13)
 every=25
 # One IG of one screen and a host cab running an exercise (frames every 50 steps into
 # $dir/hostX and $dir/igX): host_and_ig CLASSROOM SCREEN DURATION EXERCISE X

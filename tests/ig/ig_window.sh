@@ -9,8 +9,8 @@ command -v xvfb-run >/dev/null || { echo "no xvfb-run: skipped"; exit 77; }
 dir=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$dir"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
-export CYCLONEDDS_URI='<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces></General></Domain></CycloneDDS>'
-domain=$(( ($$ % 13) + 220 ))
+. "$(dirname "$0")/../classroom/loopback_dds.sh"
+domain=$(own_domain 220 13)
 timeout 60 xvfb-run -a -s "-screen 0 1280x720x24" "$cabsim" ig --classroom ig-window --dds-domain $domain --cab host \
   --screen front_left,front_right --display window --duration 3 --frame-log "$dir/frames.csv" >"$dir/ig.out" 2>&1 &
 sleep 3

@@ -3,10 +3,28 @@
 #include <utility>
 #include <vector>
 
+#include "render/wheel_meshes.hpp"
 #include "sim/core/signals.hpp"
 #include "sim/terrain/heightmap.hpp"
 
 namespace cabsim::render::fixtures {
+
+// The light utility vehicle's layout (content/vehicles/light_utility_4x4.toml and its
+// HMMWV_Pac02Tire.tir): axles at +-1.689 m, track 1.82 m, hard points 0.12 m below the CG, rest
+// length 0.396 m, start compression 0.0858 m; tyre radius 0.4699 m, width 0.3175 m, rim 0.20955 m.
+inline std::vector<WheelDef> utility_wheels() {
+  std::vector<WheelDef> w;
+  for (int i = 0; i < 4; ++i) {
+    WheelDef d;
+    d.ride_compression_m = 0.0858;
+    d.center_m = Eigen::Vector3d(i < 2 ? 1.689 : -1.689, i % 2 ? -0.91 : 0.91, -0.12 - 0.396 + 0.0858);
+    d.radius_m = 0.4699;
+    d.width_m = 0.3175;
+    d.rim_radius_m = 0.20955;
+    w.push_back(d);
+  }
+  return w;
+}
 
 // Flat ground at z = 0, a 400 m square centred on the origin: 201 x 201 samples 2 m apart (not
 // 2^n + 1: drawn as a grid), or 257 x 257 (drawn from the ROAM mesh).

@@ -35,15 +35,7 @@ constexpr int kW = 320, kH = 180;
 // wheels, CG 0.9 m above the ground) as the render part builds it from the file.
 VehicleModel utility_model() {
   VehicleModel m;
-  for (int i = 0; i < 4; ++i) {
-    WheelDef d;
-    d.ride_compression_m = 0.0858;
-    d.center_m = Vector3d(i < 2 ? 1.689 : -1.689, i % 2 ? -0.91 : 0.91, -0.12 - 0.396 + 0.0858);
-    d.radius_m = 0.4699;
-    d.width_m = 0.3175;
-    d.rim_radius_m = 0.20955;
-    m.wheels.push_back(d);
-  }
+  m.wheels = fixtures::utility_wheels();
   m.body.center = Vector3d(0.0, 0.0, 0.35);
   m.body.size = Vector3d(4.6, 2.2, 1.4);
   m.body.color = {0.90f, 0.75f, 0.10f};  // yellow: told apart from the own (red) body, the grass and the sky

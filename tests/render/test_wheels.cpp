@@ -18,6 +18,7 @@
 using namespace cabsim;
 using namespace cabsim::render;
 using Eigen::Vector3d;
+using fixtures::utility_wheels;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -30,22 +31,6 @@ terrain::Heightmap flat_ground() {  // 400 m square at z = 0 (ROAM)
   return terrain::Heightmap(257, 257, std::vector<float>(257 * 257, 0.0f), def);
 }
 
-// The light utility vehicle's layout (content/vehicles/light_utility_4x4.toml and its
-// HMMWV_Pac02Tire.tir): axles at +-1.689 m, track 1.82 m, hard points 0.12 m below the CG, rest
-// length 0.396 m, start compression 0.0858 m; tyre radius 0.4699 m, width 0.3175 m, rim 0.20955 m.
-std::vector<WheelDef> utility_wheels() {
-  std::vector<WheelDef> w;
-  for (int i = 0; i < 4; ++i) {
-    WheelDef d;
-    d.ride_compression_m = 0.0858;
-    d.center_m = Vector3d(i < 2 ? 1.689 : -1.689, i % 2 ? -0.91 : 0.91, -0.12 - 0.396 + 0.0858);
-    d.radius_m = 0.4699;
-    d.width_m = 0.3175;
-    d.rim_radius_m = 0.20955;
-    w.push_back(d);
-  }
-  return w;
-}
 // CG 0.9 m above the ground, facing east: the tyres touch the ground.
 const Pose kPose{0.0, 0.0, 0.9, 0.0, 0.0, 0.0};
 
